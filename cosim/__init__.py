@@ -1,0 +1,1 @@
+"""vsensor.cosim: building the FMUs, the fmpy co-simulation master, scenarios, faults and metrics."""

@@ -1,0 +1,1 @@
+"""vsensor.identify: from data to virtual-sensor observers."""
