@@ -1,0 +1,130 @@
+"""Build the vsensor FMUs: FMI 2.0 co-simulation archives with a Linux binary
+compiled by the system C compiler (warnings are errors) and the sources that
+let any other platform compile its own (a source FMU)."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import tempfile
+import zipfile
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+
+import fmpy
+
+from .model_description import (load_source, render_model_description, render_vars_header,
+                                render_vars_source)
+
+#: Every FMU vsensor builds, in dependency-free order.
+FMU_NAMES = ("VehiclePlant", "Driver", "EspController", "SkyhookController", "FaultInjector")
+
+CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
+          "-fvisibility=hidden")
+
+
+class BuildError(RuntimeError):
+    """An FMU could not be built; the message names the FMU and the step."""
+
+
+@dataclass(frozen=True)
+class BuildResult:
+    name: str
+    path: Path
+    guid: str
+
+
+def fmu_source_dir() -> Path:
+    """fmu_src/ (installed as package data)."""
+    return Path(str(resources.files("vsensor.fmu_src")))
+
+
+def fmi_headers_dir() -> Path:
+    """The FMI 2.0 headers shipped with fmpy (not copied into sources/)."""
+    return Path(fmpy.__file__).parent / "c-code"
+
+
+def available_models() -> list[str]:
+    """The FMUs whose model code and source model description are present."""
+    from .model_description import source_dir
+    return [n for n in FMU_NAMES
+            if (fmu_source_dir() / n / "model.c").is_file() and (source_dir() / f"{n}.xml").is_file()]
+
+
+def _model_files(name: str) -> list[Path]:
+    model_dir = fmu_source_dir() / name
+    if not (model_dir / "model.c").is_file():
+        raise BuildError(f"{name}: no model code in {model_dir} (model.c is missing)")
+    common = sorted((fmu_source_dir() / "common").glob("*.[ch]"))
+    own = sorted(model_dir.glob("*.[ch]"))
+    names = [p.name for p in common + own]
+    clash = {n for n in names if names.count(n) > 1}
+    if clash:
+        raise BuildError(f"{name}: source file names {sorted(clash)} appear in common/ and {name}/")
+    return common + own
+
+
+def stage_sources(name: str, sources_dir: Path) -> tuple[str, str]:
+    """Write the FMU's sources/ folder; return (guid, modelDescription.xml)."""
+    files = _model_files(name)
+    sources_dir.mkdir(parents=True, exist_ok=True)
+    for f in files:
+        shutil.copy2(f, sources_dir / f.name)
+    c_files = sorted([f.name for f in files if f.suffix == ".c"] + ["model_vars.c"])
+    src = load_source(name)
+    guid, xml = render_model_description(src, c_files)
+    (sources_dir / "model_vars.h").write_text(render_vars_header(src, guid))
+    (sources_dir / "model_vars.c").write_text(render_vars_source(src))
+    return guid, xml
+
+
+def compile_binary(name: str, sources_dir: Path, out_so: Path, cc: str | None = None) -> None:
+    """Compile sources/*.c into the shared library out_so."""
+    compiler = cc or os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    if not compiler:
+        raise BuildError(f"{name}: no C compiler found (set CC or install gcc)")
+    out_so.parent.mkdir(parents=True, exist_ok=True)
+    cmd = [compiler, *CFLAGS, f"-I{sources_dir}", f"-I{fmi_headers_dir()}", "-o", str(out_so),
+           *sorted(str(p) for p in sources_dir.glob("*.c")), "-lm"]
+    proc = subprocess.run(cmd, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise BuildError(f"{name}: compilation failed ({' '.join(cmd)}):\n{proc.stderr}")
+
+
+def build_fmu(name: str, out_dir: str | os.PathLike[str], cc: str | None = None) -> Path:
+    """Build <out_dir>/<name>.fmu and return its path."""
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    with tempfile.TemporaryDirectory(prefix=f"vsensor-{name}-") as tmp:
+        root = Path(tmp)
+        guid, xml = stage_sources(name, root / "sources")
+        (root / "modelDescription.xml").write_text(xml)
+        compile_binary(name, root / "sources", root / "binaries" / fmpy.platform / f"{name}.so", cc)
+        resources_dir = fmu_source_dir() / name / "resources"
+        if resources_dir.is_dir():
+            shutil.copytree(resources_dir, root / "resources")
+        target = out_dir / f"{name}.fmu"
+        partial = out_dir / f".{name}.fmu.part"
+        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
+            for p in sorted(root.rglob("*")):
+                if p.is_file():
+                    zf.write(p, p.relative_to(root).as_posix())
+        partial.replace(target)
+    return target
+
+
+def build_all(out_dir: str | os.PathLike[str], names: list[str] | None = None,
+              cc: str | None = None) -> list[BuildResult]:
+    """Build every available FMU (or those named) into out_dir."""
+    results = []
+    for name in names or available_models():
+        path = build_fmu(name, out_dir, cc)
+        results.append(BuildResult(name, path, read_guid(path)))
+    return results
+
+
+def read_guid(fmu: Path) -> str:
+    return fmpy.read_model_description(str(fmu)).guid
+

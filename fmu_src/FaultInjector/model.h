@@ -1,0 +1,36 @@
+/* FaultInjector: the model's data (see vs_fmu.h for the contract). */
+#ifndef FAULT_INJECTOR_MODEL_H
+#define FAULT_INJECTOR_MODEL_H
+
+#include "vs_numerics.h"
+
+#if defined(__GNUC__)
+#pragma GCC visibility push(hidden)
+#endif
+
+/* History kept for the delay fault: one sample per communication point. */
+#define FI_HISTORY 4096
+
+enum {
+    FI_NONE = 0, FI_STUCK_VALUE, FI_STUCK_LAST, FI_OFFSET, FI_DRIFT, FI_GAIN, FI_NOISE,
+    FI_DROPOUT, FI_DELAY, FI_NAN, FI_N_TYPES
+};
+
+typedef struct {
+    VsRng rng;
+    double last_healthy;        /* last input seen while the fault was inactive */
+    double hist_t[FI_HISTORY];  /* ring buffer of (time, input) */
+    double hist_u[FI_HISTORY];
+    int hist_head, hist_len;
+    int delay_warned;
+} ModelState;
+
+typedef struct {
+    int unused;
+} ModelResources;
+
+#if defined(__GNUC__)
+#pragma GCC visibility pop
+#endif
+
+#endif

@@ -1,0 +1,1 @@
+"""C sources of the vsensor FMUs (package data; see the README of each folder)."""

@@ -1,0 +1,1 @@
+"""Source model descriptions of the vsensor FMUs (package data)."""
