@@ -1,0 +1,5 @@
+import sys
+
+from vsensor.cli import main
+
+sys.exit(main())
