@@ -11,23 +11,33 @@ import pytest
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from fmpy import extract, read_model_description
 
-from vsensor.cosim.build import available_models, build_all
+from vsensor.cosim.build import BuildError, available_models, build_fmu
+
+
+_BUILD_ERRORS: dict[str, str] = {}
 
 
 @pytest.fixture(scope="session")
 def fmu_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """Every FMU whose sources exist, built into one folder."""
+    """Every FMU whose sources exist, built into one folder (a failed build is
+    reported by the tests of that FMU, not by every test)."""
     out = tmp_path_factory.mktemp("fmus")
-    build_all(out)
+    for name in available_models():
+        try:
+            build_fmu(name, out)
+        except BuildError as exc:
+            _BUILD_ERRORS[name] = str(exc)
     return out
 
 
 @pytest.fixture(scope="session")
 def fmu_path(fmu_dir: Path) -> Callable[[str], Path]:
     def get(name: str) -> Path:
+        if name in _BUILD_ERRORS:
+            pytest.fail(f"{name}.fmu did not build:\n{_BUILD_ERRORS[name]}")
         p = fmu_dir / f"{name}.fmu"
         if not p.is_file():
-            pytest.skip(f"{name}.fmu is not built (no sources yet)")
+            pytest.skip(f"{name}.fmu has no sources yet")
         return p
     return get
 
