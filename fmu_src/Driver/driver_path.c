@@ -1,0 +1,88 @@
+/* driver_path.c -- see driver_path.h */
+#include <math.h>
+#include "driver_path.h"
+
+#define WINDOW_BACK 3
+#define WINDOW_AHEAD 200
+
+int drv_path_arclength(const double *x, const double *y, int n, double *s)
+{
+    int k;
+    s[0] = 0.0;
+    for (k = 1; k < n; k++) {
+        double d = hypot(x[k] - x[k - 1], y[k] - y[k - 1]);
+        if (!(d > 0.0)) return k - 1;
+        s[k] = s[k - 1] + d;
+    }
+    return -1;
+}
+
+/* Projection of p on segment k: parameter u (unclamped), distance squared
+ * with u clamped to [lo, hi]. */
+static double seg_project(const double *x, const double *y, int k, double px, double py, double lo,
+                          double hi, double *u_out)
+{
+    double ex = x[k + 1] - x[k], ey = y[k + 1] - y[k];
+    double u = ((px - x[k]) * ex + (py - y[k]) * ey) / (ex * ex + ey * ey);
+    double dx, dy;
+    if (u < lo) u = lo;
+    if (u > hi) u = hi;
+    dx = x[k] + u * ex - px;
+    dy = y[k] + u * ey - py;
+    *u_out = u;
+    return dx * dx + dy * dy;
+}
+
+double drv_path_project(const double *x, const double *y, const double *s, int n, double px,
+                        double py, int *seg, double *lateral)
+{
+    int k, k0, k1, best = 0;
+    double best_d2 = HUGE_VAL, best_u = 0.0, ex, ey, len, cross;
+    if (*seg < 0 || *seg > n - 2) {
+        k0 = 0;
+        k1 = n - 2;
+    } else {
+        k0 = *seg - WINDOW_BACK < 0 ? 0 : *seg - WINDOW_BACK;
+        k1 = *seg + WINDOW_AHEAD > n - 2 ? n - 2 : *seg + WINDOW_AHEAD;
+    }
+    for (k = k0; k <= k1; k++) {
+        /* the first and the last segment extend beyond the path's ends */
+        double lo = k == 0 ? -HUGE_VAL : 0.0, hi = k == n - 2 ? HUGE_VAL : 1.0, u;
+        double d2 = seg_project(x, y, k, px, py, lo, hi, &u);
+        if (d2 < best_d2) {
+            best_d2 = d2;
+            best = k;
+            best_u = u;
+        }
+    }
+    *seg = best;
+    ex = x[best + 1] - x[best];
+    ey = y[best + 1] - y[best];
+    len = hypot(ex, ey);
+    cross = (ex * (py - y[best]) - ey * (px - x[best])) / len;
+    *lateral = cross;
+    return s[best] + best_u * len;
+}
+
+void drv_path_point(const double *x, const double *y, const double *s, int n, double sq, int *seg,
+                    double *qx, double *qy)
+{
+    int k = (*seg < 0 || *seg > n - 2) ? 0 : *seg;
+    double u;
+    while (k < n - 2 && sq > s[k + 1]) k++;
+    while (k > 0 && sq < s[k]) k--;
+    *seg = k;
+    u = (sq - s[k]) / (s[k + 1] - s[k]);
+    *qx = x[k] + u * (x[k + 1] - x[k]);
+    *qy = y[k] + u * (y[k + 1] - y[k]);
+}
+
+double drv_pure_pursuit(double px, double py, double yaw, double tx, double ty, double L)
+{
+    double dx = tx - px, dy = ty - py;
+    double lx = cos(yaw) * dx + sin(yaw) * dy;
+    double ly = -sin(yaw) * dx + cos(yaw) * dy;
+    double d2 = lx * lx + ly * ly;
+    if (!(d2 > 1e-12)) return 0.0;
+    return atan(2.0 * L * ly / d2);
+}

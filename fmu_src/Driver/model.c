@@ -1,0 +1,240 @@
+/* Driver: plays back a scenario table (steering-wheel angle, speed target,
+ * speed-control flag, brake demand: linear interpolation in time, held after
+ * the last row), holds the speed target with a PI controller, optionally
+ * steers along a reference path (pure pursuit), and gives the road height and
+ * friction under each wheel from a road table by distance travelled (front
+ * wheels at the distance s, rear wheels at s - wheelbase).
+ *
+ * Speed controller: u = speed_kp * e + speed_ki * integral(e), e = vx_target -
+ * vx, active while the scenario's speed_control >= 0.5 (the integral is held
+ * while coasting).  u > 0 is drive torque, limited to drive_torque_max; u < 0
+ * is brake torque added to the scenario's brake_demand when
+ * speed_control_brakes (limited to speed_brake_max), otherwise clipped to
+ * zero.  Anti-windup by conditional integration: the integral does not grow
+ * while u is saturated in the direction of the error.
+ *
+ * Outputs at a communication point come from the inputs held over the step
+ * just taken (vx integrated to the distance, the position used for steering). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "vs_fmu.h"
+#include "vs_numerics.h"
+#include "driver_path.h"
+
+static const char *const SCENARIO_COLUMNS[SC_NCOLS] = {"time", "steering_wheel_angle", "vx_target",
+                                                       "speed_control", "brake_demand"};
+static const char *const PATH_COLUMNS[PA_NCOLS] = {"x", "y"};
+static const char *const ROAD_COLUMNS[RD_NCOLS] = {"distance", "height_left", "height_right",
+                                                   "friction_left", "friction_right"};
+
+/* Load the table named by the String parameter `param` (value `file`), if any. */
+static fmi2Status load_table(VsInstance *c, const char *param, const char *file,
+                             const char *const *names, int ncols, DrvTable *t)
+{
+    char path[VS_STRLEN], err[VS_STRLEN];
+    if (!file[0]) return fmi2OK;
+    if (vs_resolve_path(c, file, path) != 0)
+        return vs_error(c, "parameter %s = '%s': the path is too long", param, file);
+    if (drv_csv_load(path, names, ncols, t, err, sizeof err) != 0)
+        return vs_error(c, "parameter %s: file '%s': %s", param, path, err);
+    return fmi2OK;
+}
+
+static fmi2Status table_error(VsInstance *c, const char *param, const char *file, const char *err)
+{
+    char path[VS_STRLEN];
+    if (vs_resolve_path(c, file, path) != 0) strcpy(path, file);
+    return vs_error(c, "parameter %s: file '%s': %s", param, path, err);
+}
+
+static fmi2Status load_tables(VsInstance *c)
+{
+    ModelResources *r = &c->res;
+    char err[VS_STRLEN];
+    fmi2Status s;
+    int k;
+
+    s = load_table(c, "scenario_file", S(scenario_file), SCENARIO_COLUMNS, SC_NCOLS, &r->scenario);
+    if (s != fmi2OK) return s;
+    if (r->scenario.nrows > 0) {
+        if (drv_csv_check_increasing(&r->scenario, SC_TIME, "time", err, sizeof err) != 0 ||
+            drv_csv_check_range(&r->scenario, SC_VX_TARGET, "vx_target", 0.0, HUGE_VAL, err,
+                                sizeof err) != 0 ||
+            drv_csv_check_range(&r->scenario, SC_SPEED_CONTROL, "speed_control", 0.0, 1.0, err,
+                                sizeof err) != 0 ||
+            drv_csv_check_range(&r->scenario, SC_BRAKE, "brake_demand", 0.0, HUGE_VAL, err,
+                                sizeof err) != 0)
+            return table_error(c, "scenario_file", S(scenario_file), err);
+    }
+
+    s = load_table(c, "road_file", S(road_file), ROAD_COLUMNS, RD_NCOLS, &r->road);
+    if (s != fmi2OK) return s;
+    if (r->road.nrows > 0) {
+        if (drv_csv_check_increasing(&r->road, RD_DISTANCE, "distance", err, sizeof err) != 0 ||
+            drv_csv_check_range(&r->road, RD_MU_L, "friction_left", 0.0, HUGE_VAL, err,
+                                sizeof err) != 0 ||
+            drv_csv_check_range(&r->road, RD_MU_R, "friction_right", 0.0, HUGE_VAL, err,
+                                sizeof err) != 0)
+            return table_error(c, "road_file", S(road_file), err);
+    }
+
+    s = load_table(c, "path_file", S(path_file), PATH_COLUMNS, PA_NCOLS, &r->path);
+    if (s != fmi2OK) return s;
+    if (r->path.nrows > 0) {
+        if (r->path.nrows < 2)
+            return table_error(c, "path_file", S(path_file),
+                               "a path needs at least two points");
+        r->path_s = (double *)malloc((size_t)r->path.nrows * sizeof *r->path_s);
+        if (!r->path_s) return vs_error(c, "parameter path_file: out of memory");
+        k = drv_path_arclength(r->path.col[PA_X], r->path.col[PA_Y], r->path.nrows, r->path_s);
+        if (k >= 0) {
+            snprintf(err, sizeof err, "lines %d and %d: the points coincide (zero-length segment)",
+                     r->path.row_line[k], r->path.row_line[k + 1]);
+            return table_error(c, "path_file", S(path_file), err);
+        }
+    }
+    return fmi2OK;
+}
+
+static fmi2Status check_parameters(VsInstance *c)
+{
+    if (I(steering_mode) != 0 && I(steering_mode) != 1)
+        return vs_error(c, "parameter steering_mode = %d is not 0 (open loop) or 1 (path follower)",
+                        (int)I(steering_mode));
+    if (I(steering_mode) == 1 && !S(path_file)[0])
+        return vs_error(c, "parameter steering_mode = 1 (path follower) needs path_file");
+    if (!(R(wheelbase) > 0.0))
+        return vs_error(c, "parameter wheelbase = %g must be > 0 m", R(wheelbase));
+    if (!(R(steering_ratio) > 0.0))
+        return vs_error(c, "parameter steering_ratio = %g must be > 0", R(steering_ratio));
+    if (!(R(preview_distance) > 0.0))
+        return vs_error(c, "parameter preview_distance = %g must be > 0 m", R(preview_distance));
+    if (R(preview_time) < 0.0)
+        return vs_error(c, "parameter preview_time = %g must be >= 0 s", R(preview_time));
+    if (!(R(max_steering_wheel_angle) > 0.0))
+        return vs_error(c, "parameter max_steering_wheel_angle = %g must be > 0 rad",
+                        R(max_steering_wheel_angle));
+    if (!(R(max_steering_wheel_rate) > 0.0))
+        return vs_error(c, "parameter max_steering_wheel_rate = %g must be > 0 rad/s",
+                        R(max_steering_wheel_rate));
+    if (R(speed_kp) < 0.0 || R(speed_ki) < 0.0)
+        return vs_error(c, "parameters speed_kp = %g and speed_ki = %g must be >= 0",
+                        R(speed_kp), R(speed_ki));
+    if (R(drive_torque_max) < 0.0)
+        return vs_error(c, "parameter drive_torque_max = %g must be >= 0 N.m", R(drive_torque_max));
+    if (R(speed_brake_max) < 0.0)
+        return vs_error(c, "parameter speed_brake_max = %g must be >= 0 N.m", R(speed_brake_max));
+    return fmi2OK;
+}
+
+static double table_at(const DrvTable *t, int col, double xq, int *hint)
+{
+    return vs_interp1(t->col[0], t->col[col], t->nrows, xq, hint);
+}
+
+/* Steering of the path follower, rate limited over the step h. */
+static void path_steering(VsInstance *c, double h)
+{
+    const ModelResources *r = &c->res;
+    const double *px = r->path.col[PA_X], *py = r->path.col[PA_Y];
+    int n = r->path.nrows;
+    double lateral, s0, tx, ty, delta, target, look;
+    s0 = drv_path_project(px, py, r->path_s, n, R(x), R(y), &M.path_seg, &lateral);
+    look = R(preview_distance) + R(preview_time) * fabs(R(vx));
+    if (M.target_seg < M.path_seg) M.target_seg = M.path_seg;
+    drv_path_point(px, py, r->path_s, n, s0 + look, &M.target_seg, &tx, &ty);
+    delta = drv_pure_pursuit(R(x), R(y), R(yaw), tx, ty, R(wheelbase));
+    target = vs_clamp(R(steering_ratio) * delta, -R(max_steering_wheel_angle),
+                      R(max_steering_wheel_angle));
+    /* rate limited from a centred steering wheel at the start */
+    M.swa = vs_clamp(target, M.swa - R(max_steering_wheel_rate) * h,
+                     M.swa + R(max_steering_wheel_rate) * h);
+    R(path_lateral_error) = lateral;
+}
+
+/* Outputs at time t; h > 0 is the step just taken (integrators advance),
+ * h = 0 at initialisation. */
+static void update(VsInstance *c, double t, double h)
+{
+    const ModelResources *r = &c->res;
+    double swa = 0.0, vx_target = 0.0, speed_control = 0.0, brake = 0.0, u = 0.0;
+    double umin = B(speed_control_brakes) ? -R(speed_brake_max) : 0.0, umax = R(drive_torque_max);
+    double s_front, s_rear;
+
+    M.distance += R(vx) * h;
+    if (r->scenario.nrows > 0) {
+        swa = table_at(&r->scenario, SC_SWA, t, &M.hint_scenario);
+        vx_target = table_at(&r->scenario, SC_VX_TARGET, t, &M.hint_scenario);
+        speed_control = table_at(&r->scenario, SC_SPEED_CONTROL, t, &M.hint_scenario);
+        brake = table_at(&r->scenario, SC_BRAKE, t, &M.hint_scenario);
+    }
+
+    if (speed_control >= 0.5) {
+        double e = vx_target - R(vx);
+        double integ = M.speed_integral + e * h;
+        u = R(speed_kp) * e + R(speed_ki) * integ;
+        /* conditional integration: no wind-up while saturated */
+        if (!((u > umax && e > 0.0) || (u < umin && e < 0.0))) M.speed_integral = integ;
+        u = vs_clamp(R(speed_kp) * e + R(speed_ki) * M.speed_integral, umin, umax);
+    }
+    R(drive_torque) = u > 0.0 ? u : 0.0;
+    R(brake_demand) = brake + (u < 0.0 ? -u : 0.0);
+    R(vx_target) = vx_target;
+
+    if (I(steering_mode) == 1) {
+        path_steering(c, h);
+        R(steering_wheel_angle) = M.swa;
+    } else {
+        R(steering_wheel_angle) = swa;
+        R(path_lateral_error) = 0.0;
+    }
+
+    s_front = M.distance;
+    s_rear = M.distance - R(wheelbase);
+    R(distance) = s_front;
+    if (r->road.nrows > 0) {
+        R(road_height_fl) = table_at(&r->road, RD_HEIGHT_L, s_front, &M.hint_front);
+        R(road_height_fr) = table_at(&r->road, RD_HEIGHT_R, s_front, &M.hint_front);
+        R(friction_fl) = table_at(&r->road, RD_MU_L, s_front, &M.hint_front);
+        R(friction_fr) = table_at(&r->road, RD_MU_R, s_front, &M.hint_front);
+        R(road_height_rl) = table_at(&r->road, RD_HEIGHT_L, s_rear, &M.hint_rear);
+        R(road_height_rr) = table_at(&r->road, RD_HEIGHT_R, s_rear, &M.hint_rear);
+        R(friction_rl) = table_at(&r->road, RD_MU_L, s_rear, &M.hint_rear);
+        R(friction_rr) = table_at(&r->road, RD_MU_R, s_rear, &M.hint_rear);
+    } else {
+        R(road_height_fl) = R(road_height_fr) = R(road_height_rl) = R(road_height_rr) = 0.0;
+        R(friction_fl) = R(friction_fr) = R(friction_rl) = R(friction_rr) = 1.0;
+    }
+}
+
+fmi2Status model_initialize(VsInstance *c)
+{
+    fmi2Status s = check_parameters(c);
+    if (s != fmi2OK) return s;
+    model_release(c);
+    s = load_tables(c);
+    if (s != fmi2OK) return s;
+    memset(&M, 0, sizeof M);
+    M.distance = R(initial_distance);
+    M.path_seg = -1;
+    M.target_seg = -1;
+    update(c, c->st.time, 0.0);
+    return fmi2OK;
+}
+
+fmi2Status model_do_step(VsInstance *c, fmi2Real h)
+{
+    update(c, c->st.time + h, h);
+    return fmi2OK;
+}
+
+void model_release(VsInstance *c)
+{
+    drv_csv_free(&c->res.scenario);
+    drv_csv_free(&c->res.path);
+    drv_csv_free(&c->res.road);
+    free(c->res.path_s);
+    c->res.path_s = NULL;
+}

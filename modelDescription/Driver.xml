@@ -1,0 +1,48 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="Driver"
+  description="Scenario playback (steering, speed target, brake) with a PI speed controller, an optional pure-pursuit path follower, and the road profile and friction under each wheel by distance travelled"
+  author="vsensor" version="0.1.0">
+  <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>
+  <ModelVariables>
+    <!-- inputs: from the vehicle -->
+    <ScalarVariable name="vx" causality="input" description="Longitudinal speed of the car (integrated to the distance travelled; fed back to the speed controller)"><Real unit="m/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="x" causality="input" description="Position of the car in the ground frame, x (path follower)"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="y" causality="input" description="Position of the car in the ground frame, y (path follower)"><Real unit="m" start="0"/></ScalarVariable>
+    <ScalarVariable name="yaw" causality="input" description="Heading of the car, from the ground x axis, positive to the left (path follower)"><Real unit="rad" start="0"/></ScalarVariable>
+    <!-- outputs: to the vehicle -->
+    <ScalarVariable name="steering_wheel_angle" causality="output" description="Steering-wheel angle, positive to the left"><Real unit="rad"/></ScalarVariable>
+    <ScalarVariable name="drive_torque" causality="output" description="Drive torque demand on the front axle, total, from the speed controller (0 while coasting)"><Real unit="N.m"/></ScalarVariable>
+    <ScalarVariable name="brake_demand" causality="output" description="Total driver brake torque: the scenario's brake_demand plus the speed controller's braking"><Real unit="N.m"/></ScalarVariable>
+    <ScalarVariable name="road_height_fl" causality="output" description="Road height under the front left wheel (left track at the distance travelled)"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="road_height_fr" causality="output" description="Road height under the front right wheel (right track at the distance travelled)"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="road_height_rl" causality="output" description="Road height under the rear left wheel (left track one wheelbase behind)"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="road_height_rr" causality="output" description="Road height under the rear right wheel (right track one wheelbase behind)"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="friction_fl" causality="output" description="Tyre-road friction coefficient under the front left wheel"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="friction_fr" causality="output" description="Tyre-road friction coefficient under the front right wheel"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="friction_rl" causality="output" description="Tyre-road friction coefficient under the rear left wheel"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="friction_rr" causality="output" description="Tyre-road friction coefficient under the rear right wheel"><Real unit="1"/></ScalarVariable>
+    <!-- outputs: for logging and metrics -->
+    <ScalarVariable name="distance" causality="output" description="Distance travelled by the front axle (initial_distance plus the integral of vx)"><Real unit="m"/></ScalarVariable>
+    <ScalarVariable name="vx_target" causality="output" description="Speed target of the scenario at this time"><Real unit="m/s"/></ScalarVariable>
+    <ScalarVariable name="path_lateral_error" causality="output" description="Lateral distance of the car from the reference path, positive when the car is left of it (0 in open-loop steering)"><Real unit="m"/></ScalarVariable>
+    <!-- parameters: tables -->
+    <ScalarVariable name="scenario_file" causality="parameter" variability="fixed" description="scenario.csv (time,steering_wheel_angle,vx_target,speed_control,brake_demand): absolute path, or relative to the FMU's resources folder; empty: straight ahead, no speed target (coast), no braking"><String start=""/></ScalarVariable>
+    <ScalarVariable name="path_file" causality="parameter" variability="fixed" description="path.csv (x,y) reference path for steering_mode 1: absolute path, or relative to the FMU's resources folder"><String start=""/></ScalarVariable>
+    <ScalarVariable name="road_file" causality="parameter" variability="fixed" description="road.csv (distance,height_left,height_right,friction_left,friction_right): absolute path, or relative to the FMU's resources folder; empty: flat road, friction 1"><String start=""/></ScalarVariable>
+    <!-- parameters: steering -->
+    <ScalarVariable name="steering_mode" causality="parameter" variability="fixed" description="0 open loop: steering_wheel_angle from the scenario table; 1 path follower: pure pursuit on path_file"><Integer start="0"/></ScalarVariable>
+    <ScalarVariable name="preview_distance" causality="parameter" variability="fixed" description="Path follower: look-ahead distance at standstill (the look-ahead is preview_distance + preview_time * vx)"><Real unit="m" start="3"/></ScalarVariable>
+    <ScalarVariable name="preview_time" causality="parameter" variability="fixed" description="Path follower: look-ahead time (look-ahead distance grows with speed)"><Real unit="s" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="steering_ratio" causality="parameter" variability="fixed" description="Steering-wheel angle over road-wheel angle (path follower)"><Real unit="1" start="15"/></ScalarVariable>
+    <ScalarVariable name="wheelbase" causality="parameter" variability="fixed" description="Wheelbase: the rear wheels see the road this far behind the front ones; pure-pursuit geometry"><Real unit="m" start="2.6"/></ScalarVariable>
+    <ScalarVariable name="max_steering_wheel_angle" causality="parameter" variability="fixed" description="Path follower: limit of the steering-wheel angle"><Real unit="rad" start="9.42477796076938" displayUnit="deg"/></ScalarVariable>
+    <ScalarVariable name="max_steering_wheel_rate" causality="parameter" variability="fixed" description="Path follower: limit of the steering-wheel rate"><Real unit="rad/s" start="17.453292519943297" displayUnit="deg/s"/></ScalarVariable>
+    <!-- parameters: speed controller -->
+    <ScalarVariable name="speed_kp" causality="parameter" variability="fixed" description="Speed controller: proportional gain, drive torque per speed error [N.m/(m/s)]"><Real start="800"/></ScalarVariable>
+    <ScalarVariable name="speed_ki" causality="parameter" variability="fixed" description="Speed controller: integral gain, drive torque per integrated speed error [N.m/m]"><Real unit="N" start="150"/></ScalarVariable>
+    <ScalarVariable name="drive_torque_max" causality="parameter" variability="fixed" description="Speed controller: largest drive torque (front axle total)"><Real unit="N.m" start="2000"/></ScalarVariable>
+    <ScalarVariable name="speed_control_brakes" causality="parameter" variability="fixed" description="Speed controller: true, a negative torque demand becomes brake torque added to the scenario's brake_demand (up to speed_brake_max); false, the demand is clipped at zero drive torque and the scenario alone brakes"><Boolean start="true"/></ScalarVariable>
+    <ScalarVariable name="speed_brake_max" causality="parameter" variability="fixed" description="Speed controller: largest brake torque it may demand (total)"><Real unit="N.m" start="3000"/></ScalarVariable>
+    <ScalarVariable name="initial_distance" causality="parameter" variability="fixed" description="Distance travelled at the start time (where the front wheels stand on the road table)"><Real unit="m" start="0"/></ScalarVariable>
+  </ModelVariables>
+</fmiModelDescription>
