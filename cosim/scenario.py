@@ -128,7 +128,7 @@ def _check_table(where: str, df: object, units: Mapping[str, str]) -> pd.DataFra
     bad = ~np.isfinite(values)
     if bad.any():
         row, col = np.argwhere(bad)[0]
-        raise ScenarioError(f"{where}.{out.columns[col]}: non-finite value {values[row, col]!r} at row {row}")
+        raise ScenarioError(f"{where}.{out.columns[col]}: non-finite value {float(values[row, col])!r} at row {row}")
     given = dict(df.attrs.get("units", {}))
     for column, unit in given.items():
         if column in units and unit != units[column]:
@@ -142,7 +142,8 @@ def _check_increasing(where: str, values: np.ndarray) -> None:
     if (step <= 0).any():
         i = int(np.flatnonzero(step <= 0)[0])
         raise ScenarioError(
-            f"{where}: must be strictly increasing; row {i + 1} ({values[i + 1]!r}) follows {values[i]!r}"
+            f"{where}: must be strictly increasing; row {i + 1} ({float(values[i + 1])!r}) "
+            f"follows {float(values[i])!r}"
         )
 
 
@@ -150,7 +151,8 @@ def _check_range(where: str, values: np.ndarray, low: float, high: float = math.
     bad = (values < low) | (values > high)
     if bad.any():
         i = int(np.flatnonzero(bad)[0])
-        raise ScenarioError(f"{where}: value {values[i]!r} at row {i} outside [{low}, {high}]")
+        bound = f"below {low}" if values[i] < low else f"above {high}"
+        raise ScenarioError(f"{where}: value {float(values[i])!r} at row {i} is {bound}")
 
 
 @dataclass(frozen=True, eq=False)

@@ -15,6 +15,7 @@ from typing import ClassVar
 
 import numpy as np
 import pandas as pd
+from scipy import optimize
 
 from ._signals import signals
 
@@ -62,12 +63,27 @@ class LaneChangeCourse:
         """x of the course exit [m]."""
         return self.gates[-1].x_end
 
-    def centre_line(self, x: np.ndarray) -> np.ndarray:
-        """Reference y [m] at x [m]: lane centres joined across the transitions by a quintic blend."""
-        lane1, lane3, lane5 = self.gates
-        up = smoothstep((x - lane1.x_end) / (lane3.x_start - lane1.x_end))
-        down = smoothstep((x - lane3.x_end) / (lane5.x_start - lane3.x_end))
-        return lane1.centre + (lane3.centre - lane1.centre) * up + (lane5.centre - lane3.centre) * down
+    def centre_line(self, x: np.ndarray, margin: float = 0.5) -> np.ndarray:
+        """Reference y [m] at x [m]: the lane centres joined by quintic blends (C2: curvature continuous).
+
+        Each blend is centred on its transition section and reaches ``margin`` (a fraction) of the
+        way into the lanes' slack (lane half-width less half the vehicle width) where the coned
+        sections begin and end, so it is longer, and gentler, than the free section alone.
+        """
+        y = np.full_like(np.asarray(x, dtype=float), self.gates[0].centre)
+        for a, b in zip(self.gates[:-1], self.gates[1:]):
+            jump = b.centre - a.centre
+            slack = margin * 0.5 * (min(a.width, b.width) - self.vehicle_width)
+            gap = b.x_start - a.x_end
+            s_edge = _inverse_smoothstep(slack / abs(jump)) if slack > 0 else 0.0
+            overlap = s_edge * gap / (1.0 - 2.0 * s_edge)
+            y = y + jump * smoothstep((x - a.x_end + overlap) / (gap + 2.0 * overlap))
+        return y
+
+
+def _inverse_smoothstep(value: float) -> float:
+    """s in [0, 0.5] with smoothstep(s) = value (value in [0, 0.5])."""
+    return float(optimize.brentq(lambda s: float(smoothstep(np.array(s))) - value, 0.0, 0.5))
 
 
 def iso3888_2_course(vehicle_width: float = 1.75, entry: float = 30.0) -> LaneChangeCourse:
