@@ -1,0 +1,253 @@
+/* EspController: yaw stability control with a monitored yaw-rate sensor.
+ *
+ * Vehicle speed v from the rear (non-driven) wheel speeds times the rolling
+ * radius: their mean, or their maximum while braking (brake_demand above
+ * braking_threshold or stability braking), so that one locking wheel does not
+ * pull the estimate down.
+ *
+ * Reference yaw rate r_ref = v delta / (L + K_us v^2), delta = steering-wheel
+ * angle / steering_ratio, limited to +-mu_estimate g / v.
+ *
+ * Yaw-moment control on e = r_ref - r (r = yaw_rate_used): active above
+ * min_speed once |e| > activation_threshold, inactive again when |e| <
+ * deactivation_threshold; while active M_z = yaw_kp e_db + yaw_ki integral(e_db),
+ * e_db = sign(e) max(|e| - dead_band, 0), limited to +-yaw_moment_max (the
+ * integral does not wind up while limited, and is reset on deactivation).
+ * M_z > 0 (to the left) brakes a left wheel, M_z < 0 a right one; the front
+ * wheel when the car oversteers (e r < 0: it yaws more than the reference, or
+ * against it), the rear one when it understeers.  Brake force 2 |M_z| / track,
+ * torque = force * rolling_radius, added to the driver's demand split by
+ * brake_balance, each wheel limited to brake_torque_max.
+ *
+ * Sensor monitor, conditions on yaw_rate_sensor (fault_code bits):
+ *   1 not finite, or |r| >= sensor_range;
+ *   2 stuck: within stuck_tolerance of one value while the reference signal
+ *     moved over more than stuck_excitation;
+ *   4 residual: |r - reference| > residual_threshold;
+ * (2 and 4 above monitor_min_speed only); the reference is chosen by
+ * monitor_reference: the virtual sensor, the rear-wheel kinematic yaw rate or
+ * ay / v.  Any condition counts an up/down counter up, none counts it down;
+ * sensor_fault rises when it reaches debounce_time and falls when it is back
+ * at 0.  With yaw_rate_source 2, the first sensor_fault latches limp_home and
+ * the controller uses yaw_rate_virtual from then on, until monitor_reset (or
+ * fmi2Reset).
+ *
+ * NaN: the FMI layer refuses non-finite values in fmi2SetReal (fmi2Error), so
+ * a master cannot forward a FaultInjector's NaN into this FMU; the monitor
+ * nevertheless treats a non-finite reading as out of range and the controller
+ * keeps the last finite value, so nothing NaN reaches the outputs.
+ *
+ * Outputs at a communication point come from the inputs held over the step
+ * just taken. */
+#include <math.h>
+#include "vs_fmu.h"
+#include "vs_numerics.h"
+
+#define GRAVITY 9.80665
+
+static double finite_or(double v, double fallback)
+{
+    return isfinite(v) ? v : fallback;
+}
+
+static fmi2Status check_parameters(VsInstance *c)
+{
+    static const struct { const char *name; int vr; } positive[] = {
+        {"steering_ratio", VR_steering_ratio}, {"wheelbase", VR_wheelbase},
+        {"track", VR_track}, {"track_rear", VR_track_rear},
+        {"rolling_radius", VR_rolling_radius}, {"mu_estimate", VR_mu_estimate},
+        {"sensor_range", VR_sensor_range}, {"residual_threshold", VR_residual_threshold},
+        {"stuck_excitation", VR_stuck_excitation}, {"debounce_time", VR_debounce_time},
+    };
+    static const struct { const char *name; int vr; } non_negative[] = {
+        {"understeer_gradient", VR_understeer_gradient}, {"yaw_kp", VR_yaw_kp},
+        {"yaw_ki", VR_yaw_ki}, {"dead_band", VR_dead_band},
+        {"activation_threshold", VR_activation_threshold},
+        {"deactivation_threshold", VR_deactivation_threshold}, {"min_speed", VR_min_speed},
+        {"yaw_moment_max", VR_yaw_moment_max}, {"brake_torque_max", VR_brake_torque_max},
+        {"braking_threshold", VR_braking_threshold}, {"stuck_tolerance", VR_stuck_tolerance},
+        {"monitor_min_speed", VR_monitor_min_speed},
+    };
+    size_t k;
+    for (k = 0; k < sizeof positive / sizeof positive[0]; k++)
+        if (!(c->st.r[positive[k].vr] > 0.0))
+            return vs_error(c, "parameter %s = %g must be > 0", positive[k].name,
+                            c->st.r[positive[k].vr]);
+    for (k = 0; k < sizeof non_negative / sizeof non_negative[0]; k++)
+        if (!(c->st.r[non_negative[k].vr] >= 0.0))
+            return vs_error(c, "parameter %s = %g must be >= 0", non_negative[k].name,
+                            c->st.r[non_negative[k].vr]);
+    if (R(deactivation_threshold) > R(activation_threshold))
+        return vs_error(c, "parameter deactivation_threshold = %g must not exceed "
+                        "activation_threshold = %g", R(deactivation_threshold),
+                        R(activation_threshold));
+    if (!(R(brake_balance) >= 0.0 && R(brake_balance) <= 1.0))
+        return vs_error(c, "parameter brake_balance = %g must lie in [0, 1]", R(brake_balance));
+    if (I(yaw_rate_source) < 0 || I(yaw_rate_source) > 2)
+        return vs_error(c, "parameter yaw_rate_source = %d is not 0 (sensor), 1 (virtual) or 2 "
+                        "(auto)", (int)I(yaw_rate_source));
+    if (I(monitor_reference) < 0 || I(monitor_reference) > 2)
+        return vs_error(c, "parameter monitor_reference = %d is not 0 (virtual sensor), 1 "
+                        "(kinematic) or 2 (ay / v)", (int)I(monitor_reference));
+    return fmi2OK;
+}
+
+/* Yaw-rate sensor monitor over the step h (h = 0 at initialisation). */
+static void monitor(VsInstance *c, double h, double v, double r_kin)
+{
+    double raw = R(yaw_rate_sensor), ref, residual;
+    int code = 0;
+
+    switch (I(monitor_reference)) {
+    case 1: ref = r_kin; break;
+    case 2: ref = finite_or(R(ay_sensor), 0.0) / (v > 0.1 ? v : 0.1); break;
+    default: ref = M.last_virtual; break;
+    }
+    residual = M.last_sensor - ref;
+    R(yaw_rate_residual) = residual;
+
+    if (B(monitor_reset)) {
+        M.debounce = 0.0;
+        M.fault = 0;
+        M.latched = 0;
+        M.anchored = 0;
+    }
+    if (!isfinite(raw) || fabs(raw) >= R(sensor_range)) code |= ESP_FAULT_RANGE;
+    if (v > R(monitor_min_speed) && !(code & ESP_FAULT_RANGE)) {
+        if (!M.anchored || fabs(raw - M.stuck_anchor) > R(stuck_tolerance)) {
+            M.stuck_anchor = raw;
+            M.ref_min = M.ref_max = ref;
+            M.anchored = 1;
+        } else {
+            if (ref < M.ref_min) M.ref_min = ref;
+            if (ref > M.ref_max) M.ref_max = ref;
+            if (M.ref_max - M.ref_min > R(stuck_excitation)) code |= ESP_FAULT_STUCK;
+        }
+        if (fabs(residual) > R(residual_threshold)) code |= ESP_FAULT_RESIDUAL;
+    } else {
+        M.anchored = 0;
+    }
+    if (B(monitor_reset)) code = 0;
+
+    M.debounce = vs_clamp(M.debounce + (code ? h : -h), 0.0, R(debounce_time));
+    if (M.debounce >= R(debounce_time)) M.fault = 1;
+    else if (M.debounce <= 0.0) M.fault = 0;
+    if (M.fault && I(yaw_rate_source) == 2) M.latched = 1;
+
+    I(fault_code) = code;
+    B(sensor_fault) = M.fault ? fmi2True : fmi2False;
+    B(limp_home) = M.latched ? fmi2True : fmi2False;
+}
+
+static double wheel(double w)
+{
+    return finite_or(w, 0.0);
+}
+
+/* Outputs after a step h (h = 0 at initialisation). */
+static void update(VsInstance *c, double h)
+{
+    double radius = R(rolling_radius), driver = finite_or(R(brake_demand), 0.0);
+    double wrl = wheel(R(wheel_speed_rl)), wrr = wheel(R(wheel_speed_rr));
+    double v, r_kin, delta, r_ref, limit, r, e, mz = 0.0, dt_stab, tq[4];
+    int braking, k;
+
+    if (isfinite(R(yaw_rate_sensor))) M.last_sensor = R(yaw_rate_sensor);
+    if (isfinite(R(yaw_rate_virtual))) M.last_virtual = R(yaw_rate_virtual);
+
+    /* vehicle speed and kinematic yaw rate from the rear wheels */
+    braking = driver > R(braking_threshold) || M.stability_braking;
+    v = radius * (braking ? (wrl > wrr ? wrl : wrr) : 0.5 * (wrl + wrr));
+    if (v < 0.0) v = 0.0;
+    r_kin = radius * (wrr - wrl) / R(track_rear);
+    R(vehicle_speed) = v;
+    R(yaw_rate_kinematic) = r_kin;
+
+    monitor(c, h, v, r_kin);
+
+    /* reference yaw rate */
+    delta = finite_or(R(steering_wheel_angle), 0.0) / R(steering_ratio);
+    r_ref = v * delta / (R(wheelbase) + R(understeer_gradient) * v * v);
+    limit = R(mu_estimate) * GRAVITY / (v > 1.0 ? v : 1.0);
+    r_ref = vs_clamp(r_ref, -limit, limit);
+    R(yaw_rate_reference) = r_ref;
+
+    /* yaw rate used */
+    switch (I(yaw_rate_source)) {
+    case 1: r = M.last_virtual; break;
+    case 2: r = M.latched ? M.last_virtual : M.last_sensor; break;
+    default: r = M.last_sensor; break;
+    }
+    R(yaw_rate_used) = r;
+    if (M.latched != M.last_limp_home) {   /* a new yaw-rate source: restart the controller */
+        M.active = 0;
+        M.integral = 0.0;
+        M.last_limp_home = M.latched;
+    }
+
+    /* yaw-moment controller with hysteresis and dead band */
+    e = r_ref - r;
+    if (B(enabled) && v >= R(min_speed)) {
+        if (!M.active && fabs(e) > R(activation_threshold)) M.active = 1;
+        else if (M.active && fabs(e) < R(deactivation_threshold)) M.active = 0;
+    } else {
+        M.active = 0;
+    }
+    if (M.active) {
+        double edb = e > 0.0 ? fmax(e - R(dead_band), 0.0) : fmin(e + R(dead_band), 0.0);
+        double integ = M.integral + edb * h, mmax = R(yaw_moment_max);
+        double u = R(yaw_kp) * edb + R(yaw_ki) * integ;
+        if (!((u > mmax && edb > 0.0) || (u < -mmax && edb < 0.0))) M.integral = integ;
+        mz = vs_clamp(R(yaw_kp) * edb + R(yaw_ki) * M.integral, -mmax, mmax);
+    } else {
+        M.integral = 0.0;
+    }
+    R(yaw_moment_demand) = mz;
+    B(esp_active) = M.active ? fmi2True : fmi2False;
+
+    /* driver's demand plus differential braking */
+    tq[0] = tq[1] = 0.5 * R(brake_balance) * (driver > 0.0 ? driver : 0.0);
+    tq[2] = tq[3] = 0.5 * (1.0 - R(brake_balance)) * (driver > 0.0 ? driver : 0.0);
+    dt_stab = 2.0 * fabs(mz) / R(track) * radius;
+    if (dt_stab > 0.0) {
+        int oversteer = e * r < 0.0;
+        int left = mz > 0.0;
+        tq[oversteer ? (left ? 0 : 1) : (left ? 2 : 3)] += dt_stab;
+    }
+    M.stability_braking = dt_stab > 0.0;
+    for (k = 0; k < 4; k++) tq[k] = vs_clamp(tq[k], 0.0, R(brake_torque_max));
+    R(brake_torque_fl) = tq[0];
+    R(brake_torque_fr) = tq[1];
+    R(brake_torque_rl) = tq[2];
+    R(brake_torque_rr) = tq[3];
+}
+
+fmi2Status model_initialize(VsInstance *c)
+{
+    fmi2Status s = check_parameters(c);
+    if (s != fmi2OK) return s;
+    M.active = 0;
+    M.integral = 0.0;
+    M.stability_braking = 0;
+    M.last_limp_home = 0;
+    M.last_sensor = 0.0;
+    M.last_virtual = 0.0;
+    M.debounce = 0.0;
+    M.fault = 0;
+    M.latched = 0;
+    M.anchored = 0;
+    M.stuck_anchor = M.ref_min = M.ref_max = 0.0;
+    update(c, 0.0);
+    return fmi2OK;
+}
+
+fmi2Status model_do_step(VsInstance *c, fmi2Real h)
+{
+    update(c, h);
+    return fmi2OK;
+}
+
+void model_release(VsInstance *c)
+{
+    (void)c;
+}

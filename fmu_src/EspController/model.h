@@ -1,0 +1,37 @@
+/* EspController: the model's data (see vs_fmu.h for the contract). */
+#ifndef ESP_CONTROLLER_MODEL_H
+#define ESP_CONTROLLER_MODEL_H
+
+#if defined(__GNUC__)
+#pragma GCC visibility push(hidden)
+#endif
+
+/* Bits of the fault_code output. */
+enum { ESP_FAULT_RANGE = 1, ESP_FAULT_STUCK = 2, ESP_FAULT_RESIDUAL = 4 };
+
+typedef struct {
+    /* yaw-moment controller */
+    int active;               /* hysteresis state */
+    double integral;          /* integral of the yaw-rate error beyond the dead band, rad */
+    int stability_braking;    /* a wheel was braked by the controller at the last update */
+    int last_limp_home;       /* limp_home at the last update (controller reset on the switch) */
+    /* last finite inputs (the FMI layer refuses NaN, but a model never trusts its inputs) */
+    double last_sensor, last_virtual;
+    /* sensor monitor */
+    double debounce;          /* up/down counter, s, in [0, debounce_time] */
+    int fault;                /* debounced fault */
+    int latched;              /* limp-home latch */
+    double stuck_anchor;      /* sensor value the stuck check compares with */
+    double ref_min, ref_max;  /* range of the reference signal since the anchor was set */
+    int anchored;
+} ModelState;
+
+typedef struct {
+    int unused;
+} ModelResources;
+
+#if defined(__GNUC__)
+#pragma GCC visibility pop
+#endif
+
+#endif

@@ -1,0 +1,64 @@
+<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="EspController"
+  description="Yaw stability control (ESP): reference yaw rate from a single-track model, PI yaw-moment control with a dead band and activation hysteresis, differential braking, and a yaw-rate sensor monitor with limp-home on the virtual sensor"
+  author="vsensor" version="0.1.0">
+  <DefaultExperiment startTime="0" stopTime="10" stepSize="0.002"/>
+  <ModelVariables>
+    <!-- inputs -->
+    <ScalarVariable name="steering_wheel_angle" causality="input" description="Steering-wheel angle, positive to the left"><Real unit="rad" start="0"/></ScalarVariable>
+    <ScalarVariable name="wheel_speed_fl" causality="input" description="Wheel speed, front left"><Real unit="rad/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="wheel_speed_fr" causality="input" description="Wheel speed, front right"><Real unit="rad/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="wheel_speed_rl" causality="input" description="Wheel speed, rear left"><Real unit="rad/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="wheel_speed_rr" causality="input" description="Wheel speed, rear right"><Real unit="rad/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="yaw_rate_sensor" causality="input" description="Yaw rate measured by the yaw-rate sensor, positive to the left"><Real unit="rad/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="yaw_rate_virtual" causality="input" description="Yaw rate from the virtual sensor (YawRateObserver)"><Real unit="rad/s" start="0"/></ScalarVariable>
+    <ScalarVariable name="ay_sensor" causality="input" description="Lateral acceleration at the centre of gravity (monitor reference 2: yaw rate ay / v)"><Real unit="m/s2" start="0"/></ScalarVariable>
+    <ScalarVariable name="brake_demand" causality="input" description="Total driver brake torque"><Real unit="N.m" start="0"/></ScalarVariable>
+    <ScalarVariable name="monitor_reset" causality="input" description="While true, the sensor monitor is reset and the limp-home latch released"><Boolean start="false"/></ScalarVariable>
+    <!-- outputs -->
+    <ScalarVariable name="brake_torque_fl" causality="output" description="Brake torque, front left: the driver's demand split by brake_balance plus stability braking"><Real unit="N.m"/></ScalarVariable>
+    <ScalarVariable name="brake_torque_fr" causality="output" description="Brake torque, front right"><Real unit="N.m"/></ScalarVariable>
+    <ScalarVariable name="brake_torque_rl" causality="output" description="Brake torque, rear left"><Real unit="N.m"/></ScalarVariable>
+    <ScalarVariable name="brake_torque_rr" causality="output" description="Brake torque, rear right"><Real unit="N.m"/></ScalarVariable>
+    <ScalarVariable name="yaw_moment_demand" causality="output" description="Corrective yaw moment demanded, positive to the left (0 while the controller is not active)"><Real unit="N.m"/></ScalarVariable>
+    <ScalarVariable name="yaw_rate_reference" causality="output" description="Reference yaw rate v delta / (L + K_us v^2), limited to +-mu_estimate g / v"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="yaw_rate_used" causality="output" description="Yaw rate the controller uses: the sensor, the virtual sensor, or (yaw_rate_source 2) the sensor until limp_home"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="esp_active" causality="output" description="True while the yaw-moment controller is active (stability braking)"><Boolean/></ScalarVariable>
+    <ScalarVariable name="sensor_fault" causality="output" description="True while the monitor finds the yaw-rate sensor faulty (debounced; clears when the fault goes away)"><Boolean/></ScalarVariable>
+    <ScalarVariable name="limp_home" causality="output" description="Latched with yaw_rate_source 2 when sensor_fault first rises: yaw_rate_used is then the virtual sensor until monitor_reset or fmi2Reset"><Boolean/></ScalarVariable>
+    <ScalarVariable name="vehicle_speed" causality="output" description="Vehicle speed estimated from the rear (non-driven) wheel speeds: their mean, or their maximum while braking"><Real unit="m/s"/></ScalarVariable>
+    <ScalarVariable name="yaw_rate_kinematic" causality="output" description="Kinematic yaw rate from the rear wheels, rolling_radius (w_rr - w_rl) / track_rear"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="yaw_rate_residual" causality="output" description="Yaw-rate sensor minus the monitor's reference signal (see monitor_reference)"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="fault_code" causality="output" description="Conditions the monitor currently sees, a sum of: 1 not finite or out of range, 2 stuck, 4 residual beyond the threshold"><Integer/></ScalarVariable>
+    <!-- parameters: function -->
+    <ScalarVariable name="enabled" causality="parameter" variability="fixed" description="Stability control on; false: the brake torques are the driver's demand only (the monitor still runs)"><Boolean start="true"/></ScalarVariable>
+    <ScalarVariable name="yaw_rate_source" causality="parameter" variability="fixed" description="Yaw rate for the controller: 0 the sensor, 1 the virtual sensor, 2 auto: the sensor, falling back (latched limp_home) to the virtual sensor when the monitor declares the sensor faulty"><Integer start="0"/></ScalarVariable>
+    <!-- parameters: vehicle -->
+    <ScalarVariable name="steering_ratio" causality="parameter" variability="fixed" description="Steering-wheel angle over road-wheel angle"><Real unit="1" start="15"/></ScalarVariable>
+    <ScalarVariable name="wheelbase" causality="parameter" variability="fixed" description="Wheelbase L of the reference model"><Real unit="m" start="2.6"/></ScalarVariable>
+    <ScalarVariable name="track" causality="parameter" variability="fixed" description="Track width: lever arm t/2 of a braked wheel's force about the centre of gravity"><Real unit="m" start="1.5"/></ScalarVariable>
+    <ScalarVariable name="track_rear" causality="parameter" variability="fixed" description="Rear track width, for the kinematic yaw rate"><Real unit="m" start="1.48"/></ScalarVariable>
+    <ScalarVariable name="understeer_gradient" causality="parameter" variability="fixed" description="Understeer gradient K_us of the reference model [rad/(m/s2)]; the default is m/L (lr/C_f - lf/C_r) of the VehiclePlant defaults"><Real start="0.0029"/></ScalarVariable>
+    <ScalarVariable name="rolling_radius" causality="parameter" variability="fixed" description="Effective rolling radius of the wheels (speed and kinematic yaw rate from wheel speeds; brake torque from brake force)"><Real unit="m" start="0.3"/></ScalarVariable>
+    <ScalarVariable name="mu_estimate" causality="parameter" variability="fixed" description="Tyre-road friction assumed by the reference model: |yaw_rate_reference| is limited to mu_estimate g / v"><Real unit="1" start="1"/></ScalarVariable>
+    <!-- parameters: controller -->
+    <ScalarVariable name="yaw_kp" causality="parameter" variability="fixed" description="Yaw-moment controller: proportional gain on the yaw-rate error beyond the dead band"><Real unit="N.m.s/rad" start="10000"/></ScalarVariable>
+    <ScalarVariable name="yaw_ki" causality="parameter" variability="fixed" description="Yaw-moment controller: integral gain (the integral is reset when the controller deactivates)"><Real unit="N.m/rad" start="20000"/></ScalarVariable>
+    <ScalarVariable name="dead_band" causality="parameter" variability="fixed" description="Yaw-rate error ignored by the controller: it acts on sign(e) max(|e| - dead_band, 0)"><Real unit="rad/s" start="0.035" displayUnit="deg/s"/></ScalarVariable>
+    <ScalarVariable name="activation_threshold" causality="parameter" variability="fixed" description="The controller activates when |yaw-rate error| exceeds this"><Real unit="rad/s" start="0.05" displayUnit="deg/s"/></ScalarVariable>
+    <ScalarVariable name="deactivation_threshold" causality="parameter" variability="fixed" description="The controller deactivates when |yaw-rate error| falls below this (hysteresis: at most activation_threshold)"><Real unit="rad/s" start="0.035" displayUnit="deg/s"/></ScalarVariable>
+    <ScalarVariable name="min_speed" causality="parameter" variability="fixed" description="No stability braking below this vehicle speed"><Real unit="m/s" start="5"/></ScalarVariable>
+    <ScalarVariable name="yaw_moment_max" causality="parameter" variability="fixed" description="Largest corrective yaw moment"><Real unit="N.m" start="5000"/></ScalarVariable>
+    <ScalarVariable name="brake_torque_max" causality="parameter" variability="fixed" description="Largest brake torque on one wheel (driver plus stability braking)"><Real unit="N.m" start="3000"/></ScalarVariable>
+    <ScalarVariable name="brake_balance" causality="parameter" variability="fixed" description="Share of the driver's brake demand on the front axle (split equally left and right)"><Real unit="1" start="0.65"/></ScalarVariable>
+    <ScalarVariable name="braking_threshold" causality="parameter" variability="fixed" description="Driver brake demand above which the car counts as braking (vehicle speed from the faster rear wheel)"><Real unit="N.m" start="10"/></ScalarVariable>
+    <!-- parameters: sensor monitor -->
+    <ScalarVariable name="monitor_reference" causality="parameter" variability="fixed" description="Signal the yaw-rate sensor is compared with: 0 yaw_rate_virtual, 1 the kinematic yaw rate from the rear wheels, 2 ay_sensor / v"><Integer start="0"/></ScalarVariable>
+    <ScalarVariable name="sensor_range" causality="parameter" variability="fixed" description="A yaw-rate sensor reading with |r| at or beyond this counts as out of range (the sensor's measuring range)"><Real unit="rad/s" start="5.235987755982989" displayUnit="deg/s"/></ScalarVariable>
+    <ScalarVariable name="residual_threshold" causality="parameter" variability="fixed" description="Monitor: |sensor - reference| beyond this counts as a residual fault"><Real unit="rad/s" start="0.1" displayUnit="deg/s"/></ScalarVariable>
+    <ScalarVariable name="stuck_tolerance" causality="parameter" variability="fixed" description="Monitor: the sensor counts as stuck while it stays within this of one value..."><Real unit="rad/s" start="0.001" displayUnit="deg/s"/></ScalarVariable>
+    <ScalarVariable name="stuck_excitation" causality="parameter" variability="fixed" description="...while the reference signal moves over a range wider than this"><Real unit="rad/s" start="0.05" displayUnit="deg/s"/></ScalarVariable>
+    <ScalarVariable name="debounce_time" causality="parameter" variability="fixed" description="Monitor: a condition must persist this long to raise sensor_fault (up/down counter: time with the condition counts up, time without it counts down)"><Real unit="s" start="0.2"/></ScalarVariable>
+    <ScalarVariable name="monitor_min_speed" causality="parameter" variability="fixed" description="Monitor: the stuck and residual checks run above this vehicle speed only (the range check always)"><Real unit="m/s" start="3"/></ScalarVariable>
+  </ModelVariables>
+</fmiModelDescription>

@@ -1,0 +1,215 @@
+"""EspController.fmu loaded with fmpy, open loop with prescribed inputs: the reference yaw rate
+against the formula, differential braking side and sign, dead band and hysteresis, the speed
+estimate, and the sensor monitor with limp-home on the virtual sensor."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.validation import validate_fmu
+
+from vsensor.cosim.build import build_fmu
+
+H = 0.002
+R_WHEEL, L, K_US, RATIO, TRACK = 0.3, 2.6, 0.0029, 15.0, 1.5
+KP, KI, DEAD_BAND = 10000.0, 20000.0, 0.035
+G = 9.80665
+WHEELS = ("fl", "fr", "rl", "rr")
+INPUTS = ("steering_wheel_angle", "yaw_rate_sensor", "yaw_rate_virtual", "ay_sensor", "brake_demand",
+          "monitor_reset")
+
+
+@pytest.fixture(scope="module")
+def fmu(tmp_path_factory):
+    return str(build_fmu("EspController", tmp_path_factory.mktemp("esp_fmu")))
+
+
+def run(fmu, stop=1.0, params=None, **signals):
+    """Simulate with inputs given as constants or functions of the time array; return the result.
+
+    fmpy sets the inputs at t, steps to t + H and records there: the output recorded at t comes
+    from the inputs at t - H (see ``held``)."""
+    t = np.arange(0.0, stop + H / 2, H)
+    speed = signals.pop("speed", 20.0)
+    values = {f"wheel_speed_{w}": np.full_like(t, speed / R_WHEEL) for w in WHEELS}
+    values.update({n: np.zeros_like(t) for n in INPUTS})
+    for name, sig in signals.items():
+        values[name] = sig(t) if callable(sig) else np.full_like(t, float(sig))
+    dtype = [("time", float)] + [(n, bool if n == "monitor_reset" else float) for n in values]
+    inputs = np.zeros(t.size, dtype=dtype)
+    inputs["time"] = t
+    for name, v in values.items():
+        inputs[name] = v
+    return simulate_fmu(fmu, start_time=0.0, stop_time=stop, step_size=H, output_interval=H,
+                        start_values=params or {}, input=inputs, validate=False)
+
+
+def held(sig, t):
+    """The input a recorded output at t was computed from."""
+    return sig(np.maximum(t - H, 0.0))
+
+
+def r_ref_formula(v, swa):
+    r = v * (swa / RATIO) / (L + K_US * v * v)
+    lim = 1.0 * G / max(v, 1.0)
+    return max(-lim, min(lim, r))
+
+
+def test_validates(fmu):
+    assert validate_fmu(fmu) == []
+
+
+@pytest.mark.parametrize("v, swa", [(20.0, 0.5), (30.0, -0.8), (10.0, 0.2), (20.0, 3.0), (25.0, -3.0)])
+def test_reference_yaw_rate_formula(fmu, v, swa):
+    res = run(fmu, stop=0.02, speed=v, steering_wheel_angle=swa, yaw_rate_sensor=r_ref_formula(v, swa))
+    assert res["vehicle_speed"][-1] == pytest.approx(v, rel=1e-12)
+    assert res["yaw_rate_reference"][-1] == pytest.approx(r_ref_formula(v, swa), rel=1e-9)
+
+
+def test_reference_numbers():
+    # the figures the formula gives: 20 m/s, 0.5 rad at the wheel -> 0.17730 rad/s; 3 rad -> mu g / v
+    assert r_ref_formula(20.0, 0.5) == pytest.approx(0.6666667 / 3.76, rel=1e-6)
+    assert r_ref_formula(20.0, 3.0) == pytest.approx(G / 20.0)
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+@pytest.mark.parametrize("case", ["oversteer", "understeer"])
+def test_differential_braking_side_and_sign(fmu, sign, case):
+    v, swa = 20.0, 0.5 * sign
+    r_ref = r_ref_formula(v, swa)
+    r = r_ref * (2.0 if case == "oversteer" else 0.3)   # yaws more / less than the reference
+    res = run(fmu, stop=0.1, speed=v, steering_wheel_angle=swa, yaw_rate_sensor=r, brake_demand=0.0)
+    mz = res["yaw_moment_demand"][-1]
+    assert res["esp_active"][-1]
+    e = r_ref - r
+    assert np.sign(mz) == np.sign(e)
+    if case == "oversteer":                  # outer front: right in a left turn
+        braked = "fr" if sign > 0 else "fl"
+    else:                                    # inner rear: left in a left turn
+        braked = "rl" if sign > 0 else "rr"
+    torques = {w: res[f"brake_torque_{w}"][-1] for w in WHEELS}
+    assert torques[braked] > 0.0
+    assert all(torques[w] == 0.0 for w in WHEELS if w != braked)
+    assert torques[braked] == pytest.approx(2.0 * abs(mz) / TRACK * R_WHEEL, rel=1e-9)
+    # braking a left wheel turns the car left: the moment's sign is that of the side
+    assert (mz > 0) == (braked in ("fl", "rl"))
+    # PI on the error beyond the dead band (constant error: integral = e_db * elapsed time)
+    edb = abs(e) - DEAD_BAND
+    t = res["time"][-1]
+    assert abs(mz) == pytest.approx(min(KP * edb + KI * edb * t, 5000.0), rel=2e-2)
+
+
+def test_dead_band_and_hysteresis(fmu):
+    v, swa = 20.0, 0.5
+    r_ref = r_ref_formula(v, swa)
+    # yaw-rate error: 0.03 (inside), 0.06 (activates), 0.04 (stays active), 0.02 (deactivates)
+    err = lambda t: np.select([t < 0.2, t < 0.4, t < 0.6], [0.03, 0.06, 0.04], 0.02)
+    res = run(fmu, stop=0.8, speed=v, steering_wheel_angle=swa, yaw_rate_sensor=lambda t: r_ref - err(t))
+    t, active, mz = res["time"], res["esp_active"], res["yaw_moment_demand"]
+    phase = lambda a, b: (t > a + 0.01) & (t < b - 0.01)
+    assert not active[phase(0.0, 0.2)].any() and (mz[phase(0.0, 0.2)] == 0).all()
+    assert active[phase(0.2, 0.4)].all() and (mz[phase(0.2, 0.4)] > 0).all()
+    assert active[phase(0.4, 0.6)].all()
+    assert not active[phase(0.6, 0.8)].any()
+    assert sum(res[f"brake_torque_{w}"][phase(0.6, 0.8)].sum() for w in WHEELS) == 0.0
+
+
+def test_no_stability_braking_when_disabled_or_slow(fmu):
+    swa = 0.5
+    for params, speed in (({"enabled": False}, 20.0), ({}, 4.0)):
+        res = run(fmu, stop=0.2, params=params, speed=speed, steering_wheel_angle=swa,
+                  yaw_rate_sensor=1.0, brake_demand=1000.0)
+        assert not res["esp_active"].any() and (res["yaw_moment_demand"] == 0).all()
+        np.testing.assert_allclose(res["brake_torque_fl"], 325.0)
+        np.testing.assert_allclose(res["brake_torque_fr"], 325.0)
+        np.testing.assert_allclose(res["brake_torque_rl"], 175.0)
+        np.testing.assert_allclose(res["brake_torque_rr"], 175.0)
+
+
+def test_speed_estimate_robust_to_a_locked_rear_wheel(fmu):
+    t_lock = 0.1
+    rl = lambda t: np.where(t < t_lock, 20.0 / R_WHEEL, 0.0)     # rear left locks under braking
+    rr = lambda t: np.full_like(t, 19.0 / R_WHEEL)
+    braking = run(fmu, stop=0.2, brake_demand=2000.0, wheel_speed_rl=rl, wheel_speed_rr=rr)
+    assert braking["vehicle_speed"][-1] == pytest.approx(19.0)
+    coasting = run(fmu, stop=0.2, wheel_speed_rl=lambda t: np.full_like(t, 20.0 / R_WHEEL),
+                   wheel_speed_rr=rr)
+    assert coasting["vehicle_speed"][-1] == pytest.approx(19.5)
+    # kinematic yaw rate from the rear wheels: R (w_rr - w_rl) / track_rear
+    assert coasting["yaw_rate_kinematic"][-1] == pytest.approx(-1.0 / 1.48)
+
+
+def virtual(t):
+    return 0.3 * np.sin(2 * np.pi * 0.5 * t)
+
+
+@pytest.mark.parametrize("fault", ["stuck", "offset", "range"])
+def test_monitor_latches_limp_home_with_source_auto(fmu, fault):
+    t_fault = 1.0
+    faulty = {"stuck": lambda t: np.where(t < t_fault, virtual(t), virtual(t_fault)),
+              "offset": lambda t: virtual(t) + np.where(t < t_fault, 0.0, 0.2),
+              "range": lambda t: np.where(t < t_fault, virtual(t), 6.0)}[fault]
+    # the fault goes away again at 2.5 s: the latch stays
+    sensor = lambda t: np.where(t < 2.5, faulty(t), virtual(t))
+    res = run(fmu, stop=3.0, params={"yaw_rate_source": 2}, yaw_rate_sensor=sensor,
+              yaw_rate_virtual=virtual)
+    t = res["time"]
+    limp = res["limp_home"]
+    assert not limp[t < t_fault].any() and not res["sensor_fault"][t < t_fault].any()
+    t_latch = t[np.argmax(limp)]
+    assert limp.any() and t_latch < t_fault + 0.6, "fault not detected in time"
+    if fault != "stuck":   # immediate conditions: exactly the debounce time
+        assert t_latch == pytest.approx(t_fault + 0.2, abs=2 * H)
+    assert limp[t >= t_latch].all()                           # latched, even once healthy again
+    after = t > t_latch
+    np.testing.assert_allclose(res["yaw_rate_used"][after], held(virtual, t[after]), atol=1e-9)
+    before = t < t_fault
+    np.testing.assert_allclose(res["yaw_rate_used"][before], held(sensor, t[before]), atol=1e-9)
+    assert not res["sensor_fault"][t > 2.9].any()                # sensor_fault itself clears
+    assert np.isfinite(res["yaw_moment_demand"]).all()
+
+
+def test_source_sensor_and_virtual_select(fmu):
+    sensor = lambda t: virtual(t) + np.where(t < 0.5, 0.0, 0.2)
+    for source, expect in ((0, sensor), (1, virtual)):
+        res = run(fmu, stop=1.5, params={"yaw_rate_source": source}, yaw_rate_sensor=sensor,
+                  yaw_rate_virtual=virtual)
+        t = res["time"]
+        np.testing.assert_allclose(res["yaw_rate_used"], held(expect, t), atol=1e-9)
+        assert res["sensor_fault"][t > 0.8].all()          # the monitor reports either way
+        assert not res["limp_home"].any()                  # but only source 2 latches
+
+
+def test_healthy_noisy_sensor_raises_no_fault(fmu):
+    rng = np.random.default_rng(1)
+    noise = rng.normal(0.0, 0.007, 2000)                    # 0.4 deg/s RMS, ESP grade
+    sensor = lambda t: virtual(t) + 0.03 + noise[: t.size]  # and a 1.7 deg/s offset
+    res = run(fmu, stop=3.0, params={"yaw_rate_source": 2}, yaw_rate_sensor=sensor,
+              yaw_rate_virtual=virtual)
+    assert not res["sensor_fault"].any() and not res["limp_home"].any()
+
+
+def test_monitor_reset_releases_the_latch(fmu):
+    sensor = lambda t: virtual(t) + np.where(t < 0.5, 0.0, np.where(t < 1.0, 0.3, 0.0))
+    reset = lambda t: (t > 1.5) & (t < 1.6)
+    res = run(fmu, stop=2.0, params={"yaw_rate_source": 2}, yaw_rate_sensor=sensor,
+              yaw_rate_virtual=virtual, monitor_reset=reset)
+    t = res["time"]
+    assert res["limp_home"][(t > 0.8) & (t < 1.5)].all()
+    assert not res["limp_home"][t > 1.65].any()
+    np.testing.assert_allclose(res["yaw_rate_used"][t > 1.65], held(sensor, t[t > 1.65]), atol=1e-9)
+
+
+@pytest.mark.parametrize("params, text", [({"yaw_rate_source": 3}, "yaw_rate_source"),
+                                          ({"track": 0.0}, "track"),
+                                          ({"brake_balance": 1.5}, "brake_balance")])
+def test_bad_parameters_give_an_error(fmu, params, text):
+    messages = []
+    with pytest.raises(FMICallException):
+        simulate_fmu(fmu, stop_time=0.01, step_size=H, start_values=params, validate=False,
+                     logger=lambda *args: messages.append(args[-1].decode()))
+    assert any(text in m for m in messages), messages
