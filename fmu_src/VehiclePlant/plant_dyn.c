@@ -1,0 +1,224 @@
+/* plant_dyn.c -- equations of motion of the VehiclePlant; see plant_dyn.h. */
+#include <math.h>
+#include "plant_dyn.h"
+
+#if defined(__GNUC__)
+#pragma GCC visibility push(hidden)
+#endif
+
+/* Beyond this |slip| the tyre force is saturated; the deflection states stop
+ * growing there, so a sliding tyre recovers quickly when it grips again. */
+#define SLIP_CAP 10.0
+
+/* Per-corner quantities of one evaluation. */
+typedef struct {
+    double df;        /* suspension force less its static preload (spring, bar, stops, damper) */
+    double fz;        /* tyre normal force */
+    double fxv, fyv;  /* tyre force in the vehicle frame */
+    double fxw, fyw;  /* tyre force in the wheel frame */
+    double domega;
+} Corner;
+
+/* Relaxation-length tyre slip: sigma du/dt + |Vx| u = slip velocity, with
+ * the slip (u / sigma) capped in magnitude. */
+static double relax_rate(double slip_velocity, double abs_vx, double slip)
+{
+    double d = slip_velocity - abs_vx * slip;
+    if (slip * d > 0.0 && fabs(slip) > SLIP_CAP) d *= SLIP_CAP / fabs(slip);
+    return d;
+}
+
+/* Bump and rebound stops: extra stiffness beyond the travel. */
+static double stop_force(const PlantParams *p, double s)
+{
+    if (s > p->travel_c) return p->kbs * (s - p->travel_c);
+    if (s < -p->travel_r) return p->kbs * (s + p->travel_r);
+    return 0.0;
+}
+
+/* Suspension strokes (compression positive) from the body and wheel states. */
+static void strokes(const PlantParams *p, const double *x, double *s, double *sd)
+{
+    int i;
+    for (i = 0; i < 4; i++) {
+        /* body corner: z - (x_i - x_s) theta + y_i phi  (nose-down pitch lowers the front) */
+        double zb = x[X_Z] - p->xsc[i] * x[X_THETA] + p->yc[i] * x[X_PHI];
+        double zbd = x[X_W] - p->xsc[i] * x[X_Q] + p->yc[i] * x[X_P];
+        s[i] = x[X_ZU + i] - zb;
+        sd[i] = x[X_ZUD + i] - zbd;
+    }
+}
+
+/* Normal force from the tyre deflection (lift-off: 0, never pulling). */
+static double normal_force(const PlantParams *p, const PlantInputs *u, int i, double tr, const double *x)
+{
+    double road = u->road0[i] + u->road_rate[i] * tr;
+    double defl = p->d0[i] + road - x[X_ZU + i];
+    double fz;
+    if (defl <= 0.0) return 0.0;
+    fz = p->kt * defl + p->ct * (u->road_rate[i] - x[X_ZUD + i]);
+    return fz > 0.0 ? fz : 0.0;
+}
+
+/* Tyre forces, slip-state rates and wheel spin acceleration of corner i. */
+static void corner_tyre(const PlantParams *p, const PlantInputs *u, int i, const double *x, double *dx,
+                        Corner *k, PlantAux *aux)
+{
+    const double r = x[X_R];
+    const int front = i < 2;
+    double vxc = x[X_VX] - r * p->yc[i];          /* contact-point velocity, vehicle frame */
+    double vyc = x[X_VY] + r * p->xc[i];
+    double vxw = vxc, vyw = vyc, avx, kappa, tana, omega, fade, torque;
+    if (front) {                                  /* into the steered wheel frame */
+        vxw = vxc * u->cos_d + vyc * u->sin_d;
+        vyw = -vxc * u->sin_d + vyc * u->cos_d;
+    }
+    avx = fabs(vxw);
+    kappa = x[X_UX + i] / p->sigma_x;
+    tana = x[X_UY + i] / p->sigma_y;
+    omega = x[X_OMEGA + i];
+    /* longitudinal slip velocity omega R - Vx, lateral -Vy */
+    dx[X_UX + i] = relax_rate(omega * p->rad[i] - vxw, avx, kappa);
+    dx[X_UY + i] = relax_rate(-vyw, avx, tana);
+    tyre_forces(&p->tyre[front ? 0 : 1], k->fz, u->mu_road[i], kappa, tana, &k->fxw, &k->fyw);
+    if (front) {
+        k->fxv = k->fxw * u->cos_d - k->fyw * u->sin_d;
+        k->fyv = k->fxw * u->sin_d + k->fyw * u->cos_d;
+    } else {
+        k->fxv = k->fxw;
+        k->fyv = k->fyw;
+    }
+    /* brake and rolling resistance oppose the spin, fading linearly to zero
+     * below omega_reg: a smooth stop that never reverses the wheel */
+    fade = omega / u->omega_reg[i];
+    fade = fade > 1.0 ? 1.0 : (fade < -1.0 ? -1.0 : fade);
+    torque = u->drive[i] - (u->brake[i] + p->f_roll * k->fz * p->rad[i]) * fade;
+    k->domega = (torque - p->rad[i] * k->fxw) / p->iw[i];
+    dx[X_OMEGA + i] = k->domega;
+    if (aux) {
+        aux->kappa[i] = kappa;
+        aux->tan_alpha[i] = tana;
+        aux->fxw[i] = k->fxw;
+        aux->fyw[i] = k->fyw;
+    }
+}
+
+/* Suspension force (less preload) of each corner, and the damper current lag. */
+static void suspension(const PlantParams *p, const PlantInputs *u, const double *x, double *dx,
+                       Corner *k, PlantAux *aux)
+{
+    double s[4], sd[4];
+    int i;
+    strokes(p, x, s, sd);
+    for (i = 0; i < 4; i++) {
+        const int j = i ^ 1;                      /* the other wheel of the axle */
+        double arb = p->karb[i >> 1] * (s[i] - s[j]);
+        double fd = p->damp_scale * vs_damper_force(&p->damper, x[X_ID + i], sd[i]);
+        k[i].df = p->ks[i] * s[i] + arb + stop_force(p, s[i]) + fd;
+        dx[X_ID + i] = p->tau_damp > 0.0 ? (u->i_cmd[i] - x[X_ID + i]) / p->tau_damp : 0.0;
+        if (aux) {
+            aux->stroke[i] = s[i];
+            aux->stroke_vel[i] = sd[i];
+            aux->f_damp[i] = fd;
+        }
+    }
+}
+
+void plant_eval(const PlantParams *p, const PlantInputs *u, double t, const double *x, double *dx,
+                PlantAux *aux)
+{
+    const double vx = x[X_VX], vy = x[X_VY], r = x[X_R], r2 = r * r;
+    const double tr = t - u->t0;
+    Corner k[4];
+    double sum_fx, sum_fy = 0.0, mz = 0.0, f_drag, rdot, ax, ay, pdot, qdot, wdot;
+    double n0, m0, heave = 0.0, lx, ly, jz[4], cpsi, spsi;
+    int i;
+
+    suspension(p, u, x, dx, k, aux);
+    f_drag = -p->k_drag * vx * fabs(vx);          /* acts at the sprung CoG */
+    sum_fx = f_drag;
+    for (i = 0; i < 4; i++) {
+        k[i].fz = normal_force(p, u, i, tr, x);
+        corner_tyre(p, u, i, x, dx, &k[i], aux);
+        sum_fx += k[i].fxv;
+        sum_fy += k[i].fyv;
+        mz += p->xc[i] * k[i].fyv - p->yc[i] * k[i].fxv;
+    }
+    rdot = mz / p->iz;
+
+    /* Longitudinal and pitch, coupled through the sprung CoG moving forward
+     * by e_theta * theta:  m ax + ms e_theta qdot = sum Fx,
+     * i_theta qdot = n0 - k_ax ax  (moments about the pitch centre; the
+     * longitudinal link forces pass through it and give none). */
+    n0 = p->ms * p->g * p->e_theta * x[X_THETA] + p->ms * p->e_theta * r2 * p->xs + p->e_theta * f_drag;
+    for (i = 0; i < 4; i++) {
+        /* lateral link force less its ay part (which cancels left/right) */
+        ly = k[i].fyv - p->mu[i] * (rdot * p->xc[i] - r2 * p->yc[i]);
+        n0 += -p->xsc[i] * (k[i].df + p->jy[i] * ly)
+              + p->mu[i] * p->rad[i] * (rdot * p->yc[i] + r2 * p->xc[i])
+              - p->iw[i] * k[i].domega;
+    }
+    qdot = (n0 - p->k_ax * sum_fx / p->m) / p->den_theta;
+    ax = (sum_fx - p->ms * p->e_theta * qdot) / p->m;
+
+    /* Lateral and roll:  m ay - ms e_phi pdot = sum Fy,
+     * i_phi pdot = m0 + k_ay ay  (moments about the roll axis). */
+    m0 = p->ms * p->g * p->e_phi * x[X_PHI] + p->ms * p->e_phi * rdot * p->xs;
+    for (i = 0; i < 4; i++) {
+        lx = k[i].fxv - p->mu[i] * (ax - rdot * p->yc[i] - r2 * p->xc[i]);
+        ly = k[i].fyv - p->mu[i] * (rdot * p->xc[i] - r2 * p->yc[i]);
+        m0 += p->yc[i] * (k[i].df + p->jx[i] * lx) + (p->h_ra - p->hrc[i]) * ly
+              + p->mu[i] * p->rad[i] * (rdot * p->xc[i] - r2 * p->yc[i]);
+        jz[i] = p->jx[i] * lx;                    /* longitudinal jacking, lateral added below */
+    }
+    pdot = (m0 + p->k_ay * sum_fy / p->m) / p->den_phi;
+    ay = (sum_fy + p->ms * p->e_phi * pdot) / p->m;
+
+    /* Heave of the sprung mass and vertical motion of the wheels. */
+    for (i = 0; i < 4; i++) {
+        ly = k[i].fyv - p->mu[i] * (ay + rdot * p->xc[i] - r2 * p->yc[i]);
+        jz[i] += p->jy[i] * ly;
+        heave += k[i].df + jz[i];
+        dx[X_ZU + i] = x[X_ZUD + i];
+        dx[X_ZUD + i] = ((k[i].fz - p->fz0[i]) - k[i].df - jz[i]) / p->mu[i];
+    }
+    wdot = heave / p->ms;
+
+    cpsi = cos(x[X_PSI]);
+    spsi = sin(x[X_PSI]);
+    dx[X_VX] = ax + r * vy;
+    dx[X_VY] = ay - r * vx;
+    dx[X_R] = rdot;
+    dx[X_PHI] = x[X_P];
+    dx[X_P] = pdot;
+    dx[X_THETA] = x[X_Q];
+    dx[X_Q] = qdot;
+    dx[X_Z] = x[X_W];
+    dx[X_W] = wdot;
+    dx[X_PSI] = r;
+    dx[X_XG] = vx * cpsi - vy * spsi;
+    dx[X_YG] = vx * spsi + vy * cpsi;
+
+    if (aux) {
+        aux->ax = ax;
+        aux->ay = ay;
+        aux->rdot = rdot;
+        aux->pdot = pdot;
+        aux->qdot = qdot;
+        aux->wdot = wdot;
+        for (i = 0; i < 4; i++) {
+            aux->zudd[i] = dx[X_ZUD + i];
+            aux->fz[i] = k[i].fz;
+        }
+    }
+}
+
+void plant_deriv(void *ctx, double t, const double *x, double *dx)
+{
+    const PlantCtx *c = (const PlantCtx *)ctx;
+    plant_eval(c->p, c->u, t, x, dx, (PlantAux *)0);
+}
+
+#if defined(__GNUC__)
+#pragma GCC visibility pop
+#endif

@@ -1,0 +1,118 @@
+/*
+ * plant_dyn.h -- equations of motion of the VehiclePlant (14 DOF + position).
+ *
+ * Axes ISO 8855: x forward, y left, z up; yaw, roll, pitch right-handed
+ * about z, x, y (left turn, left side up, nose down are positive).
+ * Corners i = 0..3 are fl, fr, rl, rr.  The reference point of the in-plane
+ * motion (vx, vy, yaw) is the centre of gravity of the whole vehicle; the
+ * sprung mass rolls about the roll axis (through the front and rear roll
+ * centres) and pitches about the pitch centre; angles are small.
+ *
+ * How forces reach the body.  Each tyre force acts at its contact point on
+ * the unsprung mass.  The links carry to the body the in-plane force less
+ * the unsprung mass's own inertia, L = F - m_u a, along the line from the
+ * contact point to the roll centre (lateral) and to the pitch centre
+ * (longitudinal); the vertical component of that line force is the jacking
+ * (geometric) load transfer, J = -L_y h_rc / y_i + L_x h_pc / (x_s - x_i),
+ * felt by the body and, opposite, by the wheel.  The springs, anti-roll
+ * bars and dampers carry the elastic part.  The unsprung masses' own
+ * in-plane inertia, at wheel-centre height, is a couple reacted by the
+ * links.  With these action-reaction pairs the whole-vehicle moment balance
+ * holds, so in a steady turn the total lateral load transfer is
+ *     sum over axles of (Fz_outer - Fz_inner) t / 2 = m ay h + m_s g e phi
+ * (h: CoG height of the whole vehicle; the last term is the sideways shift
+ * of the rolled sprung mass), and likewise for the longitudinal transfer.
+ */
+#ifndef PLANT_DYN_H
+#define PLANT_DYN_H
+
+#include "vs_damper.h"
+#include "plant_tyre.h"
+
+#if defined(__GNUC__)
+#pragma GCC visibility push(hidden)
+#endif
+
+/* State vector. */
+enum {
+    X_VX = 0, X_VY, X_R,          /* body in-plane velocity (m/s) and yaw rate (rad/s) */
+    X_PHI, X_P,                   /* roll angle, roll rate */
+    X_THETA, X_Q,                 /* pitch angle, pitch rate */
+    X_Z, X_W,                     /* heave of the sprung CoG from static, its velocity */
+    X_PSI, X_XG, X_YG,            /* yaw angle, global position of the CoG */
+    X_OMEGA = 12,                 /* 4 wheel spins (rad/s) */
+    X_ZU = 16,                    /* 4 unsprung vertical displacements from static (m) */
+    X_ZUD = 20,                   /* their velocities */
+    X_UX = 24,                    /* 4 longitudinal tyre deflections (m): kappa = u / sigma_x */
+    X_UY = 28,                    /* 4 lateral tyre deflections (m): tan(alpha) = u / sigma_y */
+    X_ID = 32,                    /* 4 actual damper currents (A) */
+    PX_N = 36
+};
+
+/* Constants derived from the parameters at initialisation. */
+typedef struct {
+    double g;
+    double m, ms, iz;             /* total mass, sprung mass, yaw inertia (whole vehicle) */
+    double xs;                    /* sprung CoG x relative to the whole-vehicle CoG */
+    double e_phi, e_theta;        /* sprung CoG height above the roll axis / pitch centre */
+    double h_ra, h_pc;            /* roll-axis height under the sprung CoG, pitch-centre height */
+    double den_phi, k_ay;         /* coupled lateral / roll solve (see plant_dyn.c) */
+    double den_theta, k_ax;       /* coupled longitudinal / pitch solve */
+    double i_theta;
+    double xc[4], yc[4];          /* corner positions relative to the CoG */
+    double xsc[4];                /* corner x relative to the sprung CoG */
+    double mu[4], rad[4], iw[4];  /* unsprung mass, rolling radius, wheel spin inertia */
+    double hrc[4];                /* roll-centre height of the corner's axle */
+    double jy[4], jx[4];          /* jacking factors -h_rc / y_i and h_pc / (x_s - x_i) */
+    double ks[4];                 /* spring wheel rates */
+    double karb[2];               /* anti-roll bar wheel rates K / t^2, front and rear */
+    double kbs, travel_c, travel_r;
+    double kt, ct;                /* tyre vertical stiffness and damping */
+    double fz0[4], d0[4];         /* static normal forces and tyre deflections */
+    TyreParams tyre[2];           /* front, rear */
+    double sigma_x, sigma_y;      /* relaxation lengths */
+    double f_roll;                /* rolling-resistance coefficient */
+    double k_drag;                /* 0.5 rho Cd A */
+    double omega_reg;             /* brake / rolling-resistance fade speed */
+    double tau_damp, damp_scale;
+    VsDamperMap damper;
+} PlantParams;
+
+/* Inputs held over one communication step (and what is derived from them). */
+typedef struct {
+    double t0;                    /* start time of the step */
+    double cos_d, sin_d;          /* front road-wheel angle */
+    double drive[4];              /* drive torque per wheel */
+    double brake[4];              /* brake torque magnitude per wheel */
+    double omega_reg[4];          /* fade speed used for each wheel this step */
+    double road0[4], road_rate[4];/* road height at t0 and its rate over the step */
+    double mu_road[4];
+    double i_cmd[4];              /* damper current command (clipped) */
+} PlantInputs;
+
+/* By-products of an evaluation, for the outputs. */
+typedef struct {
+    double ax, ay;                /* kinematic accelerations of the CoG */
+    double rdot, pdot, qdot, wdot;
+    double zudd[4];
+    double fz[4], fxw[4], fyw[4], kappa[4], tan_alpha[4];
+    double stroke[4], stroke_vel[4], f_damp[4];
+} PlantAux;
+
+typedef struct {
+    const PlantParams *p;
+    const PlantInputs *u;
+} PlantCtx;
+
+/* dx = f(t, x); aux (may be NULL) receives the by-products. */
+void plant_eval(const PlantParams *p, const PlantInputs *u, double t, const double *x, double *dx,
+                PlantAux *aux);
+
+/* vs_deriv_fn adapter: ctx is a PlantCtx. */
+void plant_deriv(void *ctx, double t, const double *x, double *dx);
+
+#if defined(__GNUC__)
+#pragma GCC visibility pop
+#endif
+
+#endif /* PLANT_DYN_H */
