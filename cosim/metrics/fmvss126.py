@@ -60,6 +60,8 @@ class CharacteristicAmplitude:
     A: float
     runs: tuple[float, ...]
 
+    UNITS: ClassVar[Mapping[str, str]] = MappingProxyType({"A": "rad", "runs": "rad"})
+
 
 def characteristic_amplitude(logs: Sequence[pd.DataFrame],
                              fit_range: tuple[float, float] = A_FIT_RANGE) -> CharacteristicAmplitude:

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from types import MappingProxyType
+from typing import ClassVar
 
 import numpy as np
 import pandas as pd
@@ -24,6 +27,10 @@ class CircleResult:
     steering_gradient: float
     understeer_gradient: float
     ay_range: tuple[float, float]
+
+    UNITS: ClassVar[Mapping[str, str]] = MappingProxyType(
+        {"steering_gradient": "rad/(m/s2)", "understeer_gradient": "rad/(m/s2)", "ay_range": "m/s2"}
+    )
 
 
 def circle_result(log: pd.DataFrame, steering_ratio: float, ay_range: tuple[float, float] = (1.0, 4.0),

@@ -15,14 +15,15 @@ from typing import ClassVar
 import numpy as np
 import pandas as pd
 
-from ._signals import rms, signals
+from ._signals import Signals, rms, signals
 from .iso2631 import weighted_rms
 
 CORNERS = ("fl", "fr", "rl", "rr")
 BODY_ACCELS = ("body_accel_fl", "body_accel_fr", "body_accel_rl")
 
 
-def _after(log: pd.DataFrame, columns: Sequence[str], settle: float):
+def _after(log: pd.DataFrame, columns: Sequence[str], settle: float) -> tuple[Signals, np.ndarray]:
+    """The columns on a uniform grid and the mask of samples from ``settle`` [s] on."""
     sig = signals(log, columns)
     keep = sig.time >= sig.time[0] + settle
     if keep.sum() < 3:
