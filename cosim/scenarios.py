@@ -144,6 +144,11 @@ def sine_with_dwell_series(A: float, direction: int = 1, speed: float = SPEED_80
 
 # ---- ISO 7401 -------------------------------------------------------------------------------------
 
+def step_steer_angle(A: float, target_ay: float = 4.0) -> float:
+    """First guess of the step-steer angle [rad] for ``target_ay`` [m/s^2], scaling A [rad] (0.3 g) linearly."""
+    return A * target_ay / (0.3 * 9.80665)
+
+
 def _check_ramp(ramp_time: float) -> None:
     if not 0 < 0.8 * ramp_time <= 0.15:
         raise ValueError(f"ramp_time: the 10-90 % rise 0.8 x {ramp_time!r} s must be in (0, 0.15] s (ISO 7401)")

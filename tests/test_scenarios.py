@@ -175,6 +175,10 @@ def test_step_steer_rise_time():
         S.step_steer(30 * DEG, ramp_time=0.2)
 
 
+def test_step_steer_angle_scales_A():
+    assert S.step_steer_angle(20 * DEG, 4.0) / DEG == pytest.approx(20.0 * 4.0 / 2.941995, rel=1e-6)
+
+
 def test_reversal_steer_shape():
     scn = S.reversal_steer(40 * DEG, hold=2.0, lead=1.0, ramp_time=0.1)
     got = interp(scn, "steering_wheel_angle", np.array([0.5, 2.0, 4.2, 6.5, scn.stop_time]))
