@@ -448,7 +448,7 @@
     </ScalarVariable>
     <ScalarVariable name="anti_roll_stiffness_front" causality="parameter" variability="fixed"
       description="Front anti-roll bar roll stiffness">
-      <Real unit="N.m/rad" start="13000.0"/>
+      <Real unit="N.m/rad" start="20000.0"/>
     </ScalarVariable>
     <ScalarVariable name="anti_roll_stiffness_rear" causality="parameter" variability="fixed"
       description="Rear anti-roll bar roll stiffness">
@@ -523,8 +523,8 @@
       <Real unit="N/rad" start="46000.0"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_cornering_stiffness_rear" causality="parameter" variability="fixed"
-      description="Rear tyre cornering stiffness at the nominal load">
-      <Real unit="N/rad" start="46000.0"/>
+      description="Rear tyre cornering stiffness at the nominal load (rear tyres at a higher inflation pressure)">
+      <Real unit="N/rad" start="55000.0"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_cornering_stiffness_load_sensitivity" causality="parameter" variability="fixed"
       description="Degressive load dependence: C(Fz) = C0 f (1 + k (1 - f)), f = Fz/Fz0 (held at its peak beyond)">
