@@ -1,0 +1,193 @@
+"""The closed-loop vehicle System: VehiclePlant, Driver, EspController and
+SkyhookController, with optional FaultInjectors on any connection and an
+optional external source of the virtual yaw rate.
+
+Wiring (all names from INTERFACES.md)::
+
+    driver  -> plant     steering, drive torque, road heights, frictions      (delayed)
+    plant   -> driver    vx, x, y, yaw
+    driver  -> esp       brake_demand
+    plant   -> esp       steering_wheel_angle_sensor, wheel speeds, yaw_rate_sensor, ay_sensor
+    esp     -> plant     brake torques                                        (delayed)
+    plant   -> skyhook   body and wheel accelerometers, strokes
+    skyhook -> plant     damper currents                                      (delayed)
+
+Every loop is cut at the plant's inputs: the plant steps first on the
+controllers' outputs of the previous communication point (one step, 5 ms by
+default, as an ECU sampling the sensors and actuating at the next tick), and
+the controllers step after it on its fresh outputs (Gauss-Seidel).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import IntEnum
+from pathlib import Path
+
+import pandas as pd
+
+from .scenario import Scenario
+from .system import System, Value
+
+CORNERS = ("fl", "fr", "rl", "rr")
+PLANT, DRIVER, ESP, SKYHOOK = "plant", "driver", "esp", "skyhook"
+
+
+class FaultType(IntEnum):
+    """The FaultInjector's fault_type values."""
+
+    NONE = 0
+    STUCK_VALUE = 1
+    STUCK_LAST = 2
+    OFFSET = 3
+    DRIFT = 4
+    GAIN = 5
+    NOISE = 6
+    DROPOUT = 7
+    DELAY = 8
+    NAN = 9
+
+
+class YawRateSource(IntEnum):
+    """EspController.yaw_rate_source."""
+
+    SENSOR = 0
+    VIRTUAL = 1
+    AUTO = 2
+
+
+class SkyhookMode(IntEnum):
+    """SkyhookController.mode."""
+
+    PASSIVE = 0
+    ACCELEROMETERS = 1
+    EXTERNAL = 2
+
+
+@dataclass(frozen=True)
+class Fault:
+    """A FaultInjector inserted in front of the input ``target`` (instance.variable)."""
+
+    target: str
+    fault_type: FaultType
+    start_time: float = 0.0
+    duration: float = 0.0
+    magnitude: float = 0.0
+    seed: int = 1
+
+    def __post_init__(self) -> None:
+        if "." not in self.target:
+            raise ValueError(f"Fault.target {self.target!r} is not of the form instance.variable")
+        if self.start_time < 0:
+            raise ValueError(f"Fault.start_time = {self.start_time} must be >= 0")
+
+    def parameters(self) -> dict[str, Value]:
+        return {"fault_type": int(self.fault_type), "start_time": float(self.start_time),
+                "duration": float(self.duration), "magnitude": float(self.magnitude),
+                "seed": int(self.seed)}
+
+
+@dataclass(frozen=True)
+class VehicleSetup:
+    """What runs in the loop, and how."""
+
+    esp_enabled: bool = True
+    yaw_rate_source: YawRateSource = YawRateSource.SENSOR
+    skyhook_mode: SkyhookMode = SkyhookMode.PASSIVE
+    step_size: float = 0.005
+    faults: tuple[Fault, ...] = ()
+    plant: dict[str, Value] = field(default_factory=dict)
+    driver: dict[str, Value] = field(default_factory=dict)
+    esp: dict[str, Value] = field(default_factory=dict)
+    skyhook: dict[str, Value] = field(default_factory=dict)
+    #: extra components: name -> (FMU path, start values); e.g. a virtual sensor
+    extra: dict[str, tuple[Path, dict[str, Value]]] = field(default_factory=dict)
+    #: extra connections (source, target), e.g. ("observer.yaw_rate_virtual", "esp.yaw_rate_virtual")
+    extra_connections: tuple[tuple[str, str], ...] = ()
+
+
+def plant_to_controllers() -> list[tuple[str, str]]:
+    """The plant's sensor outputs wired to the driver, the ESP and the skyhook."""
+    pairs = [(f"{PLANT}.{v}", f"{DRIVER}.{v}") for v in ("vx", "x", "y", "yaw")]
+    pairs.append((f"{PLANT}.steering_wheel_angle_sensor", f"{ESP}.steering_wheel_angle"))
+    pairs += [(f"{PLANT}.wheel_speed_{c}", f"{ESP}.wheel_speed_{c}") for c in CORNERS]
+    pairs += [(f"{PLANT}.yaw_rate_sensor", f"{ESP}.yaw_rate_sensor"),
+              (f"{PLANT}.ay_sensor", f"{ESP}.ay_sensor"),
+              (f"{DRIVER}.brake_demand", f"{ESP}.brake_demand")]
+    pairs += [(f"{PLANT}.{v}", f"{SKYHOOK}.{v}") for v in
+              ("body_accel_fl", "body_accel_fr", "body_accel_rl", "wheel_accel_fl", "wheel_accel_fr")]
+    pairs += [(f"{PLANT}.stroke_{c}", f"{SKYHOOK}.stroke_{c}") for c in CORNERS]
+    return pairs
+
+
+def controllers_to_plant() -> list[tuple[str, str]]:
+    """The actuations: these are the delayed (cut) connections."""
+    pairs = [(f"{DRIVER}.{v}", f"{PLANT}.{v}") for v in ("steering_wheel_angle", "drive_torque")]
+    pairs += [(f"{DRIVER}.road_height_{c}", f"{PLANT}.road_height_{c}") for c in CORNERS]
+    pairs += [(f"{DRIVER}.friction_{c}", f"{PLANT}.friction_{c}") for c in CORNERS]
+    pairs += [(f"{ESP}.brake_torque_{c}", f"{PLANT}.brake_torque_{c}") for c in CORNERS]
+    pairs += [(f"{SKYHOOK}.damper_current_{c}", f"{PLANT}.damper_current_{c}") for c in CORNERS]
+    return pairs
+
+
+def driver_parameters(scenario: Scenario, tables_dir: Path) -> dict[str, Value]:
+    """Write the scenario's tables and return the Driver's parameters for them."""
+    paths = scenario.write_tables(tables_dir)
+    params: dict[str, Value] = {
+        "scenario_file": str(Path(paths["controls"]).resolve()),
+        "road_file": str(Path(paths["road"]).resolve()),
+        "steering_mode": 1 if scenario.steering_mode == "path" else 0,
+    }
+    if "path" in paths:
+        params["path_file"] = str(Path(paths["path"]).resolve())
+    return params
+
+
+def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
+                   setup: VehicleSetup = VehicleSetup()) -> System:
+    """The closed loop for one scenario, FMUs taken from fmu_dir."""
+    fmu_dir = Path(fmu_dir)
+    system = System(step_size=setup.step_size, stop_time=float(scenario.stop_time),
+                    name=f"vehicle-{scenario.name}")
+    system.add(PLANT, fmu_dir / "VehiclePlant.fmu", vx_start=float(scenario.initial_speed), **setup.plant)
+    system.add(DRIVER, fmu_dir / "Driver.fmu", **{**driver_parameters(scenario, tables_dir), **setup.driver})
+    system.add(ESP, fmu_dir / "EspController.fmu", enabled=bool(setup.esp_enabled),
+               yaw_rate_source=int(setup.yaw_rate_source), **setup.esp)
+    system.add(SKYHOOK, fmu_dir / "SkyhookController.fmu", mode=int(setup.skyhook_mode), **setup.skyhook)
+    for name, (fmu, start) in setup.extra.items():
+        system.add(name, fmu, **start)
+
+    faults = {f.target: f for f in setup.faults}
+    if len(faults) != len(setup.faults):
+        raise ValueError("two faults on the same input: one FaultInjector per connection")
+    wired: set[str] = set()
+    for source, target in plant_to_controllers() + list(setup.extra_connections):
+        wired.add(target)
+        fault = faults.get(target)
+        if fault is None:
+            system.connect(source, target)
+            continue
+        name = "fault_" + target.replace(".", "_")
+        system.add(name, fmu_dir / "FaultInjector.fmu", **fault.parameters())
+        system.connect(source, f"{name}.signal_in")
+        system.connect(f"{name}.signal_out", target)
+    unknown = set(faults) - wired
+    if unknown:
+        raise ValueError(f"faults on {sorted(unknown)}: no such connection in the vehicle loop "
+                         f"(faults go on a sensor input of a controller)")
+    for source, target in controllers_to_plant():
+        system.connect(source, target, cut=True)
+    return system
+
+
+def plant_log(df: pd.DataFrame, instance: str = PLANT) -> pd.DataFrame:
+    """The plant's columns without the instance prefix, with ``time``: the form the metrics read."""
+    prefix = instance + "."
+    cols = {c: c[len(prefix):] for c in df.columns if c.startswith(prefix)}
+    out = df[list(cols)].rename(columns=cols)
+    time = df["time"] if "time" in df.columns else pd.Series(df.index, index=df.index)
+    out.insert(0, "time", time.to_numpy())
+    out = out.reset_index(drop=True)
+    units = df.attrs.get("units", {})
+    out.attrs["units"] = {"time": "s", **{v: units.get(k, "") for k, v in cols.items()}}
+    return out
