@@ -1,0 +1,262 @@
+/* SkyhookController: semi-active modal skyhook.
+ *
+ * Modal velocities: in modes 0 and 1 from the five accelerometers, the body
+ * accelerations above three wheels fitted by a rigid plane (a_i = z'' - x_i
+ * theta'' + y_i phi'', corner i at x_i forward, y_i left of the body centre
+ * of gravity; roll positive left side up, pitch positive nose down) and
+ * integrated by leaky integrators v' = a - v / integrator_time_constant (a
+ * high-pass against drift); in mode 2 the external inputs *_in.
+ *
+ * Stroke velocities: the backward difference of each stroke over the step,
+ * low-passed (time constant stroke_derivative_time_constant); in mode 1 the front ones are joined to
+ * the wheel and body accelerometers by a complementary filter,
+ * v' = (a_wheel - a_body) + (v_derivative - v) / complementary_time_constant.
+ *
+ * Modal skyhook (modes 1, 2): [F_heave, M_roll, M_pitch] = -[c_heave w,
+ * c_roll p, c_pitch q] on the modal velocities, allocated to the corner forces
+ * F_i (upward on the body) by the pseudo-inverse of the geometry
+ * (F_heave = sum F_i, M_roll = sum y_i F_i, M_pitch = -sum x_i F_i).  A damper
+ * pushes the body up while compressed (stroke velocity v > 0) and down in
+ * rebound: F_i is clipped to the band the damper gives at v (sign of v,
+ * between the soft and the hard curve; a force of the wrong sign gets the soft
+ * curve), then the inverse damper map (vs_damper_current, the plant's map)
+ * gives the current.  Mode 0: passive_current on every damper.  The command is
+ * limited to [current_limit_min, current_limit_max] within the map's range,
+ * and rate limited by current_rate_max.
+ *
+ * Outputs at a communication point come from the inputs held over the step
+ * just taken. */
+#include <math.h>
+#include "vs_fmu.h"
+#include "vs_numerics.h"
+
+static fmi2Status setup_map(VsInstance *c)
+{
+    VsDamperMap *m = &c->res.map;
+    const char *bad = NULL;
+    double value = 0.0;
+    m->current_min = R(damper_current_min);
+    m->current_max = R(damper_current_max);
+    m->v_ref = R(damper_reference_velocity);
+    m->f_soft_rebound = R(damper_force_soft_rebound);
+    m->f_hard_rebound = R(damper_force_hard_rebound);
+    m->f_soft_compression = R(damper_force_soft_compression);
+    m->f_hard_compression = R(damper_force_hard_compression);
+    m->v_knee = R(damper_knee_velocity);
+    m->digressivity = R(damper_digressivity);
+    if (vs_damper_setup(m, &bad, &value) != 0)
+        return vs_error(c, "damper map: parameter %s = %g is not valid (damper_* parameters)",
+                        bad, value);
+    return fmi2OK;
+}
+
+/* Corner positions (from the body centre of gravity) in the order fl, fr, rl, rr. */
+static void corners(const VsInstance *c, double x[4], double y[4])
+{
+    x[0] = x[1] = R(lf);
+    x[2] = x[3] = -R(lr);
+    y[0] = 0.5 * R(track_front);
+    y[1] = -0.5 * R(track_front);
+    y[2] = 0.5 * R(track_rear);
+    y[3] = -0.5 * R(track_rear);
+}
+
+/* alloc = G^T (G G^T)^-1 with G = [1 1 1 1; y; -x]. */
+static void setup_allocation(VsInstance *c)
+{
+    double x[4], y[4], g[3][4], a[3][3], inv[3][3], det;
+    int i, j, k;
+    corners(c, x, y);
+    for (k = 0; k < 4; k++) {
+        g[0][k] = 1.0;
+        g[1][k] = y[k];
+        g[2][k] = -x[k];
+    }
+    for (i = 0; i < 3; i++)
+        for (j = 0; j < 3; j++) {
+            a[i][j] = 0.0;
+            for (k = 0; k < 4; k++) a[i][j] += g[i][k] * g[j][k];
+        }
+    inv[0][0] = a[1][1] * a[2][2] - a[1][2] * a[2][1];
+    inv[0][1] = a[0][2] * a[2][1] - a[0][1] * a[2][2];
+    inv[0][2] = a[0][1] * a[1][2] - a[0][2] * a[1][1];
+    inv[1][0] = a[1][2] * a[2][0] - a[1][0] * a[2][2];
+    inv[1][1] = a[0][0] * a[2][2] - a[0][2] * a[2][0];
+    inv[1][2] = a[0][2] * a[1][0] - a[0][0] * a[1][2];
+    inv[2][0] = a[1][0] * a[2][1] - a[1][1] * a[2][0];
+    inv[2][1] = a[0][1] * a[2][0] - a[0][0] * a[2][1];
+    inv[2][2] = a[0][0] * a[1][1] - a[0][1] * a[1][0];
+    det = a[0][0] * inv[0][0] + a[0][1] * inv[1][0] + a[0][2] * inv[2][0];
+    for (k = 0; k < 4; k++)
+        for (j = 0; j < 3; j++) {
+            double s = 0.0;
+            for (i = 0; i < 3; i++) s += g[i][k] * inv[i][j];
+            c->res.alloc[k][j] = s / det;
+        }
+}
+
+static fmi2Status check_parameters(VsInstance *c)
+{
+    static const struct { const char *name; int vr; } positive[] = {
+        {"lf", VR_lf}, {"lr", VR_lr}, {"track_front", VR_track_front},
+        {"track_rear", VR_track_rear}, {"integrator_time_constant", VR_integrator_time_constant},
+        {"stroke_derivative_time_constant", VR_stroke_derivative_time_constant},
+        {"complementary_time_constant", VR_complementary_time_constant},
+    };
+    static const struct { const char *name; int vr; } non_negative[] = {
+        {"c_heave", VR_c_heave}, {"c_roll", VR_c_roll}, {"c_pitch", VR_c_pitch},
+        {"current_rate_max", VR_current_rate_max},
+    };
+    size_t k;
+    if (I(mode) < 0 || I(mode) > 2)
+        return vs_error(c, "parameter mode = %d is not 0 (passive), 1 (skyhook, accelerometers) or "
+                        "2 (skyhook, external modal velocities)", (int)I(mode));
+    for (k = 0; k < sizeof positive / sizeof positive[0]; k++)
+        if (!(c->st.r[positive[k].vr] > 0.0))
+            return vs_error(c, "parameter %s = %g must be > 0", positive[k].name,
+                            c->st.r[positive[k].vr]);
+    for (k = 0; k < sizeof non_negative / sizeof non_negative[0]; k++)
+        if (!(c->st.r[non_negative[k].vr] >= 0.0))
+            return vs_error(c, "parameter %s = %g must be >= 0", non_negative[k].name,
+                            c->st.r[non_negative[k].vr]);
+    c->res.current_lo = fmax(R(current_limit_min), R(damper_current_min));
+    c->res.current_hi = fmin(R(current_limit_max), R(damper_current_max));
+    if (!(c->res.current_lo <= c->res.current_hi))
+        return vs_error(c, "parameters current_limit_min = %g and current_limit_max = %g leave no "
+                        "current within the damper map's [%g, %g] A", R(current_limit_min),
+                        R(current_limit_max), R(damper_current_min), R(damper_current_max));
+    return fmi2OK;
+}
+
+static double finite_or_zero(double v)
+{
+    return isfinite(v) ? v : 0.0;
+}
+
+/* The force closest to f that a semi-active damper gives at stroke velocity v. */
+static double clip_to_band(const VsDamperMap *map, double f, double v)
+{
+    double fs, fh;
+    if (v == 0.0) return 0.0;
+    vs_damper_band(map, v, &fs, &fh);
+    return v > 0.0 ? vs_clamp(f, fs, fh) : vs_clamp(f, fh, fs);
+}
+
+/* Advance the estimators over h (h = 0: initialise them) and compute the outputs. */
+static void update(VsInstance *c, double h)
+{
+    const ModelResources *r = &c->res;
+    double a_fl = finite_or_zero(R(body_accel_fl)), a_fr = finite_or_zero(R(body_accel_fr));
+    double a_rl = finite_or_zero(R(body_accel_rl));
+    double stroke[4], v[4], vel[3], modal[3], target[4], x[4], y[4];
+    double a_front, a_rear, roll_acc, pitch_acc, heave_acc, tau = R(integrator_time_constant);
+    double td = R(stroke_derivative_time_constant), tc = R(complementary_time_constant);
+    int k, j;
+
+    /* five-accelerometer estimate: planar fit, then leaky integration */
+    corners(c, x, y);
+    roll_acc = (a_fl - a_fr) / (y[0] - y[1]);
+    a_front = 0.5 * (a_fl + a_fr) - 0.5 * (y[0] + y[1]) * roll_acc;  /* at y = 0, x = lf */
+    a_rear = a_rl - y[2] * roll_acc;                                   /* at y = 0, x = -lr */
+    pitch_acc = (a_rear - a_front) / (x[0] - x[2]);
+    heave_acc = a_front + x[0] * pitch_acc;
+    M.heave_vel = vs_lag(M.heave_vel, heave_acc * tau, tau, h);
+    M.roll_rate = vs_lag(M.roll_rate, roll_acc * tau, tau, h);
+    M.pitch_rate = vs_lag(M.pitch_rate, pitch_acc * tau, tau, h);
+
+    /* stroke velocities */
+    stroke[0] = finite_or_zero(R(stroke_fl));
+    stroke[1] = finite_or_zero(R(stroke_fr));
+    stroke[2] = finite_or_zero(R(stroke_rl));
+    stroke[3] = finite_or_zero(R(stroke_rr));
+    for (k = 0; k < 4; k++) {
+        if (h > 0.0) {   /* backward difference over the step, then a first-order low-pass */
+            M.stroke_vel[k] = vs_lag(M.stroke_vel[k], (stroke[k] - M.stroke_prev[k]) / h, td, h);
+        } else {
+            M.stroke_vel[k] = 0.0;
+        }
+        M.stroke_prev[k] = stroke[k];
+        v[k] = M.stroke_vel[k];
+    }
+    if (I(mode) == 1) {
+        double rel[2];
+        rel[0] = finite_or_zero(R(wheel_accel_fl)) - a_fl;
+        rel[1] = finite_or_zero(R(wheel_accel_fr)) - a_fr;
+        for (k = 0; k < 2; k++) {
+            M.stroke_vel_front[k] = vs_lag(M.stroke_vel_front[k], v[k] + tc * rel[k], tc, h);
+            v[k] = M.stroke_vel_front[k];
+        }
+    }
+
+    if (I(mode) == 2) {
+        vel[0] = finite_or_zero(R(heave_velocity_in));
+        vel[1] = finite_or_zero(R(roll_rate_in));
+        vel[2] = finite_or_zero(R(pitch_rate_in));
+    } else {
+        vel[0] = M.heave_vel;
+        vel[1] = M.roll_rate;
+        vel[2] = M.pitch_rate;
+    }
+    R(heave_velocity_used) = vel[0];
+    R(roll_rate_used) = vel[1];
+    R(pitch_rate_used) = vel[2];
+
+    /* corner forces and currents */
+    modal[0] = -R(c_heave) * vel[0];
+    modal[1] = -R(c_roll) * vel[1];
+    modal[2] = -R(c_pitch) * vel[2];
+    for (k = 0; k < 4; k++) {
+        double f = 0.0, i_cmd;
+        if (I(mode) == 0) {
+            i_cmd = vs_clamp(R(passive_current), r->current_lo, r->current_hi);
+            target[k] = vs_damper_force(&r->map, i_cmd, v[k]);
+        } else {
+            for (j = 0; j < 3; j++) f += r->alloc[k][j] * modal[j];
+            target[k] = clip_to_band(&r->map, f, v[k]);
+            i_cmd = vs_clamp(vs_damper_current(&r->map, target[k], v[k]), r->current_lo,
+                             r->current_hi);
+        }
+        if (h > 0.0 && R(current_rate_max) > 0.0)
+            i_cmd = vs_clamp(i_cmd, M.current[k] - R(current_rate_max) * h,
+                             M.current[k] + R(current_rate_max) * h);
+        M.current[k] = i_cmd;
+    }
+    R(damper_current_fl) = M.current[0];
+    R(damper_current_fr) = M.current[1];
+    R(damper_current_rl) = M.current[2];
+    R(damper_current_rr) = M.current[3];
+    R(stroke_velocity_fl) = v[0];
+    R(stroke_velocity_fr) = v[1];
+    R(stroke_velocity_rl) = v[2];
+    R(stroke_velocity_rr) = v[3];
+    R(force_target_fl) = target[0];
+    R(force_target_fr) = target[1];
+    R(force_target_rl) = target[2];
+    R(force_target_rr) = target[3];
+}
+
+fmi2Status model_initialize(VsInstance *c)
+{
+    fmi2Status s = check_parameters(c);
+    int k;
+    if (s != fmi2OK) return s;
+    s = setup_map(c);
+    if (s != fmi2OK) return s;
+    setup_allocation(c);
+    M.heave_vel = M.roll_rate = M.pitch_rate = 0.0;
+    M.stroke_vel_front[0] = M.stroke_vel_front[1] = 0.0;
+    for (k = 0; k < 4; k++) M.current[k] = 0.0;
+    update(c, 0.0);
+    return fmi2OK;
+}
+
+fmi2Status model_do_step(VsInstance *c, fmi2Real h)
+{
+    update(c, h);
+    return fmi2OK;
+}
+
+void model_release(VsInstance *c)
+{
+    (void)c;
+}

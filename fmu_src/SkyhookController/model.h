@@ -1,0 +1,30 @@
+/* SkyhookController: the model's data (see vs_fmu.h for the contract). */
+#ifndef SKYHOOK_CONTROLLER_MODEL_H
+#define SKYHOOK_CONTROLLER_MODEL_H
+
+#include "vs_damper.h"
+
+#if defined(__GNUC__)
+#pragma GCC visibility push(hidden)
+#endif
+
+/* Corners in the order fl, fr, rl, rr. */
+typedef struct {
+    double heave_vel, roll_rate, pitch_rate; /* five-accelerometer estimate (leaky integrators) */
+    double stroke_prev[4];                    /* strokes at the previous update */
+    double stroke_vel[4];                     /* filtered derivative of the strokes */
+    double stroke_vel_front[2];               /* mode 1: complementary front stroke velocities */
+    double current[4];                        /* last command, for the rate limit */
+} ModelState;
+
+typedef struct {
+    VsDamperMap map;           /* the plant's damper map (vs_damper) */
+    double alloc[4][3];        /* pseudo-inverse of the geometry: corner force from (F, M_roll, M_pitch) */
+    double current_lo, current_hi;
+} ModelResources;
+
+#if defined(__GNUC__)
+#pragma GCC visibility pop
+#endif
+
+#endif

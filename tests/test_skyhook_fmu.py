@@ -1,0 +1,219 @@
+"""SkyhookController.fmu loaded with fmpy, open loop with prescribed inputs: passive mode, the
+signs of the modal skyhook corner forces, clipping to the semi-active band, the inverse damper
+map checked through the forward map (vs_damper.h's formula, written again here), the
+five-accelerometer estimate and the current rate limit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.validation import validate_fmu
+
+from vsensor.cosim.build import build_fmu
+
+H = 0.002
+CORNERS = ("fl", "fr", "rl", "rr")
+LF, LR, TF, TR = 1.04, 1.56, 1.5, 1.48
+X = np.array([LF, LF, -LR, -LR])
+Y = np.array([TF / 2, -TF / 2, TR / 2, -TR / 2])
+GAINS = np.array([8000.0, 3000.0, 12000.0])      # c_heave, c_roll, c_pitch
+I_MIN, I_MAX = 0.3, 1.6
+TAU = 0.8                                         # integrator_time_constant
+INPUTS = ("heave_velocity_in", "roll_rate_in", "pitch_rate_in", "body_accel_fl", "body_accel_fr",
+          "body_accel_rl", "wheel_accel_fl", "wheel_accel_fr") + tuple(f"stroke_{c}" for c in CORNERS)
+
+
+def shape(v, r=0.5, v_knee=0.15):
+    return v * (r + (1 - r) / (1 + np.abs(v) / v_knee))
+
+
+def damper_force(i, v):
+    """vs_damper.h: F = shape(v) [c_soft + lambda(i) (c_hard - c_soft)], plant defaults."""
+    s_ref = shape(0.5)
+    soft = np.where(v > 0, 500.0, 1000.0) / s_ref
+    hard = np.where(v > 0, 1800.0, 4000.0) / s_ref
+    lam = np.clip((i - I_MIN) / (I_MAX - I_MIN), 0.0, 1.0)
+    return shape(v) * (soft + lam * (hard - soft))
+
+
+def allocation():
+    g = np.vstack([np.ones(4), Y, -X])
+    return np.linalg.pinv(g)
+
+
+@pytest.fixture(scope="module")
+def fmu(tmp_path_factory):
+    return str(build_fmu("SkyhookController", tmp_path_factory.mktemp("skyhook_fmu")))
+
+
+def run(fmu, stop=0.2, params=None, **signals):
+    """Inputs as constants or functions of time (default 0); outputs recorded at t come from the
+    inputs at t - H."""
+    t = np.arange(0.0, stop + H / 2, H)
+    inputs = np.zeros(t.size, dtype=[("time", float)] + [(n, float) for n in INPUTS])
+    inputs["time"] = t
+    for name, sig in signals.items():
+        inputs[name] = sig(t) if callable(sig) else sig
+    return simulate_fmu(fmu, start_time=0.0, stop_time=stop, step_size=H, output_interval=H,
+                        start_values=params or {}, input=inputs, validate=False)
+
+
+def strokes(rates):
+    """Stroke ramps with the given stroke velocities (compression positive), by corner."""
+    return {f"stroke_{c}": (lambda t, r=r: r * t) for c, r in zip(CORNERS, rates)}
+
+
+def last(res, prefix):
+    return np.array([res[f"{prefix}_{c}"][-1] for c in CORNERS])
+
+
+def test_validates(fmu):
+    assert validate_fmu(fmu) == []
+
+
+def test_mode0_gives_the_passive_current(fmu):
+    res = run(fmu, params={"mode": 0, "passive_current": 0.9}, heave_velocity_in=0.3,
+              body_accel_fl=2.0, **strokes([0.1, -0.2, 0.3, -0.1]))
+    for c in CORNERS:
+        np.testing.assert_allclose(res[f"damper_current_{c}"], 0.9)
+    np.testing.assert_allclose(last(res, "force_target"), damper_force(0.9, np.array([0.1, -0.2, 0.3, -0.1])),
+                               rtol=1e-3)
+
+
+def test_mode2_heave_up_hardens_the_corners_in_rebound(fmu):
+    # body moving up at 0.2 m/s; front corners in rebound, rear ones in compression (slowly
+    # enough that the skyhook force lies inside the band at 0.05 m/s: 142 to 569 N in rebound)
+    rates = np.array([-0.05, -0.05, 0.05, 0.05])
+    res = run(fmu, params={"mode": 2}, heave_velocity_in=0.2, **strokes(rates))
+    current, force, v = last(res, "damper_current"), last(res, "force_target"), last(res, "stroke_velocity")
+    np.testing.assert_allclose(v, rates, rtol=1e-6)
+    assert (current[:2] > I_MIN + 0.05).all()        # rebound: harder, pulls the body down
+    np.testing.assert_allclose(current[2:], I_MIN)   # compression would push it up: soft
+    assert (force[:2] < 0).all() and (force[2:] > 0).all()
+    # the rebound corners give the skyhook allocation itself (inside the band)
+    wanted = allocation() @ (-GAINS * [0.2, 0.0, 0.0])
+    np.testing.assert_allclose(force[:2], wanted[:2], rtol=1e-9)
+    # the rear ones, asked for a downward force while compressing, give the soft force
+    np.testing.assert_allclose(force[2:], damper_force(I_MIN, rates[2:]), rtol=1e-9)
+    # round trip: the forward map at the commanded current gives the target force
+    np.testing.assert_allclose(damper_force(current, v), force, rtol=1e-6)
+    # the allocation reproduces the modal demand: heave force, no roll or pitch moment
+    g = np.vstack([np.ones(4), Y, -X])
+    np.testing.assert_allclose(g @ wanted, [-GAINS[0] * 0.2, 0.0, 0.0], atol=1e-9)
+
+
+@pytest.mark.parametrize("mode, rate, rates, sign", [
+    ("roll", 0.5, [-0.2, 0.2, -0.2, 0.2], np.array([-1, 1, -1, 1])),    # left up: push left down
+    ("pitch", 0.4, [0.2, 0.2, -0.2, -0.2], np.array([1, 1, -1, -1])),   # nose down: lift the front
+])
+def test_mode2_roll_and_pitch_signs(fmu, mode, rate, rates, sign):
+    res = run(fmu, params={"mode": 2}, **{f"{mode}_rate_in": rate}, **strokes(rates))
+    force, current = last(res, "force_target"), last(res, "damper_current")
+    assert (np.sign(force) == sign).all()
+    assert (current > I_MIN).all()
+    modal = np.zeros(3)
+    modal[1 if mode == "roll" else 2] = -GAINS[1 if mode == "roll" else 2] * rate
+    wanted = allocation() @ modal
+    lo = np.minimum(damper_force(I_MIN, np.array(rates)), damper_force(I_MAX, np.array(rates)))
+    hi = np.maximum(damper_force(I_MIN, np.array(rates)), damper_force(I_MAX, np.array(rates)))
+    np.testing.assert_allclose(force, np.clip(wanted, lo, hi), rtol=1e-9)
+    np.testing.assert_allclose(damper_force(current, np.array(rates)), force, rtol=1e-6)
+
+
+def test_clipping_to_the_semi_active_band(fmu):
+    # a huge heave demand: the rebound corners saturate at the hard curve
+    rates = np.array([-0.05, -0.4, 0.1, 0.3])
+    res = run(fmu, params={"mode": 2, "current_rate_max": 0.0}, heave_velocity_in=2.0, **strokes(rates))
+    force, current = last(res, "force_target"), last(res, "damper_current")
+    np.testing.assert_allclose(force[:2], damper_force(I_MAX, rates[:2]), rtol=1e-6)
+    np.testing.assert_allclose(current[:2], I_MAX)
+    np.testing.assert_allclose(force[2:], damper_force(I_MIN, rates[2:]), rtol=1e-6)
+    np.testing.assert_allclose(current[2:], I_MIN)
+    # current limits narrower than the map clip the command
+    res = run(fmu, params={"mode": 2, "current_limit_min": 0.5, "current_limit_max": 1.2},
+              heave_velocity_in=2.0, **strokes(rates))
+    np.testing.assert_allclose(last(res, "damper_current"), [1.2, 1.2, 0.5, 0.5])
+
+
+def test_inverse_map_round_trip_over_the_band(fmu):
+    # demands spread over the band at several stroke velocities, in both directions
+    for heave in (0.02, 0.05, 0.1, 0.2):
+        for rate in (-0.6, -0.1, -0.02):
+            rates = np.full(4, rate)
+            res = run(fmu, stop=0.05, params={"mode": 2, "current_rate_max": 0.0},
+                      heave_velocity_in=heave, **strokes(rates))
+            force, current = last(res, "force_target"), last(res, "damper_current")
+            v = last(res, "stroke_velocity")
+            assert ((current >= I_MIN) & (current <= I_MAX)).all()
+            np.testing.assert_allclose(damper_force(current, v), force, rtol=1e-9, atol=1e-9)
+
+
+def corner_accels(heave, roll, pitch):
+    """Vertical accelerations at the three body accelerometers (fl, fr, rl), from constant modal
+    accelerations or functions of time."""
+    f = [m if callable(m) else (lambda t, m=m: np.full_like(t, m)) for m in (heave, roll, pitch)]
+    return {f"body_accel_{c}": (lambda t, k=k: f[0](t) - X[k] * f[2](t) + Y[k] * f[1](t))
+            for k, c in enumerate(("fl", "fr", "rl"))}
+
+
+@pytest.mark.parametrize("which", [0, 1, 2])
+def test_five_accelerometer_estimate(fmu, which):
+    acc = np.zeros(3)
+    acc[which] = 1.0                     # heave [m/s2], roll, pitch [rad/s2] accelerations
+    res = run(fmu, stop=0.5, params={"mode": 1}, **corner_accels(*acc))
+    got = np.array([res["heave_velocity_used"][-1], res["roll_rate_used"][-1], res["pitch_rate_used"][-1]])
+    # leaky integrator, exact for a held input: tau (1 - exp(-t / tau))
+    t = res["time"][-1]
+    expected = acc * TAU * (1 - np.exp(-t / TAU))
+    np.testing.assert_allclose(got, expected, atol=1e-9)
+
+
+def test_five_accelerometer_estimate_does_not_drift(fmu):
+    # an accelerometer bias of 0.1 m/s2 on all three: the velocity settles at tau * bias
+    res = run(fmu, stop=10.0, params={"mode": 1}, **corner_accels(0.1, 0.0, 0.0))
+    assert abs(res["heave_velocity_used"][-1]) < 0.1 * TAU * 1.0001
+    # a 1.2 Hz heave motion: the estimate is the true velocity through the high-pass
+    # j w tau / (1 + j w tau) (gain 0.991, phase lead 6 deg at 1.2 Hz)
+    w, amp = 2 * np.pi * 1.2, 0.02
+    res = run(fmu, stop=8.0, params={"mode": 1},
+              **corner_accels(lambda t: -amp * w * w * np.sin(w * t), 0.0, 0.0))
+    t = res["time"]
+    tail = t > 5.0
+    gain = 1j * w * TAU / (1 + 1j * w * TAU)
+    expected = np.real(amp * w * gain * np.exp(1j * w * (t - H / 2)))   # inputs held over a step
+    err = res["heave_velocity_used"][tail] - expected[tail]
+    assert np.max(np.abs(err)) < 0.01 * amp * w
+    assert np.max(np.abs(res["roll_rate_used"])) < 1e-12 and np.max(np.abs(res["pitch_rate_used"])) < 1e-12
+
+
+def test_mode1_front_stroke_velocity_from_accelerometers(fmu):
+    # the wheel moves up relative to the body at a constant acceleration difference of 2 m/s2:
+    # stroke s = t^2 (compression), stroke velocity 2 t
+    res = run(fmu, stop=0.6, params={"mode": 1}, wheel_accel_fl=2.0, wheel_accel_fr=2.0,
+              stroke_fl=lambda t: t ** 2, stroke_fr=lambda t: t ** 2)
+    t = res["time"][-1]
+    assert res["stroke_velocity_fl"][-1] == pytest.approx(2 * t, rel=0.03)
+    assert res["stroke_velocity_fr"][-1] == pytest.approx(2 * t, rel=0.03)
+
+
+def test_current_rate_limit(fmu):
+    rates = np.array([-0.3, -0.3, -0.3, -0.3])
+    heave = lambda t: np.where(t < 0.1, 0.0, 5.0)     # saturates: hard from soft
+    res = run(fmu, params={"mode": 2, "current_rate_max": 50.0}, heave_velocity_in=heave, **strokes(rates))
+    i = res["damper_current_fl"]
+    assert np.max(np.abs(np.diff(i))) <= 50.0 * H + 1e-12
+    assert i[-1] == pytest.approx(I_MAX)
+    rise = res["time"][np.argmax(i > I_MAX - 1e-9)] - res["time"][np.argmax(i > I_MIN + 1e-9)]
+    assert rise == pytest.approx((I_MAX - I_MIN) / 50.0, abs=2 * H)
+
+
+@pytest.mark.parametrize("params, text", [({"mode": 5}, "mode"), ({"damper_digressivity": 0.0}, "digressivity"),
+                                          ({"lf": -1.0}, "lf")])
+def test_bad_parameters_give_an_error(fmu, params, text):
+    messages = []
+    with pytest.raises(FMICallException):
+        simulate_fmu(fmu, stop_time=0.01, step_size=H, start_values=params, validate=False,
+                     logger=lambda *args: messages.append(args[-1].decode()))
+    assert any(text in m for m in messages), messages
