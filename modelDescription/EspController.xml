@@ -21,7 +21,7 @@
     <ScalarVariable name="brake_torque_rl" causality="output" description="Brake torque, rear left"><Real unit="N.m"/></ScalarVariable>
     <ScalarVariable name="brake_torque_rr" causality="output" description="Brake torque, rear right"><Real unit="N.m"/></ScalarVariable>
     <ScalarVariable name="yaw_moment_demand" causality="output" description="Corrective yaw moment demanded, positive to the left (0 while the controller is not active)"><Real unit="N.m"/></ScalarVariable>
-    <ScalarVariable name="yaw_rate_reference" causality="output" description="Reference yaw rate v delta / (L + K_us v^2), limited to +-mu_estimate g / v"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="yaw_rate_reference" causality="output" description="Reference yaw rate: v delta / (L + K_us v^2), limited to +-mu_estimate g / v, through a first-order lag of reference_time_constant"><Real unit="rad/s"/></ScalarVariable>
     <ScalarVariable name="yaw_rate_used" causality="output" description="Yaw rate the controller uses: the sensor, the virtual sensor, or (yaw_rate_source 2) the sensor until limp_home"><Real unit="rad/s"/></ScalarVariable>
     <ScalarVariable name="esp_active" causality="output" description="True while the yaw-moment controller is active (stability braking)"><Boolean/></ScalarVariable>
     <ScalarVariable name="sensor_fault" causality="output" description="True while the monitor finds the yaw-rate sensor faulty (debounced; clears when the fault goes away)"><Boolean/></ScalarVariable>
@@ -40,6 +40,7 @@
     <ScalarVariable name="track_rear" causality="parameter" variability="fixed" description="Rear track width, for the kinematic yaw rate"><Real unit="m" start="1.48"/></ScalarVariable>
     <ScalarVariable name="understeer_gradient" causality="parameter" variability="fixed" description="Understeer gradient K_us of the reference model [rad/(m/s2)]; the default is m/L (lr/C_f - lf/C_r) of the VehiclePlant defaults"><Real start="0.0029"/></ScalarVariable>
     <ScalarVariable name="rolling_radius" causality="parameter" variability="fixed" description="Effective rolling radius of the wheels (speed and kinematic yaw rate from wheel speeds; brake torque from brake force)"><Real unit="m" start="0.3"/></ScalarVariable>
+    <ScalarVariable name="reference_time_constant" causality="parameter" variability="fixed" description="First-order lag of the reference yaw rate, standing for the car's yaw response time (0: the steady-state reference itself)"><Real unit="s" start="0.1"/></ScalarVariable>
     <ScalarVariable name="mu_estimate" causality="parameter" variability="fixed" description="Tyre-road friction assumed by the reference model: |yaw_rate_reference| is limited to mu_estimate g / v"><Real unit="1" start="1"/></ScalarVariable>
     <!-- parameters: controller -->
     <ScalarVariable name="yaw_kp" causality="parameter" variability="fixed" description="Yaw-moment controller: proportional gain on the yaw-rate error beyond the dead band"><Real unit="N.m.s/rad" start="10000"/></ScalarVariable>

@@ -70,6 +70,16 @@ def test_reference_yaw_rate_formula(fmu, v, swa):
     assert res["yaw_rate_reference"][-1] == pytest.approx(r_ref_formula(v, swa), rel=1e-9)
 
 
+def test_reference_lag(fmu):
+    # a steering step at 0.1 s: the reference follows with the 0.1 s first-order lag
+    res = run(fmu, stop=0.5, speed=20.0, steering_wheel_angle=lambda t: np.where(t < 0.1, 0.0, 0.5),
+              yaw_rate_sensor=lambda t: np.where(t < 0.1, 0.0, r_ref_formula(20.0, 0.5)))
+    t, ref = res["time"], res["yaw_rate_reference"]
+    steady = r_ref_formula(20.0, 0.5)
+    expected = np.where(t <= 0.1 + H / 2, 0.0, steady * (1 - np.exp(-(t - 0.1) / 0.1)))
+    np.testing.assert_allclose(ref, np.maximum(expected, 0.0), atol=1e-9)
+
+
 def test_reference_numbers():
     # the figures the formula gives: 20 m/s, 0.5 rad at the wheel -> 0.17730 rad/s; 3 rad -> mu g / v
     assert r_ref_formula(20.0, 0.5) == pytest.approx(0.6666667 / 3.76, rel=1e-6)

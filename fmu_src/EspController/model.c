@@ -6,7 +6,9 @@
  * pull the estimate down.
  *
  * Reference yaw rate r_ref = v delta / (L + K_us v^2), delta = steering-wheel
- * angle / steering_ratio, limited to +-mu_estimate g / v.
+ * angle / steering_ratio, limited to +-mu_estimate g / v, then lagged by
+ * reference_time_constant (the car's yaw response is not instantaneous: a
+ * static reference would call every brisk steering input understeer).
  *
  * Yaw-moment control on e = r_ref - r (r = yaw_rate_used): active above
  * min_speed once |e| > activation_threshold, inactive again when |e| <
@@ -61,6 +63,7 @@ static fmi2Status check_parameters(VsInstance *c)
     };
     static const struct { const char *name; int vr; } non_negative[] = {
         {"understeer_gradient", VR_understeer_gradient}, {"yaw_kp", VR_yaw_kp},
+        {"reference_time_constant", VR_reference_time_constant},
         {"yaw_ki", VR_yaw_ki}, {"dead_band", VR_dead_band},
         {"activation_threshold", VR_activation_threshold},
         {"deactivation_threshold", VR_deactivation_threshold}, {"min_speed", VR_min_speed},
@@ -170,6 +173,8 @@ static void update(VsInstance *c, double h)
     r_ref = v * delta / (R(wheelbase) + R(understeer_gradient) * v * v);
     limit = R(mu_estimate) * GRAVITY / (v > 1.0 ? v : 1.0);
     r_ref = vs_clamp(r_ref, -limit, limit);
+    M.r_ref = h > 0.0 ? vs_lag(M.r_ref, r_ref, R(reference_time_constant), h) : r_ref;
+    r_ref = M.r_ref;
     R(yaw_rate_reference) = r_ref;
 
     /* yaw rate used */
@@ -227,6 +232,7 @@ fmi2Status model_initialize(VsInstance *c)
     fmi2Status s = check_parameters(c);
     if (s != fmi2OK) return s;
     M.active = 0;
+    M.r_ref = 0.0;
     M.integral = 0.0;
     M.stability_braking = 0;
     M.last_limp_home = 0;

@@ -12,6 +12,7 @@ enum { ESP_FAULT_RANGE = 1, ESP_FAULT_STUCK = 2, ESP_FAULT_RESIDUAL = 4 };
 typedef struct {
     /* yaw-moment controller */
     int active;               /* hysteresis state */
+    double r_ref;             /* lagged reference yaw rate, rad/s */
     double integral;          /* integral of the yaw-rate error beyond the dead band, rad */
     int stability_braking;    /* a wheel was braked by the controller at the last update */
     int last_limp_home;       /* limp_home at the last update (controller reset on the switch) */
