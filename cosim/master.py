@@ -50,7 +50,7 @@ from tqdm import tqdm
 
 from .fmu_check import safe_extract
 from .results import OutputLayout, layout_outputs, make_frame
-from .schedule import Schedule, plan
+from .schedule import Schedule, plan_system
 from .system import Connection, ResolvedSystem, System, resolve, variable_type
 
 STATUS = ("fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending")
@@ -200,8 +200,7 @@ class _Run:
 
     def __init__(self, system: System, debug_logging: bool, log_limit: int) -> None:
         self.rs = resolve(system)
-        self.schedule: Schedule = plan([c.name for c in system.components], system.connections,
-                                       system.preferred_cuts)
+        self.schedule: Schedule = plan_system(system)
         self.layout: OutputLayout = layout_outputs(self.rs)
         self.book = _LogBook(log_limit)
         self.callbacks = _callbacks(self.book)

@@ -29,7 +29,7 @@ from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from .system import Connection
+from .system import Connection, System
 
 #: Largest strongly connected group ordered exactly (2**n subsets).
 EXACT_LIMIT = 12
@@ -199,3 +199,8 @@ def plan(components: Sequence[str], connections: Sequence[Connection],
     gauss_seidel = tuple(c for c in connections if c not in cut)
     delayed = tuple(c for c in connections if c in cut)
     return Schedule(tuple(_topological(components, gauss_seidel)), gauss_seidel, delayed)
+
+
+def plan_system(system: System) -> Schedule:
+    """The schedule the master will use for this System (no FMU is loaded)."""
+    return plan([c.name for c in system.components], system.connections, system.preferred_cuts)

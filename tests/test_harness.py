@@ -20,7 +20,7 @@ import pytest
 from vsensor.cosim.build import build_fmu
 from vsensor.cosim.fmu_check import UntrustedInputError, check_fmu, safe_extract
 from vsensor.cosim.master import FMUError, simulate
-from vsensor.cosim.schedule import plan
+from vsensor.cosim.schedule import plan, plan_system
 from vsensor.cosim.system import Connection, System, SystemSpecError, resolve
 
 OFFSET, DRIFT, GAIN, NAN = 3, 4, 5, 9
@@ -100,6 +100,7 @@ def test_preferred_cut_is_the_delayed_connection(fi: Path) -> None:
     s.add("B", fi, fault_type=OFFSET, magnitude=1.0)
     s.connect("A.signal_out", "B.signal_in", cut=True)
     s.connect("B.signal_out", "A.signal_in")
+    assert plan_system(s).delayed == (Connection.of("A.signal_out", "B.signal_in"),)
     df = simulate(s, progress=False)
     assert df.attrs["delayed"] == ["A.signal_out -> B.signal_in"]
     assert df.attrs["order"] == ["B", "A"]
@@ -173,7 +174,7 @@ def test_results_columns_dtypes_and_units(fi: Path, tmp_path: Path) -> None:
     assert df.attrs["timing"]["calls_per_step"] == 2 * 3 + 1
 
 
-def test_progress_bar_runs(fi: Path, capsys: pytest.CaptureFixture[str]) -> None:
+def test_progress_bar_runs(fi: Path) -> None:
     s = System(step_size=H, stop_time=0.1)
     s.add("A", fi)
     assert len(simulate(s, progress=True)) == 11
