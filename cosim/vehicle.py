@@ -20,6 +20,7 @@ the controllers step after it on its fresh outputs (Gauss-Seidel).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from enum import IntEnum
 from pathlib import Path
@@ -147,7 +148,9 @@ def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
                    setup: VehicleSetup = VehicleSetup()) -> System:
     """The closed loop for one scenario, FMUs taken from fmu_dir."""
     fmu_dir = Path(fmu_dir)
-    system = System(step_size=setup.step_size, stop_time=float(scenario.stop_time),
+    # the run covers the scenario, rounded up to whole communication steps
+    n_steps = math.ceil(float(scenario.stop_time) / setup.step_size - 1e-9)
+    system = System(step_size=setup.step_size, stop_time=n_steps * setup.step_size,
                     name=f"vehicle-{scenario.name}")
     system.add(PLANT, fmu_dir / "VehiclePlant.fmu", vx_start=float(scenario.initial_speed), **setup.plant)
     system.add(DRIVER, fmu_dir / "Driver.fmu", **{**driver_parameters(scenario, tables_dir), **setup.driver})
@@ -181,9 +184,13 @@ def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
 
 
 def plant_log(df: pd.DataFrame, instance: str = PLANT) -> pd.DataFrame:
-    """The plant's columns without the instance prefix, with ``time``: the form the metrics read."""
+    """The plant's columns without the instance prefix, with ``time`` and the
+    steering-wheel angle the driver applied: the form the metrics read."""
     prefix = instance + "."
     cols = {c: c[len(prefix):] for c in df.columns if c.startswith(prefix)}
+    steer = f"{DRIVER}.steering_wheel_angle"
+    if steer in df.columns:
+        cols[steer] = "steering_wheel_angle"
     out = df[list(cols)].rename(columns=cols)
     time = df["time"] if "time" in df.columns else pd.Series(df.index, index=df.index)
     out.insert(0, "time", time.to_numpy())

@@ -1,0 +1,131 @@
+"""One named scenario in the closed vehicle loop: build the System, simulate
+it, evaluate the metrics and write results (Parquet or CSV, with units),
+metrics (JSON) and plots (PNG) to a folder.  A run that fails keeps what it
+produced: the rows computed so far and the error go to the folder too."""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import pandas as pd
+
+from .catalog import DEG, RunOptions, entry
+from .master import FMUError, simulate
+from .metrics import fmvss126
+from .plots import handling_plot, ride_plot
+from .scenario import Scenario
+from .scenarios import slowly_increasing_steer
+from .system import System
+from .vehicle import VehicleSetup, plant_log, vehicle_system
+
+Format = Literal["parquet", "csv"]
+RIDE_SCENARIOS = ("ride", "bump")
+
+
+@dataclass(frozen=True)
+class RunResult:
+    scenario: Scenario
+    results: pd.DataFrame
+    metrics: dict[str, Any]
+    files: dict[str, Path]
+
+
+def _json_safe(value: Any) -> Any:
+    if isinstance(value, dict):
+        return {str(k): _json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_safe(v) for v in value]
+    if isinstance(value, (np.floating, float)):
+        return None if not math.isfinite(float(value)) else float(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value
+
+
+def write_results(df: pd.DataFrame, out: Path, fmt: Format) -> dict[str, Path]:
+    """The results table and its units (units.json beside it; Parquet also keeps them in attrs)."""
+    files = {}
+    if fmt == "parquet":
+        files["results"] = out / "results.parquet"
+        df.to_parquet(files["results"], index=False)
+    elif fmt == "csv":
+        files["results"] = out / "results.csv"
+        df.to_csv(files["results"], index=False)
+    else:
+        raise ValueError(f"format {fmt!r} is not parquet or csv")
+    files["units"] = out / "units.json"
+    files["units"].write_text(json.dumps(df.attrs.get("units", {}), indent=1))
+    return files
+
+
+def characteristic_amplitude(setup: VehicleSetup, options: RunOptions, fmu_dir: Path, work: Path) -> float:
+    """A [rad] from slowly increasing steer runs to each side on this setup (FMVSS 126)."""
+    logs = []
+    for direction in (1, -1):
+        sc = slowly_increasing_steer(options.speed(80.0), direction=direction, friction=options.friction)
+        df = simulate(vehicle_system(sc, fmu_dir, work / f"sis_{direction:+d}", setup), progress=None)
+        logs.append(plant_log(df))
+    return fmvss126.characteristic_amplitude(logs).A
+
+
+def run_scenario(name: str, options: RunOptions, setup: VehicleSetup, fmu_dir: Path, out: Path,
+                 fmt: Format = "parquet", plots: bool = True) -> RunResult:
+    """Run the catalogue scenario `name` and write everything into `out`."""
+    spec = entry(name)
+    out.mkdir(parents=True, exist_ok=True)
+    work = out / "tables"
+    A_cache: dict[str, float] = {}
+
+    def A() -> float:
+        if options.A_deg is not None:
+            return options.A_deg * DEG
+        if "A" not in A_cache:
+            A_cache["A"] = characteristic_amplitude(setup, options, fmu_dir, work)
+        return A_cache["A"]
+
+    scenario = spec.build(options, A)
+    system = vehicle_system(scenario, fmu_dir, work, setup)
+    files: dict[str, Path] = {}
+    try:
+        df = simulate(system, progress=None)
+    except FMUError as exc:
+        if exc.results is not None and len(exc.results):
+            files.update(write_results(exc.results, out, fmt))
+        files["error"] = out / "error.txt"
+        files["error"].write_text(str(exc) + "\n")
+        raise
+    files.update(write_results(df, out, fmt))
+    metrics = {"scenario": scenario.name, "description": scenario.description,
+               "metadata": dict(scenario.metadata),
+               "setup": {"esp_enabled": setup.esp_enabled, "yaw_rate_source": int(setup.yaw_rate_source),
+                         "skyhook_mode": int(setup.skyhook_mode), "step_size": setup.step_size,
+                         "faults": [f.__dict__ | {"fault_type": int(f.fault_type)} for f in setup.faults]},
+               "delayed_connections": list(df.attrs.get("delayed", [])),
+               "result": spec.evaluate(plant_log(df), scenario, options)}
+    files["metrics"] = out / "metrics.json"
+    files["metrics"].write_text(json.dumps(_json_safe(metrics), indent=1))
+    if plots:
+        plot = ride_plot if name in RIDE_SCENARIOS else handling_plot
+        files["plot"] = plot(df, out / f"{name}.png", scenario.description)
+    return RunResult(scenario, df, metrics, files)
+
+
+def export_system(name: str, options: RunOptions, setup: VehicleSetup, fmu_dir: Path,
+                  tables: Path) -> System:
+    """The System of a scenario (for export to SSP); A must be given for scenarios that need it."""
+    spec = entry(name)
+
+    def A() -> float:
+        if options.A_deg is None:
+            raise ValueError(f"scenario {name!r} needs --A (the characteristic amplitude in deg)")
+        return options.A_deg * DEG
+
+    return vehicle_system(spec.build(options, A), fmu_dir, tables, setup)
+
