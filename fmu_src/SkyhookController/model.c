@@ -32,7 +32,7 @@
 
 static fmi2Status setup_map(VsInstance *c)
 {
-    VsDamperMap *m = &c->res.map;
+    VsDamperMap *m = &M.map;
     const char *bad = NULL;
     double value = 0.0;
     m->current_min = R(damper_current_min);
@@ -91,7 +91,7 @@ static void setup_allocation(VsInstance *c)
         for (j = 0; j < 3; j++) {
             double s = 0.0;
             for (i = 0; i < 3; i++) s += g[i][k] * inv[i][j];
-            c->res.alloc[k][j] = s / det;
+            M.alloc[k][j] = s / det;
         }
 }
 
@@ -119,9 +119,9 @@ static fmi2Status check_parameters(VsInstance *c)
         if (!(c->st.r[non_negative[k].vr] >= 0.0))
             return vs_error(c, "parameter %s = %g must be >= 0", non_negative[k].name,
                             c->st.r[non_negative[k].vr]);
-    c->res.current_lo = fmax(R(current_limit_min), R(damper_current_min));
-    c->res.current_hi = fmin(R(current_limit_max), R(damper_current_max));
-    if (!(c->res.current_lo <= c->res.current_hi))
+    M.current_lo = fmax(R(current_limit_min), R(damper_current_min));
+    M.current_hi = fmin(R(current_limit_max), R(damper_current_max));
+    if (!(M.current_lo <= M.current_hi))
         return vs_error(c, "parameters current_limit_min = %g and current_limit_max = %g leave no "
                         "current within the damper map's [%g, %g] A", R(current_limit_min),
                         R(current_limit_max), R(damper_current_min), R(damper_current_max));
@@ -145,7 +145,7 @@ static double clip_to_band(const VsDamperMap *map, double f, double v)
 /* Advance the estimators over h (h = 0: initialise them) and compute the outputs. */
 static void update(VsInstance *c, double h)
 {
-    const ModelResources *r = &c->res;
+    const ModelState *r = &M;
     double a_fl = finite_or_zero(R(body_accel_fl)), a_fr = finite_or_zero(R(body_accel_fr));
     double a_rl = finite_or_zero(R(body_accel_rl));
     double stroke[4], v[4], vel[3], modal[3], target[4], x[4], y[4];

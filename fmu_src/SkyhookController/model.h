@@ -8,8 +8,15 @@
 #pragma GCC visibility push(hidden)
 #endif
 
-/* Corners in the order fl, fr, rl, rr. */
+/* Corners in the order fl, fr, rl, rr.  The damper map and the allocation are
+ * derived from the parameters at initialisation; being plain data they live in
+ * the state, so a restored FMU state carries them even where the FMI layer
+ * does not rebuild the resources. */
 typedef struct {
+    VsDamperMap map;                          /* the plant's damper map (vs_damper) */
+    double alloc[4][3];                       /* pseudo-inverse of the geometry: corner force from
+                                                 (F_heave, M_roll, M_pitch) */
+    double current_lo, current_hi;            /* command limits */
     double heave_vel, roll_rate, pitch_rate; /* five-accelerometer estimate (leaky integrators) */
     double stroke_prev[4];                    /* strokes at the previous update */
     double stroke_vel[4];                     /* filtered derivative of the strokes */
@@ -18,9 +25,7 @@ typedef struct {
 } ModelState;
 
 typedef struct {
-    VsDamperMap map;           /* the plant's damper map (vs_damper) */
-    double alloc[4][3];        /* pseudo-inverse of the geometry: corner force from (F, M_roll, M_pitch) */
-    double current_lo, current_hi;
+    int unused;
 } ModelResources;
 
 #if defined(__GNUC__)
