@@ -1,0 +1,501 @@
+"""Physics of VehiclePlant.fmu: the real FMU, built once for this module and driven through fmpy.
+
+Every reference figure is computed here from the plant's own parameters (read from its model
+description), never taken from the plant's outputs:
+
+1. linear-range yaw-rate gain against the single-track formula (60/80/100 km/h, ay <= 0.3 g);
+2. heave, pitch and wheel-hop frequencies against their analytic values;
+3. no drift on a flat road at constant speed;
+4. without ESP, a sine with dwell at 6.5 A spins the car (FMVSS 126 1.75 s ratio > 20 %);
+5. halving the internal step changes the yaw-rate trace by < 1 %;
+plus the steady-state lateral load-transfer balance, braking to a stop, the damper map, the
+sensors (seeded, switchable, per-wheel radius) and the parameter checks.
+"""
+
+from __future__ import annotations
+
+import math
+import shutil
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description
+from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
+from scipy.signal import butter, filtfilt
+
+from vsensor.cosim.build import build_fmu
+
+G = 9.80665
+DEG = math.pi / 180.0
+CORNERS = ("fl", "fr", "rl", "rr")
+H = 0.005                       # communication step of every test
+NO_RESISTANCE = {"rolling_resistance": 0.0, "drag_area": 0.0}
+
+
+@pytest.fixture(scope="module")
+def plant_fmu(tmp_path_factory):
+    return build_fmu("VehiclePlant", tmp_path_factory.mktemp("plant"))
+
+
+@pytest.fixture(scope="module")
+def amplitude_a(plant_fmu):
+    """FMVSS 126 A of the default plant (see slowly_increasing_steer_a)."""
+    return slowly_increasing_steer_a(plant_fmu)
+
+
+class Plant:
+    """One FMU2Slave instance: parameters set in initialisation mode, then fixed-step runs."""
+
+    def __init__(self, fmu, params=None, logger=None):
+        self.md = read_model_description(str(fmu))
+        self.var = {v.name: v for v in self.md.modelVariables}
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.dir = extract(str(fmu))
+        self.s = FMU2Slave(guid=self.md.guid, unzipDirectory=self.dir,
+                           modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName="plant")
+        callbacks = None
+        if logger is not None:
+            callbacks = fmi2CallbackFunctions()
+            callbacks.logger = logger
+        self.s.instantiate(callbacks=callbacks)
+        self.s.setupExperiment(startTime=0.0)
+        self.s.enterInitializationMode()
+        for name, value in (params or {}).items():
+            kind = self.var[name].type
+            if kind == "Real":
+                self.s.setReal([self.vr[name]], [float(value)])
+            elif kind == "Integer":
+                self.s.setInteger([self.vr[name]], [int(value)])
+            else:
+                self.s.setBoolean([self.vr[name]], [bool(value)])
+        self.s.exitInitializationMode()
+        self.t = 0.0
+
+    def par(self, name):
+        """A parameter or calculated parameter, as the plant holds it."""
+        return self.s.getReal([self.vr[name]])[0]
+
+    def get(self, *names):
+        return self.s.getReal([self.vr[n] for n in names])
+
+    def run(self, duration, outputs, inputs=None):
+        """Run for duration; inputs(t, plant) -> {name: value} is called before each step with
+        the step's start time. Returns (t, {output: array}) including the initial point."""
+        n = int(round(duration / H))
+        vrs = [self.vr[o] for o in outputs]
+        data = np.empty((n + 1, len(outputs)))
+        times = self.t + H * np.arange(n + 1)
+        data[0] = self.s.getReal(vrs)
+        for k in range(n):
+            if inputs is not None:
+                u = inputs(self.t, self)
+                if u:
+                    self.s.setReal([self.vr[a] for a in u], [float(v) for v in u.values()])
+            self.s.doStep(self.t, H)
+            self.t += H
+            data[k + 1] = self.s.getReal(vrs)
+        return times, {o: data[:, i] for i, o in enumerate(outputs)}
+
+    def close(self):
+        self.s.terminate()
+        self.s.freeInstance()
+        shutil.rmtree(self.dir, ignore_errors=True)
+
+
+def start(fmu, params):
+    return Plant(fmu, dict({"ideal_sensors": True}, **params))
+
+
+def hold_speed(v_target, gain=2000.0):
+    """Drive-torque P controller on the true vx (keeps the speed in steady-state tests)."""
+    return lambda p: gain * (v_target - p.get("vx")[0])
+
+
+# ---- reference figures from the parameters ---------------------------------------------------
+
+def tyre_cornering_stiffness(c0, fz, fz0, k):
+    """C(Fz) = C0 f (1 + k (1 - f)), f = Fz/Fz0, held at its maximum beyond f = (1 + k) / 2k."""
+    f = fz / fz0
+    if k > 0:
+        f = min(f, (1 + k) / (2 * k))
+    return c0 * f * (1 + k * (1 - f))
+
+
+def single_track(p):
+    """Static axle loads, axle cornering stiffnesses and understeer gradient from the parameters."""
+    m, L, a = p.par("mass"), p.par("wheelbase"), p.par("cog_to_front_axle")
+    b = L - a
+    fz0, k = p.par("tyre_nominal_load"), p.par("tyre_cornering_stiffness_load_sensitivity")
+    fz_front, fz_rear = m * G * b / L / 2, m * G * a / L / 2          # per wheel
+    cf = 2 * tyre_cornering_stiffness(p.par("tyre_cornering_stiffness_front"), fz_front, fz0, k)
+    cr = 2 * tyre_cornering_stiffness(p.par("tyre_cornering_stiffness_rear"), fz_rear, fz0, k)
+    K = m / L * (b / cf - a / cr)
+    return dict(m=m, L=L, a=a, b=b, fz_front=fz_front, fz_rear=fz_rear, cf=cf, cr=cr, K=K,
+                ratio=p.par("steering_ratio"))
+
+
+def test_calculated_parameters_match_the_single_track_figures(plant_fmu):
+    p = start(plant_fmu, {})
+    st = single_track(p)
+    assert p.par("static_normal_force_front") == pytest.approx(st["fz_front"], rel=1e-9)
+    assert p.par("static_normal_force_rear") == pytest.approx(st["fz_rear"], rel=1e-9)
+    assert p.par("cornering_stiffness_front") == pytest.approx(st["cf"], rel=1e-9)
+    assert p.par("cornering_stiffness_rear") == pytest.approx(st["cr"], rel=1e-9)
+    assert p.par("understeer_gradient") == pytest.approx(st["K"], rel=1e-9)
+    p.close()
+
+
+# ---- 1. linear-range yaw-rate gain ---------------------------------------------------------
+
+def steady_turn(fmu, v, ay_target, params=None, duration=8.0):
+    """Constant steer (ramped in over 1 s) at constant speed; means over the last second."""
+    p = start(fmu, dict(NO_RESISTANCE, vx_start=v, **(params or {})))
+    st = single_track(p)
+    delta = st["L"] * ay_target / v**2 + st["K"] * ay_target      # road-wheel angle for ay_target
+    swa = delta * st["ratio"]
+    drive = hold_speed(v)
+    outs = ["vx", "yaw_rate", "ay", "roll"] + [f"normal_force_{c}" for c in CORNERS]
+    t, r = p.run(duration, outs, lambda t, q: {"steering_wheel_angle": swa * min(t, 1.0), "drive_torque": drive(q)})
+    tail = t > duration - 1.0
+    mean = {k: float(np.mean(val[tail])) for k, val in r.items()}
+    mean["swa"] = swa
+    mean["yaw_rate_ripple"] = float(np.ptp(r["yaw_rate"][tail]))
+    p_info = {n: p.par(n) for n in ("sprung_mass", "sprung_cog_height", "roll_axis_height",
+                                     "track_front", "track_rear", "cog_height")}
+    p.close()
+    return mean, st, p_info
+
+
+@pytest.mark.parametrize("kmh", [60.0, 80.0, 100.0])
+def test_linear_yaw_rate_gain_matches_single_track(plant_fmu, kmh):
+    """Steady-state r / steering-wheel angle = (v / L) / (1 + K v^2 / L) / steering_ratio, with
+    K = m/L (b/Cf - a/Cr) from the static loads; 5 % tolerance, ay = 0.1, 0.2, 0.3 g. The measured
+    understeer gradient K_m = (delta - L r / v) / ay agrees with K within 10 % at 0.2 and 0.3 g
+    (it is a small difference of two angles)."""
+    v = kmh / 3.6
+    for g_level in (0.1, 0.2, 0.3):
+        m, st, _ = steady_turn(plant_fmu, v, g_level * G)
+        assert m["yaw_rate_ripple"] < 1e-5, "not in steady state"
+        assert m["ay"] <= 0.31 * G
+        gain = m["yaw_rate"] / m["swa"]
+        formula = (m["vx"] / st["L"]) / (1 + st["K"] * m["vx"] ** 2 / st["L"]) / st["ratio"]
+        assert gain == pytest.approx(formula, rel=0.05), f"{kmh} km/h, {g_level} g"
+        assert st["K"] > 0.0
+        if g_level >= 0.2:
+            k_measured = (m["swa"] / st["ratio"] - st["L"] * m["yaw_rate"] / m["vx"]) / m["ay"]
+            assert k_measured > 0.0
+            assert k_measured == pytest.approx(st["K"], rel=0.10), f"{kmh} km/h, {g_level} g"
+
+
+def test_steady_lateral_load_transfer_balances_the_moment(plant_fmu):
+    """In a steady turn the whole-vehicle roll moment balance holds:
+    sum over axles (Fz_right - Fz_left) t / 2 = m ay h + ms g (h_s - h_roll_axis) roll,
+    i.e. the total load transfer is m ay h / t plus the sideways shift of the rolled sprung mass
+    (here about 5 % of it at the default roll gradient). Tolerance 0.5 %."""
+    for g_level in (0.1, 0.3, 0.5):
+        m, st, q = steady_turn(plant_fmu, 80 / 3.6, g_level * G)
+        fz = [m[f"normal_force_{c}"] for c in CORNERS]
+        moment = (fz[1] - fz[0]) * q["track_front"] / 2 + (fz[3] - fz[2]) * q["track_rear"] / 2
+        shift = q["sprung_mass"] * G * (q["sprung_cog_height"] - q["roll_axis_height"]) * m["roll"]
+        expected = st["m"] * m["ay"] * q["cog_height"] + shift
+        assert moment == pytest.approx(expected, rel=0.005), f"{g_level} g"
+        assert sum(fz) == pytest.approx(st["m"] * G, rel=1e-4)
+
+
+# ---- 2. ride frequencies -----------------------------------------------------------------------
+
+def peak_frequency(signal, lo, hi):
+    """Frequency of the largest spectral peak in [lo, hi] Hz (Hann window, 16x zero padding)."""
+    x = signal - np.mean(signal)
+    n_fft = 16 * x.size
+    spec = np.abs(np.fft.rfft(x * np.hanning(x.size), n_fft))
+    f = np.fft.rfftfreq(n_fft, H)
+    band = (f >= lo) & (f <= hi)
+    return float(f[band][np.argmax(spec[band])])
+
+
+def ride_analytic(p):
+    """Bounce-pitch of the sprung mass on the ride rates (spring and tyre in series, per axle
+    k = 2 ks kt / (ks + kt)), with the pitch-centre pendulum's gravity moment -ms g e theta and
+    the pitch inertia Iy + ms e^2 (1 - ms/m) of a body free to move fore-aft (e = h_s - h_pc);
+    wheel hop of the front unsprung mass between spring and tyre, sqrt((ks + kt) / mu) / 2 pi.
+    Returns (heave, pitch, wheel hop) in Hz; heave is the mode with the larger heave share."""
+    m, ms, L, a = p.par("mass"), p.par("sprung_mass"), p.par("wheelbase"), p.par("cog_to_front_axle")
+    a_s = (m * a - 2 * p.par("unsprung_mass_rear") * L) / ms
+    b_s = L - a_s
+    kt = p.par("tyre_vertical_stiffness")
+    ksf, ksr = p.par("spring_stiffness_front"), p.par("spring_stiffness_rear")
+    kf, kr = 2 * ksf * kt / (ksf + kt), 2 * ksr * kt / (ksr + kt)
+    e = p.par("sprung_cog_height") - p.par("pitch_centre_height")
+    stiffness = np.array([[kf + kr, -(kf * a_s - kr * b_s)],
+                          [-(kf * a_s - kr * b_s), kf * a_s**2 + kr * b_s**2 - ms * G * e]])
+    mass = np.diag([ms, p.par("pitch_inertia") + ms * e * e * (1 - ms / m)])
+    w2, modes = np.linalg.eig(np.linalg.solve(mass, stiffness))
+    freqs = np.sqrt(w2) / (2 * np.pi)
+    radius = math.sqrt(mass[1, 1] / ms)
+    heave_like = np.abs(modes[0]) > np.abs(modes[1]) * radius
+    assert heave_like.sum() == 1
+    hop = math.sqrt((ksf + kt) / p.par("unsprung_mass_front")) / (2 * np.pi)
+    return float(freqs[heave_like][0]), float(freqs[~heave_like][0]), hop
+
+
+def free_response(fmu, steps, duration=20.0):
+    """Dampers off (damper_force_scale = 0), tyre damping off, 10 m/s straight; at 0.1 s the road
+    steps by steps[corner] under the wheels. Returns the record after 0.2 s."""
+    p = start(fmu, dict(NO_RESISTANCE, vx_start=10.0, damper_force_scale=0.0, tyre_vertical_damping=0.0))
+    analytic = ride_analytic(p)
+    t, r = p.run(duration, ["heave", "pitch", "wheel_accel_fl"],
+                 lambda t, q: {f"road_height_{c}": (s if t >= 0.1 else 0.0) for c, s in steps.items()})
+    p.close()
+    keep = t > 0.2
+    return {k: v[keep] for k, v in r.items()}, analytic
+
+
+def test_ride_frequencies_match_analytic(plant_fmu):
+    """Heave: a 10 mm step under all four wheels (excites the bounce mode), spectral peak of the
+    heave in 0.5-3 Hz. Pitch: +10 mm front / -10 mm rear, peak of the pitch in 0.5-3 Hz. Wheel hop:
+    peak of the front-left wheel acceleration in 5-30 Hz after the four-wheel step. 20 s of
+    undamped free response each (frequency resolution 0.05 Hz before zero padding). 10 %."""
+    heave_run, (f_heave, f_pitch, f_hop) = free_response(plant_fmu, {c: 0.01 for c in CORNERS})
+    pitch_run, _ = free_response(plant_fmu, {"fl": 0.01, "fr": 0.01, "rl": -0.01, "rr": -0.01})
+    assert peak_frequency(heave_run["heave"], 0.5, 3.0) == pytest.approx(f_heave, rel=0.10)
+    assert peak_frequency(pitch_run["pitch"], 0.5, 3.0) == pytest.approx(f_pitch, rel=0.10)
+    assert peak_frequency(heave_run["wheel_accel_fl"], 5.0, 30.0) == pytest.approx(f_hop, rel=0.10)
+
+
+# ---- 3. no drift -------------------------------------------------------------------------------
+
+def test_flat_road_constant_speed_does_not_drift(plant_fmu):
+    """Zero inputs, flat road, 80 km/h, no drag or rolling resistance, 20 s: every state stays at
+    its static-equilibrium start (velocities within 1e-6 m/s, angles 1e-6 rad, heave 1e-6 m,
+    normal forces 1e-3 N of the static loads). With the default resistances the lateral, yaw and
+    roll motion stays exactly zero (symmetry) while vx decays smoothly."""
+    v = 80 / 3.6
+    outs = ["vx", "vy", "yaw_rate", "roll", "pitch", "heave", "y", "yaw"] + [f"normal_force_{c}" for c in CORNERS]
+    p = start(plant_fmu, dict(NO_RESISTANCE, vx_start=v))
+    fz_static = [p.par("static_normal_force_front")] * 2 + [p.par("static_normal_force_rear")] * 2
+    _, r = p.run(20.0, outs)
+    p.close()
+    assert np.max(np.abs(r["vx"] - v)) < 1e-6
+    for k in ("vy", "yaw_rate", "roll", "pitch", "heave", "y", "yaw"):
+        assert np.max(np.abs(r[k])) < 1e-6, k
+    for c, fz in zip(CORNERS, fz_static):
+        assert np.max(np.abs(r[f"normal_force_{c}"] - fz)) < 1e-3, c
+
+    p = start(plant_fmu, dict(vx_start=v))
+    _, r = p.run(10.0, outs)
+    p.close()
+    for k in ("vy", "yaw_rate", "roll", "y", "yaw"):
+        assert np.max(np.abs(r[k])) < 1e-9, k
+    assert np.all(np.diff(r["vx"]) < 0) and 19.0 < r["vx"][-1] < v
+
+
+# ---- 4. sine with dwell ------------------------------------------------------------------------
+
+def sine_dwell_angle(t, amplitude, t0=0.5, f=0.7, dwell=0.5):
+    t2 = t0 + 0.75 / f
+    t3 = t2 + dwell
+    if t < t0:
+        return 0.0
+    if t < t2:
+        return amplitude * math.sin(2 * math.pi * f * (t - t0))
+    if t < t3:
+        return -amplitude
+    if t < t3 + 0.25 / f:
+        return amplitude * math.sin(2 * math.pi * f * (t - dwell - t0))
+    return 0.0
+
+
+def slowly_increasing_steer_a(fmu):
+    """FMVSS 126 A: at 80 km/h (held), steer ramped at 13.5 deg/s; linear regression of the
+    steering-wheel angle on ay over 0.1-0.375 g, read at 0.3 g, rounded to 0.1 deg."""
+    v = 80 / 3.6
+    p = start(fmu, {"vx_start": v})
+    drive = hold_speed(v, 3000.0)
+    rate = 13.5 * DEG
+    t, r = p.run(6.0, ["ay"], lambda t, q: {"steering_wheel_angle": rate * max(t + H / 2 - 0.5, 0.0),
+                                            "drive_torque": drive(q)})
+    p.close()
+    swa = rate * np.maximum(t - H / 2 - 0.5, 0.0)       # the angle held over the step ending at t
+    ay = r["ay"]
+    band = (ay > 0.1 * G) & (ay < 0.375 * G)
+    slope, offset = np.polyfit(ay[band], swa[band], 1)
+    return round(np.degrees(slope * 0.3 * G + offset), 1) * DEG
+
+
+def sine_with_dwell(fmu, amplitude, params=None, duration=5.0):
+    """Coasting from 80 km/h (default drag and rolling resistance), no ESP."""
+    p = start(fmu, dict({"vx_start": 80 / 3.6}, **(params or {})))
+    t, r = p.run(duration, ["yaw_rate", "yaw"],
+                 lambda t, q: {"steering_wheel_angle": sine_dwell_angle(t + H / 2, amplitude)})
+    p.close()
+    return t, r
+
+
+def fmvss_ratios(t, yaw_rate, t0=0.5, f=0.7, dwell=0.5):
+    """Yaw rate (6 Hz, 12-pole phaseless Butterworth) 1.0 s and 1.75 s after completion of steer,
+    over the first yaw-rate peak after the steering reverses."""
+    b, a = butter(6, 6.0 / (0.5 / H))
+    yr = filtfilt(b, a, yaw_rate)
+    cos = t0 + 1.0 / f + dwell
+    window = (t > t0 + 0.5 / f) & (t < cos)
+    peak = yr[window][np.argmax(np.abs(yr[window]))]
+    return float(np.interp(cos + 1.0, t, yr) / peak), float(np.interp(cos + 1.75, t, yr) / peak)
+
+
+def test_sine_with_dwell_spins_without_esp(plant_fmu, amplitude_a):
+    """A from the plant itself; at 6.5 A the car spins (heading change beyond 90 deg) or at
+    least fails the 1.75 s criterion (ratio > 20 %). At 1.5 A it passes both criteria (35 % at
+    1.0 s, 20 % at 1.75 s): the instability is the limit behaviour, not a broken plant."""
+    amp = amplitude_a
+    assert 10 * DEG < amp < 40 * DEG
+    t, r = sine_with_dwell(plant_fmu, 6.5 * amp)
+    r10, r175 = fmvss_ratios(t, r["yaw_rate"])
+    spun = np.max(np.abs(r["yaw"])) > 90 * DEG
+    assert spun or r175 > 0.20, (r10, r175)
+    t, r = sine_with_dwell(plant_fmu, 1.5 * amp)
+    r10, r175 = fmvss_ratios(t, r["yaw_rate"])
+    assert r10 < 0.35 and r175 < 0.20
+
+
+# ---- 5. internal step --------------------------------------------------------------------------
+
+@pytest.mark.parametrize("factor", [1.5, 6.5])
+def test_halving_the_internal_step_changes_the_yaw_rate_by_less_than_1_percent(plant_fmu, amplitude_a,
+                                                                              factor):
+    """Sine with dwell at 1.5 A and 6.5 A (the spin), 5 s: the largest difference of the yaw-rate
+    traces at the default internal step h and at h/2, over the largest |yaw rate|, is < 1 %."""
+    amp = amplitude_a
+    h_int = start(plant_fmu, {})
+    base = h_int.par("internal_step")
+    h_int.close()
+    _, coarse = sine_with_dwell(plant_fmu, factor * amp, {"internal_step": base})
+    _, fine = sine_with_dwell(plant_fmu, factor * amp, {"internal_step": base / 2})
+    diff = np.max(np.abs(coarse["yaw_rate"] - fine["yaw_rate"])) / np.max(np.abs(fine["yaw_rate"]))
+    assert diff < 0.01
+
+
+# ---- brakes, dampers, sensors, parameter checks ----------------------------------------------
+
+def test_braking_to_a_stop_is_smooth_and_does_not_reverse(plant_fmu):
+    """900 N m front and 400 N m rear brake torque per wheel from 20 m/s, held after the stop:
+    the car stops (|vx| < 1 mm/s after 6 s), rolls back by less than 5 mm when the pitch
+    springs back, and the wheels never turn backwards faster than 0.1 rad/s."""
+    p = start(plant_fmu, {"vx_start": 20.0})
+    brake = {f"brake_torque_{c}": (900.0 if c[0] == "f" else 400.0) for c in CORNERS}
+    t, r = p.run(8.0, ["vx", "x"] + [f"wheel_angular_velocity_{c}" for c in CORNERS],
+                 lambda t, q: brake if t >= 0.5 else None)
+    p.close()
+    assert np.all(np.abs(r["vx"][t > 6.0]) < 1e-3)
+    assert r["x"].max() - r["x"][-1] < 5e-3
+    for c in CORNERS:
+        assert r[f"wheel_angular_velocity_{c}"].min() > -0.1
+
+
+def damper_map(p, current, v):
+    """The documented map (vs_damper.h): shape(v) = v (r + (1 - r) / (1 + |v| / v_knee)),
+    c = F_ref / shape(v_ref), F = shape(v) (c_soft + lambda (c_hard - c_soft))."""
+    r, vk, vref = p.par("damper_digressivity"), p.par("damper_knee_velocity"), p.par("damper_reference_velocity")
+    shape = lambda x: x * (r + (1 - r) / (1 + np.abs(x) / vk))
+    i0, i1 = p.par("damper_current_min"), p.par("damper_current_max")
+    lam = np.clip((current - i0) / (i1 - i0), 0, 1)
+    soft = np.where(v > 0, p.par("damper_force_soft_compression"), p.par("damper_force_soft_rebound"))
+    hard = np.where(v > 0, p.par("damper_force_hard_compression"), p.par("damper_force_hard_rebound"))
+    return shape(v) * (soft + lam * (hard - soft)) / shape(vref)
+
+
+def test_damper_force_follows_the_map_and_the_current_lags(plant_fmu):
+    """On a rough road with the current switched soft -> hard, the damper force of every sample
+    equals the map at the actual current and stroke velocity; the actual current follows the
+    command with the first-order lag damper_time_constant (exact for a step)."""
+    p = start(plant_fmu, {"vx_start": 15.0})
+    tau = p.par("damper_time_constant")
+    rng = np.random.default_rng(3)
+    road = np.cumsum(rng.normal(0, 2e-3, (2000, 4)), axis=0)
+    outs = ([f"damper_force_{c}" for c in CORNERS] + [f"suspension_velocity_{c}" for c in CORNERS]
+            + [f"damper_current_actual_{c}" for c in CORNERS])
+    def inputs(t, q):
+        k = int(round(t / H))
+        u = {f"road_height_{c}": road[k, i] for i, c in enumerate(CORNERS)}
+        u.update({f"damper_current_{c}": (0.3 if k < 400 else 1.6) for c in CORNERS})   # soft until 2 s
+        return u
+    t, r = p.run(4.0, outs, inputs)
+    for c in CORNERS:
+        model = damper_map(p, r[f"damper_current_actual_{c}"], r[f"suspension_velocity_{c}"])
+        assert np.allclose(r[f"damper_force_{c}"], model, rtol=1e-9, atol=1e-6), c
+        assert np.max(np.abs(r[f"suspension_velocity_{c}"])) > 0.05
+        after = t >= 2.0
+        expected = 1.6 + (0.3 - 1.6) * np.exp(-(t[after] - 2.0) / tau)
+        assert np.allclose(r[f"damper_current_actual_{c}"][after], expected, atol=1e-5), c
+    # the ride-comfort range of the brief: about 1 kN soft, 3-5 kN hard at 0.5 m/s rebound, less in compression
+    assert 800 < -damper_map(p, 0.3, -0.5) < 1200 and 3000 <= -damper_map(p, 1.6, -0.5) <= 5000
+    assert damper_map(p, 1.6, 0.5) < -damper_map(p, 1.6, -0.5)
+    p.close()
+
+
+SENSORS = (["yaw_rate_sensor", "ay_sensor", "ay_front_sensor", "ay_rear_sensor", "sideslip_sensor",
+            "steering_wheel_angle_sensor", "body_accel_fl", "body_accel_fr", "body_accel_rl",
+            "wheel_accel_fl", "wheel_accel_fr"] + [f"wheel_speed_{c}" for c in CORNERS]
+           + [f"stroke_{c}" for c in CORNERS])
+
+
+def sensor_run(fmu, params):
+    p = Plant(fmu, dict({"vx_start": 20.0}, **params))
+    _, r = p.run(2.0, SENSORS + ["yaw_rate", "wheel_angular_velocity_rl"],
+                 lambda t, q: {"steering_wheel_angle": 0.3 * math.sin(2 * t)})
+    p.close()
+    return r
+
+
+def test_sensors_are_seeded_switchable_and_realistic(plant_fmu):
+    """Same seed, same traces; another seed, other noise; ideal_sensors gives the truth; the
+    yaw-rate sensor's noise has the stated standard deviation and its quantum shows; a rear-left
+    rolling radius 1 % larger slows that wheel by 1 %."""
+    a, b, c = (sensor_run(plant_fmu, {"seed": s}) for s in (7, 7, 8))
+    for name in SENSORS:
+        assert np.array_equal(a[name], b[name]), name
+    assert not np.array_equal(a["yaw_rate_sensor"], c["yaw_rate_sensor"])
+    ideal = sensor_run(plant_fmu, {"ideal_sensors": True})
+    assert np.array_equal(ideal["yaw_rate_sensor"], ideal["yaw_rate"])
+    assert np.array_equal(ideal["wheel_speed_rl"], ideal["wheel_angular_velocity_rl"])
+    p = Plant(plant_fmu, {})
+    noise, bias, quantum = (p.par(f"yaw_rate_sensor_{k}") for k in ("noise", "bias", "quantum"))
+    p.close()
+    err = a["yaw_rate_sensor"] - a["yaw_rate"]
+    assert np.std(err) == pytest.approx(noise, rel=0.15)
+    assert np.mean(err) == pytest.approx(bias, abs=4 * noise / math.sqrt(err.size))
+    assert np.allclose(a["yaw_rate_sensor"] / quantum, np.round(a["yaw_rate_sensor"] / quantum), atol=1e-6)
+    zero = sensor_run(plant_fmu, {"yaw_rate_sensor_noise": 0, "yaw_rate_sensor_bias": 0, "yaw_rate_sensor_quantum": 0})
+    assert np.array_equal(zero["yaw_rate_sensor"], zero["yaw_rate"])
+    p = start(plant_fmu, dict(NO_RESISTANCE, vx_start=20.0, rolling_radius_rl=0.303))
+    _, r = p.run(1.0, ["wheel_angular_velocity_rl", "wheel_angular_velocity_rr"])
+    p.close()
+    assert r["wheel_angular_velocity_rl"][-1] / r["wheel_angular_velocity_rr"][-1] == pytest.approx(0.30 / 0.303, rel=1e-6)
+
+
+@pytest.mark.parametrize("name,value", [("mass", -1.0), ("tyre_vertical_stiffness", 0.0),
+                                        ("cog_to_front_axle", 3.0), ("internal_step", 0.05),
+                                        ("damper_force_hard_rebound", 100.0)])
+def test_bad_parameters_are_refused_with_their_name(plant_fmu, name, value):
+    messages = []
+
+    def log(env, instance, status, category, message):  # noqa: ANN001
+        messages.append(message.decode())
+
+    logger = fmi2CallbackLoggerTYPE(log)
+    md = read_model_description(str(plant_fmu))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzip = extract(str(plant_fmu))
+    s = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier,
+                  instanceName="bad")
+    callbacks = fmi2CallbackFunctions()
+    callbacks.logger = logger
+    s.instantiate(callbacks=callbacks)
+    s.setupExperiment(startTime=0.0)
+    s.enterInitializationMode()
+    s.setReal([vr[name]], [value])
+    with pytest.raises(Exception):
+        s.exitInitializationMode()
+    s.freeInstance()
+    shutil.rmtree(unzip, ignore_errors=True)
+    assert any(name in m for m in messages), messages
