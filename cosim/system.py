@@ -149,6 +149,10 @@ def _suggest(name: str, choices: list[str]) -> str:
     return f" (did you mean {', '.join(repr(c) for c in close)}?)" if close else ""
 
 
+def _a(word: str) -> str:
+    return f"{'an' if word[0].lower() in 'aeiou' else 'a'} {word}"
+
+
 def _check_times(system: System) -> int:
     h, t0, t1 = system.step_size, system.start_time, system.stop_time
     if not all(math.isfinite(x) for x in (h, t0, t1)):
@@ -175,7 +179,7 @@ def _check_value(where: str, v: ScalarVariable, value: Value) -> None:
         "String": isinstance(value, str),
     }.get(kind, False)
     if not ok:
-        raise SystemSpecError(f"{where}: {value!r} ({type(value).__name__}) is not a {kind} value")
+        raise SystemSpecError(f"{where}: {value!r} ({type(value).__name__}) is not {_a(kind)} value")
     if kind == "Real" and not math.isfinite(float(value)):
         raise SystemSpecError(f"{where}: start value {value!r} is not finite")
 
@@ -217,11 +221,11 @@ def _check_connections(system: System, variables: dict[str, dict[str, ScalarVari
         src = _port_variable(conn, conn.source, "source", variables, files)
         dst = _port_variable(conn, conn.target, "target", variables, files)
         if src.causality != "output":
-            raise SystemSpecError(f'connection "{conn}": the source {conn.source} is a '
-                                  f"{src.causality}, not an output")
+            raise SystemSpecError(f'connection "{conn}": the source {conn.source} is '
+                                  f"{_a(src.causality)}, not an output")
         if dst.causality != "input":
-            raise SystemSpecError(f'connection "{conn}": the target {conn.target} is a '
-                                  f"{dst.causality}, not an input")
+            raise SystemSpecError(f'connection "{conn}": the target {conn.target} is '
+                                  f"{_a(dst.causality)}, not an input")
         ts, td = variable_type(src), variable_type(dst)
         if ts != td:
             raise SystemSpecError(f'connection "{conn}": type mismatch, {conn.source} is {ts} '

@@ -216,8 +216,8 @@ def test_fmu_error_in_initialisation(fi: Path) -> None:
 @pytest.mark.parametrize("source, target, message", [
     ("X.signal_out", "B.signal_in", 'no component "X" for the source'),
     ("A.signal_ot", "B.signal_in", "has no variable \"signal_ot\" (did you mean 'signal_out'"),
-    ("A.signal_in", "B.signal_in", "the source A.signal_in is a input, not an output"),
-    ("A.signal_out", "B.signal_out", "the target B.signal_out is a output, not an input"),
+    ("A.signal_in", "B.signal_in", "the source A.signal_in is an input, not an output"),
+    ("A.signal_out", "B.signal_out", "the target B.signal_out is an output, not an input"),
     ("A.fault_active", "B.signal_in", "type mismatch, A.fault_active is Boolean"),
     ("B.signal_out", "C.signal_in", "already has a source"),
 ])
@@ -235,7 +235,7 @@ def test_bad_connections_are_named(fi: Path, source: str, target: str, message: 
 
 @pytest.mark.parametrize("values, message", [
     ({"magnitud": 1.0}, "no such variable (did you mean 'magnitude'"),
-    ({"fault_type": 1.5}, "1.5 (float) is not a Integer value"),
+    ({"fault_type": 1.5}, "1.5 (float) is not an Integer value"),
     ({"signal_out": 1.0}, "only inputs and non-constant parameters take start values"),
 ])
 def test_bad_start_values_are_named(fi: Path, values: dict, message: str) -> None:
