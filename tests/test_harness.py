@@ -19,6 +19,7 @@ import pytest
 
 from vsensor.cosim.build import build_fmu
 from vsensor.cosim.fmu_check import UntrustedInputError, check_fmu, safe_extract
+from vsensor.cosim import master
 from vsensor.cosim.master import FMUError, simulate
 from vsensor.cosim.schedule import plan, plan_system
 from vsensor.cosim.system import Connection, System, SystemSpecError, resolve
@@ -54,8 +55,12 @@ def steps(df) -> np.ndarray:
 
 # -- ordering --------------------------------------------------------------------------------
 
-def test_chain_is_gauss_seidel_without_delay(fi: Path) -> None:
-    """A -> B -> C declared backwards: stepped A, B, C; C sees A's output of the same instant."""
+@pytest.mark.parametrize("take_threshold", [8, 0])
+def test_chain_is_gauss_seidel_without_delay(fi: Path, take_threshold: int,
+                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    """A -> B -> C declared backwards: stepped A, B, C; C sees A's output of the same instant.
+    (take_threshold 0: inputs gathered by numpy.take, as for an instance with many inputs.)"""
+    monkeypatch.setattr(master, "TAKE_THRESHOLD", take_threshold)
     s = System(step_size=H, stop_time=0.5)
     s.add("C", fi, fault_type=GAIN, magnitude=2.0)
     s.add("B", fi, fault_type=OFFSET, magnitude=3.0)
