@@ -286,3 +286,22 @@ def test_bad_road_distance_and_path(fmu, tmp_path):
         log = "\n".join(d.log)
         d.slave.freeInstance()
         assert expected in log, log
+
+
+@pytest.mark.xfail(strict=True, reason="fmi2_layer.c: fmi2Set* marks the instance dirty in any state, so a "
+                   "state taken after an input was set is restored without rebuilding the resources (the "
+                   "tables); remove this mark when the layer is fixed")
+def test_state_restore_keeps_the_tables(fmu, tmp_path):
+    scn = write_csv(tmp_path / "s.csv", "time,steering_wheel_angle,vx_target,speed_control,brake_demand",
+                    [[0, 0.3, 0, 0, 0]])
+    d = Driver(fmu, scenario_file=str(scn)).init()
+    d.step(vx=10.0)
+    state = d.slave.getFMUstate()
+    d.step(vx=10.0)
+    d.slave.setFMUstate(state)
+    d.t -= H
+    d.step(vx=10.0)
+    swa = d.get("steering_wheel_angle")
+    d.slave.freeFMUstate(state)
+    d.close()
+    assert swa == pytest.approx(0.3)
