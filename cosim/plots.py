@@ -33,7 +33,7 @@ def handling_plot(df: pd.DataFrame, path: Path, title: str) -> Path:
     _panel(axes[1], t, df, [("plant.yaw_rate", "yaw rate (truth)"), ("plant.yaw_rate_sensor", "sensor"),
                             ("esp.yaw_rate_reference", "ESP reference"), ("esp.yaw_rate_used", "ESP used")],
            DEG, "deg/s")
-    _panel(axes[2], t, df, [("plant.ay", "ay (truth)"), ("plant.sideslip", "sideslip x 10 [rad]")], 1.0, "m/s2")
+    _panel(axes[2], t, df, [("plant.ay", "ay (truth)"), ("plant.sideslip", "sideslip [rad]")], 1.0, "m/s2, rad")
     _panel(axes[3], t, df, [(f"esp.brake_torque_{c}", c) for c in ("fl", "fr", "rl", "rr")], 1.0, "N.m")
     axes[-1].set_xlabel("time [s]")
     fig.suptitle(title)
