@@ -571,7 +571,7 @@
       <Real start="1.2"/>
     </ScalarVariable>
     <ScalarVariable name="brake_speed_threshold" causality="parameter" variability="fixed"
-      description="Wheel speed below which brake and rolling-resistance torques fade linearly to zero (smooth stop, no reversing)">
+      description="Wheel speed below which brake and rolling-resistance torques fade linearly to zero (smooth stop, no reversing); widened to 0.8 T internal_step / wheel inertia for large torques T, to stay inside the RK4 stability region">
       <Real unit="rad/s" start="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="damper_current_min" causality="parameter" variability="fixed"

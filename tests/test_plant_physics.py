@@ -499,3 +499,48 @@ def test_bad_parameters_are_refused_with_their_name(plant_fmu, name, value):
     s.freeInstance()
     shutil.rmtree(unzip, ignore_errors=True)
     assert any(name in m for m in messages), messages
+
+
+def test_damper_inverse_map_inverts_the_force_map(tmp_path):
+    """vs_damper_current (used by the skyhook controller) inverts vs_damper_force exactly inside
+    the band the damper can give, and clips outside it (soft for active or too-small demands,
+    hard above the hard curve). Compiled from fmu_src/common/vs_damper.c with exported wrappers."""
+    import ctypes
+    import subprocess
+    from vsensor.cosim.build import fmu_source_dir
+
+    wrapper = tmp_path / "damper_test.c"
+    wrapper.write_text(
+        '#include "vs_damper.c"\n'
+        "#define EXPORT __attribute__((visibility(\"default\")))\n"
+        "static VsDamperMap map;\n"
+        "EXPORT int setup(const double *p) { const char *n; double v;\n"
+        "  map.current_min = p[0]; map.current_max = p[1]; map.v_ref = p[2];\n"
+        "  map.f_soft_rebound = p[3]; map.f_hard_rebound = p[4]; map.f_soft_compression = p[5];\n"
+        "  map.f_hard_compression = p[6]; map.v_knee = p[7]; map.digressivity = p[8];\n"
+        "  return vs_damper_setup(&map, &n, &v); }\n"
+        "EXPORT double force(double i, double v) { return vs_damper_force(&map, i, v); }\n"
+        "EXPORT double current(double f, double v) { return vs_damper_current(&map, f, v); }\n")
+    lib = tmp_path / "damper_test.so"
+    subprocess.run(["cc", "-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Werror",
+                    f"-I{fmu_source_dir() / 'common'}", "-o", str(lib), str(wrapper), "-lm"], check=True)
+    so = ctypes.CDLL(str(lib))
+    for fn in (so.force, so.current):
+        fn.restype, fn.argtypes = ctypes.c_double, [ctypes.c_double, ctypes.c_double]
+    params = (0.3, 1.6, 0.5, 1000.0, 4000.0, 500.0, 1800.0, 0.15, 0.5)     # the plant's defaults
+    assert so.setup((ctypes.c_double * 9)(*params)) == 0
+    assert so.setup((ctypes.c_double * 9)(0.3, 0.2, 0.5, 1000, 4000, 500, 1800, 0.15, 0.5)) == 1
+    assert so.setup((ctypes.c_double * 9)(*params)) == 0
+    assert so.force(0.3, -0.5) == pytest.approx(-1000.0) and so.force(1.6, -0.5) == pytest.approx(-4000.0)
+    assert so.force(0.3, 0.5) == pytest.approx(500.0) and so.force(1.6, 0.5) == pytest.approx(1800.0)
+    for v in (-1.2, -0.5, -0.05, -0.001, 0.002, 0.1, 0.5, 1.5):
+        for i in np.linspace(0.3, 1.6, 7):
+            f = so.force(i, v)
+            assert so.current(f, v) == pytest.approx(i, abs=1e-9), (v, i)
+        soft, hard = so.force(0.3, v), so.force(1.6, v)
+        assert so.current(-soft, v) == 0.3                     # active (wrong-sign) demand
+        assert so.current(0.5 * soft, v) == 0.3                # below the soft curve
+        assert so.current(2.0 * hard, v) == 1.6                # above the hard curve
+    assert so.current(500.0, 0.0) == 0.3
+    # digressive: the force grows less than linearly with the stroke speed
+    assert 0 > so.force(1.6, -1.0) > 2 * so.force(1.6, -0.5)
