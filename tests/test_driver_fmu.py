@@ -288,9 +288,6 @@ def test_bad_road_distance_and_path(fmu, tmp_path):
         assert expected in log, log
 
 
-@pytest.mark.xfail(strict=True, reason="fmi2_layer.c: fmi2Set* marks the instance dirty in any state, so a "
-                   "state taken after an input was set is restored without rebuilding the resources (the "
-                   "tables); remove this mark when the layer is fixed")
 def test_state_restore_keeps_the_tables(fmu, tmp_path):
     scn = write_csv(tmp_path / "s.csv", "time,steering_wheel_angle,vx_target,speed_control,brake_demand",
                     [[0, 0.3, 0, 0, 0]])

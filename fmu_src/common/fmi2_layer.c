@@ -395,6 +395,14 @@ static int settable(const VsInstance *c, unsigned char caus, unsigned char var)
     return caus == VS_CAUS_INPUT || (caus == VS_CAUS_PARAMETER && var == VS_VAR_TUNABLE);
 }
 
+/* Values set before initialisation is complete invalidate the model's
+ * initial values and resources; inputs and tunable parameters set while
+ * stepping are read by the model directly and do not. */
+static void mark_dirty(VsInstance *c, size_t nvr)
+{
+    if (nvr > 0 && (c->fmi_state & (VS_INSTANTIATED | VS_INIT_MODE))) c->dirty = 1;
+}
+
 static const char *caus_name(unsigned char caus)
 {
     static const char *const names[] = {"parameter", "calculatedParameter", "input",
@@ -487,7 +495,7 @@ fmi2Status fmi2SetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t
                         caus_name(vs_real_vars.causality[vr[k]]), vs_real_vars.name[vr[k]],
                         value[k]);
     for (k = 0; k < nvr; k++) c->st.r[vr[k]] = value[k];
-    if (nvr > 0) c->dirty = 1;
+    mark_dirty(c, nvr);
     return fmi2OK;
 }
 
@@ -499,7 +507,7 @@ fmi2Status fmi2SetInteger(fmi2Component comp, const fmi2ValueReference vr[], siz
     if (check_set(c, "fmi2SetInteger", vr, nvr, value, VS_NI, &vs_int_vars) != fmi2OK)
         return fmi2Error;
     for (k = 0; k < nvr; k++) c->st.i[vr[k]] = value[k];
-    if (nvr > 0) c->dirty = 1;
+    mark_dirty(c, nvr);
     return fmi2OK;
 }
 
@@ -511,7 +519,7 @@ fmi2Status fmi2SetBoolean(fmi2Component comp, const fmi2ValueReference vr[], siz
     if (check_set(c, "fmi2SetBoolean", vr, nvr, value, VS_NB, &vs_bool_vars) != fmi2OK)
         return fmi2Error;
     for (k = 0; k < nvr; k++) c->st.b[vr[k]] = value[k] ? fmi2True : fmi2False;
-    if (nvr > 0) c->dirty = 1;
+    mark_dirty(c, nvr);
     return fmi2OK;
 }
 
@@ -533,7 +541,7 @@ fmi2Status fmi2SetString(fmi2Component comp, const fmi2ValueReference vr[], size
         strncpy(c->st.s[vr[k]], value[k], VS_STRLEN - 1);
         c->st.s[vr[k]][VS_STRLEN - 1] = '\0';
     }
-    if (nvr > 0) c->dirty = 1;
+    mark_dirty(c, nvr);
     return fmi2OK;
 }
 
