@@ -1,16 +1,61 @@
-"""The main job on the built-in defaults: build every FMU, then drive the
-vehicle plant through an FMVSS 126 sine with dwell and write what it did."""
+"""The main job on the built-in defaults: build every FMU, then verify the
+vehicle loop with its physical sensors: the FMVSS 126 sine with dwell at
+6.5 A with the ESP off and on, and a class C road at 80 km/h with passive
+dampers and with the skyhook on its five accelerometers.  Everything goes to
+OUT (see summary.md there)."""
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
-from vsensor.cosim.build import BuildResult, build_all
+import numpy as np
+
+from vsensor.cosim.build import build_all
+from vsensor.cosim.catalog import DEG, RunOptions
+from vsensor.cosim.run import RunResult, characteristic_amplitude, run_scenario
+from vsensor.cosim.vehicle import SkyhookMode, VehicleSetup
 
 
-def run_demo(out: Path) -> list[BuildResult]:
+def _mean_aw(r: RunResult) -> float:
+    return float(np.mean(list(r.metrics["result"]["a_w"].values())))
+
+
+def run_demo(out: Path) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     built = build_all(out / "fmus")
-    for r in built:
-        print(f"built {r.name:<20} {r.guid}  {r.path}")
-    return built
+    for b in built:
+        print(f"built {b.name:<20} {b.guid}  {b.path}")
+    fmus = out / "fmus"
+    A = characteristic_amplitude(VehicleSetup(), RunOptions(), fmus, out / "sis")
+    print(f"characteristic amplitude A = {A / DEG:.1f} deg")
+    lines = ["# vsensor demo", "", f"Characteristic amplitude A = {A / DEG:.1f} deg (slowly increasing steer, both ways).",
+             "", "## FMVSS 126 sine with dwell, 6.5 A, 80 km/h", "",
+             "| ESP | ratio at 1.000 s | ratio at 1.750 s | lateral displacement [m] | spin | passed |",
+             "|---|---|---|---|---|---|"]
+    summary: dict[str, object] = {"A_deg": A / DEG}
+    options = RunOptions(A_deg=A / DEG)
+    for esp in (False, True):
+        r = run_scenario("sine-with-dwell", options, VehicleSetup(esp_enabled=esp), fmus,
+                         out / f"sine_with_dwell_esp_{'on' if esp else 'off'}")
+        m = r.metrics["result"]
+        passed = bool(m["yaw_1000_ok"] and m["yaw_1750_ok"] and m["displacement_ok"] is not False and not m["spin"])
+        summary[f"sine_with_dwell_esp_{'on' if esp else 'off'}"] = m
+        lines.append(f"| {'on' if esp else 'off'} | {m['ratio_1000']:.3f} | {m['ratio_1750']:.3f} | "
+                     f"{m['lateral_displacement']:.2f} | {m['spin']} | {passed} |")
+        print(f"sine with dwell 6.5 A, ESP {'on' if esp else 'off'}: ratio 1.75 s = {m['ratio_1750']:.3f}, "
+              f"spin = {m['spin']}, passed = {passed}")
+    lines += ["", "## Ride, ISO 8608 class C, 80 km/h", "", "| dampers | Wk-RMS body acceleration [m/s2] | "
+              "RMS dynamic tyre load [N] |", "|---|---|---|"]
+    for mode in (SkyhookMode.PASSIVE, SkyhookMode.ACCELEROMETERS):
+        r = run_scenario("ride", RunOptions(road_class="C", speed_kmh=80.0), VehicleSetup(skyhook_mode=mode),
+                         fmus, out / f"ride_C_80_{mode.name.lower()}")
+        aw, load = _mean_aw(r), r.metrics["result"]["tyre_load"]["mean_dynamic"]
+        summary[f"ride_{mode.name.lower()}"] = {"a_w_mean": aw, "tyre_load_mean_dynamic": load}
+        lines.append(f"| {mode.name.lower()} | {aw:.3f} | {load:.0f} |")
+        print(f"ride class C 80 km/h, {mode.name.lower()}: a_w = {aw:.3f} m/s2, dynamic tyre load = {load:.0f} N")
+    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
+    report = out / "summary.md"
+    report.write_text("\n".join(lines) + "\n")
+    print(f"summary: {report}")
+    return report
