@@ -544,3 +544,18 @@ def test_damper_inverse_map_inverts_the_force_map(tmp_path):
     assert so.current(500.0, 0.0) == 0.3
     # digressive: the force grows less than linearly with the stroke speed
     assert 0 > so.force(1.6, -1.0) > 2 * so.force(1.6, -0.5)
+
+
+def test_rollover_ends_the_run_with_an_error_not_nonsense(plant_fmu):
+    """On a friction of 1.6 a steering-wheel angle of 340 deg at 80 km/h lifts the inner wheels and
+    rolls the car over (ay beyond t / 2h): the plant stops with fmi2Error and says why, instead of
+    continuing a small-angle body model past 0.5 rad of roll."""
+    messages = []
+    logger = fmi2CallbackLoggerTYPE(lambda env, inst, status, cat, msg: messages.append(msg.decode()))
+    p = Plant(plant_fmu, {"ideal_sensors": True}, logger=logger)
+    with pytest.raises(Exception):
+        p.run(6.0, ["normal_force_fl"], lambda t, q: dict({f"friction_{c}": 1.6 for c in CORNERS},
+                                                          steering_wheel_angle=6.0 * min(t, 1.0)))
+    assert any("rolling over" in m for m in messages), messages
+    p.s.freeInstance()
+    shutil.rmtree(p.dir, ignore_errors=True)

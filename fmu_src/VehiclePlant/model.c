@@ -14,6 +14,7 @@
 #endif
 
 #define GRAVITY 9.80665
+#define BODY_ANGLE_LIMIT 0.5          /* rad, validity of the small-angle body model */
 #define CORNER_VRS(n) { VR_##n##_fl, VR_##n##_fr, VR_##n##_rl, VR_##n##_rr }
 
 /* ---- parameter checks ---------------------------------------------------- */
@@ -490,6 +491,12 @@ fmi2Status model_do_step(VsInstance *c, fmi2Real h)
     for (j = 0; j < PX_N; j++)
         if (!isfinite(M.x[j]))
             return vs_error(c, "the vehicle state diverged (state %d) in the step from t = %g", j, c->st.time);
+    /* the body model is linear in roll and pitch: past BODY_ANGLE_LIMIT the car is rolling
+     * (or pitching) over and the results would be meaningless */
+    if (fabs(M.x[X_PHI]) > BODY_ANGLE_LIMIT || fabs(M.x[X_THETA]) > BODY_ANGLE_LIMIT)
+        return vs_error(c, "the vehicle is rolling over at t = %g (roll = %g rad, pitch = %g rad): "
+                        "the small-angle body model is not valid beyond %g rad", c->st.time + h,
+                        M.x[X_PHI], M.x[X_THETA], BODY_ANGLE_LIMIT);
     update_outputs(c, &u, c->st.time + h, h);
     for (j = 0; j < 4; j++) M.road_prev[j] = c->st.r[vr_road[j]];
     return fmi2OK;
