@@ -119,7 +119,8 @@ def run_scenario(name: str, options: RunOptions, setup: VehicleSetup, fmu_dir: P
 
 def export_system(name: str, options: RunOptions, setup: VehicleSetup, fmu_dir: Path,
                   tables: Path) -> System:
-    """The System of a scenario (for export to SSP); A must be given for scenarios that need it."""
+    """The System of a scenario for export to SSP, the Driver carrying the
+    scenario's tables; A must be given for scenarios that need it."""
     spec = entry(name)
 
     def A() -> float:
@@ -127,5 +128,5 @@ def export_system(name: str, options: RunOptions, setup: VehicleSetup, fmu_dir: 
             raise ValueError(f"scenario {name!r} needs --A (the characteristic amplitude in deg)")
         return options.A_deg * DEG
 
-    return vehicle_system(spec.build(options, A), fmu_dir, tables, setup)
+    return vehicle_system(spec.build(options, A), fmu_dir, tables, setup, embed_tables=True)
 

@@ -21,6 +21,7 @@ the controllers step after it on its fresh outputs (Gauss-Seidel).
 from __future__ import annotations
 
 import math
+import zipfile
 from dataclasses import dataclass, field
 from enum import IntEnum
 from pathlib import Path
@@ -144,16 +145,42 @@ def driver_parameters(scenario: Scenario, tables_dir: Path) -> dict[str, Value]:
     return params
 
 
+def packaged_driver(driver_fmu: Path, scenario: Scenario, dest: Path) -> tuple[Path, dict[str, Value]]:
+    """A copy of Driver.fmu with the scenario's tables in its resources folder,
+    where the Driver finds them with its String parameters left empty (so a
+    System exported to SSP carries its scenario, and tools that cannot set
+    String parameters, such as fmpy.ssp.simulate_ssp, still run it).
+    Returns the FMU and the Driver parameters that remain."""
+    dest.mkdir(parents=True, exist_ok=True)
+    tables = scenario.write_tables(dest / "tables")
+    target = dest / "Driver.fmu"
+    with zipfile.ZipFile(driver_fmu) as src, zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as out:
+        for info in src.infolist():
+            if not info.filename.startswith("resources/"):
+                out.writestr(info, src.read(info))
+        for path in tables.values():
+            out.write(path, f"resources/{Path(path).name}")
+    return target, {"steering_mode": 1 if scenario.steering_mode == "path" else 0}
+
+
 def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
-                   setup: VehicleSetup = VehicleSetup()) -> System:
-    """The closed loop for one scenario, FMUs taken from fmu_dir."""
+                   setup: VehicleSetup = VehicleSetup(), embed_tables: bool = False) -> System:
+    """The closed loop for one scenario, FMUs taken from fmu_dir.
+
+    The Driver reads the scenario's tables from tables_dir, or, with
+    embed_tables, from a copy of Driver.fmu that carries them (written to
+    tables_dir; see packaged_driver)."""
     fmu_dir = Path(fmu_dir)
     # the run covers the scenario, rounded up to whole communication steps
     n_steps = math.ceil(float(scenario.stop_time) / setup.step_size - 1e-9)
     system = System(step_size=setup.step_size, stop_time=n_steps * setup.step_size,
                     name=f"vehicle-{scenario.name}")
     system.add(PLANT, fmu_dir / "VehiclePlant.fmu", vx_start=float(scenario.initial_speed), **setup.plant)
-    system.add(DRIVER, fmu_dir / "Driver.fmu", **{**driver_parameters(scenario, tables_dir), **setup.driver})
+    if embed_tables:
+        driver_fmu, driver_params = packaged_driver(fmu_dir / "Driver.fmu", scenario, Path(tables_dir))
+    else:
+        driver_fmu, driver_params = fmu_dir / "Driver.fmu", driver_parameters(scenario, tables_dir)
+    system.add(DRIVER, driver_fmu, **{**driver_params, **setup.driver})
     system.add(ESP, fmu_dir / "EspController.fmu", enabled=bool(setup.esp_enabled),
                yaw_rate_source=int(setup.yaw_rate_source), **setup.esp)
     system.add(SKYHOOK, fmu_dir / "SkyhookController.fmu", mode=int(setup.skyhook_mode), **setup.skyhook)

@@ -94,3 +94,39 @@ def test_yaw_rate_sensor_fault_latches_limp_home(fmus, tmp_path):
     assert df["esp.limp_home"].iloc[-1]
     late = t > t[np.argmax(df["esp.limp_home"].to_numpy())] + 0.05
     np.testing.assert_allclose(df["esp.yaw_rate_used"][late], df["plant.yaw_rate"][late], atol=1e-9)
+
+
+def test_exported_ssp_runs_in_fmpy_and_matches_the_harness(A, fmus, tmp_path):
+    """The vehicle loop of a 6.5 A sine with dwell, exported with `export_system`
+    + `save_ssp`, run by our master (loaded back from the .ssp) and by
+    fmpy.ssp.simulate_ssp.
+
+    Tolerance, from the Jacobi semantics of simulate_ssp: it delays *every*
+    connection by one step, and labels the values at t_k+1 with t_k.  The
+    controller -> plant connections are delayed in our master too; the plant ->
+    controller (sensor) connections are Gauss-Seidel in ours and one step late
+    in simulate_ssp, and its connectors start at 0 for the first step.  So the
+    ESP acts on sensor values one step (h = 5 ms) older: the yaw rate behaves as
+    if the control action came h later, and differs by about h * max|dr/dt|.
+    We allow twice that (feedback can amplify the lag), after aligning the time
+    labels by one row."""
+    from fmpy.ssp.simulation import simulate_ssp
+    from vsensor.cosim.run import export_system
+    from vsensor.cosim.ssp import load_ssp, save_ssp, ssp_parameter_set
+    options = RunOptions(A_deg=A / DEG, amplitude=6.5)
+    ssp = save_ssp(export_system("sine-with-dwell", options, VehicleSetup(), fmus, tmp_path / "tables"),
+                   tmp_path / "swd.ssp")
+    system = load_ssp(ssp, tmp_path / "loaded")
+    ours = simulate(system, progress=False)
+    theirs = simulate_ssp(str(ssp), stop_time=system.stop_time, step_size=system.step_size,
+                          parameter_set=ssp_parameter_set(system))
+    r_ours = ours["plant.yaw_rate"].to_numpy()
+    r_theirs = np.asarray(theirs["plant.yaw_rate"])
+    n = min(len(r_ours) - 1, len(r_theirs))
+    h = system.step_size
+    tolerance = 2.0 * h * np.max(np.abs(np.diff(r_ours))) / h
+    diff = np.max(np.abs(r_ours[1:n + 1] - r_theirs[:n]))
+    assert np.max(np.abs(r_ours)) > 0.5          # a real manoeuvre, not a trivial match
+    assert diff <= tolerance, (diff, tolerance)
+    # and it is the one-step lag, not a different system: without the alignment it is worse
+    assert diff < np.max(np.abs(r_ours[:n] - r_theirs[:n]))

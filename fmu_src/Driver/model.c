@@ -29,12 +29,23 @@ static const char *const PATH_COLUMNS[PA_NCOLS] = {"x", "y"};
 static const char *const ROAD_COLUMNS[RD_NCOLS] = {"distance", "height_left", "height_right",
                                                    "friction_left", "friction_right"};
 
-/* Load the table named by the String parameter `param` (value `file`), if any. */
+/* Load the table named by the String parameter `param` (value `file`).  An
+ * empty `file` takes `default_name` from the FMU's resources folder when it is
+ * there (an FMU packaged with its scenario, e.g. for SSP), and no table
+ * otherwise. */
 static fmi2Status load_table(VsInstance *c, const char *param, const char *file,
-                             const char *const *names, int ncols, DrvTable *t)
+                             const char *default_name, const char *const *names, int ncols,
+                             DrvTable *t)
 {
     char path[VS_STRLEN], err[VS_STRLEN];
-    if (!file[0]) return fmi2OK;
+    if (!file[0]) {
+        FILE *f;
+        if (!c->resource_dir || vs_resolve_path(c, default_name, path) != 0) return fmi2OK;
+        f = fopen(path, "r");
+        if (!f) return fmi2OK;
+        fclose(f);
+        file = default_name;
+    }
     if (vs_resolve_path(c, file, path) != 0)
         return vs_error(c, "parameter %s = '%s': the path is too long", param, file);
     if (drv_csv_load(path, names, ncols, t, err, sizeof err) != 0)
@@ -56,7 +67,7 @@ static fmi2Status load_tables(VsInstance *c)
     fmi2Status s;
     int k;
 
-    s = load_table(c, "scenario_file", S(scenario_file), SCENARIO_COLUMNS, SC_NCOLS, &r->scenario);
+    s = load_table(c, "scenario_file", S(scenario_file), "scenario.csv", SCENARIO_COLUMNS, SC_NCOLS, &r->scenario);
     if (s != fmi2OK) return s;
     if (r->scenario.nrows > 0) {
         if (drv_csv_check_increasing(&r->scenario, SC_TIME, "time", err, sizeof err) != 0 ||
@@ -69,7 +80,7 @@ static fmi2Status load_tables(VsInstance *c)
             return table_error(c, "scenario_file", S(scenario_file), err);
     }
 
-    s = load_table(c, "road_file", S(road_file), ROAD_COLUMNS, RD_NCOLS, &r->road);
+    s = load_table(c, "road_file", S(road_file), "road.csv", ROAD_COLUMNS, RD_NCOLS, &r->road);
     if (s != fmi2OK) return s;
     if (r->road.nrows > 0) {
         if (drv_csv_check_increasing(&r->road, RD_DISTANCE, "distance", err, sizeof err) != 0 ||
@@ -80,7 +91,7 @@ static fmi2Status load_tables(VsInstance *c)
             return table_error(c, "road_file", S(road_file), err);
     }
 
-    s = load_table(c, "path_file", S(path_file), PATH_COLUMNS, PA_NCOLS, &r->path);
+    s = load_table(c, "path_file", S(path_file), "path.csv", PATH_COLUMNS, PA_NCOLS, &r->path);
     if (s != fmi2OK) return s;
     if (r->path.nrows > 0) {
         if (r->path.nrows < 2)
@@ -103,8 +114,6 @@ static fmi2Status check_parameters(VsInstance *c)
     if (I(steering_mode) != 0 && I(steering_mode) != 1)
         return vs_error(c, "parameter steering_mode = %d is not 0 (open loop) or 1 (path follower)",
                         (int)I(steering_mode));
-    if (I(steering_mode) == 1 && !S(path_file)[0])
-        return vs_error(c, "parameter steering_mode = 1 (path follower) needs path_file");
     if (!(R(wheelbase) > 0.0))
         return vs_error(c, "parameter wheelbase = %g must be > 0 m", R(wheelbase));
     if (!(R(steering_ratio) > 0.0))
@@ -216,6 +225,9 @@ fmi2Status model_initialize(VsInstance *c)
     model_release(c);
     s = load_tables(c);
     if (s != fmi2OK) return s;
+    if (I(steering_mode) == 1 && c->res.path.nrows == 0)
+        return vs_error(c, "parameter steering_mode = 1 (path follower) needs path_file "
+                           "(or path.csv in the resources folder)");
     memset(&M, 0, sizeof M);
     M.distance = R(initial_distance);
     M.path_seg = -1;
