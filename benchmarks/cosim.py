@@ -8,11 +8,12 @@ Prints, for one system run for --steps macro steps:
   same instances, with the same preallocated arguments, in a loop that does nothing else;
 - the ratio of fmpy.ssp.simulate_ssp's wall time to the harness's on the same .ssp.
 
-Systems: ``fi-loop`` (default; FaultInjectors only: a three-instance loop feeding a
-two-instance chain) and ``closed-loop`` (vsensor.cosim.vehicle: VehiclePlant, Driver,
-EspController and SkyhookController, driving straight).
+Systems: ``esp-loop`` (default: VehiclePlant, Driver and EspController in closed loop,
+a 6.5 A sine with dwell run to 60 s at 5 ms), ``fi-loop`` (FaultInjectors only: a
+three-instance loop feeding a two-instance chain) and ``closed-loop``
+(vsensor.cosim.vehicle with the skyhook too, driving straight).
 
-    python benchmarks/cosim.py [--system fi-loop] [--steps 20000] [--repeat 3]
+    python benchmarks/cosim.py [--system esp-loop] [--steps 12000] [--step-size 0.005] [--repeat 3]
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ from fmpy.ssp.simulation import simulate_ssp
 from vsensor.cosim.build import build_fmu
 from vsensor.cosim.master import _Run, simulate
 from vsensor.cosim.ssp import SspError, save_ssp, ssp_parameter_set
-from vsensor.cosim.scenarios import straight_line
+from vsensor.cosim.scenarios import DEG, sine_with_dwell, straight_line
 from vsensor.cosim.system import System
 from vsensor.cosim.vehicle import VehicleSetup, vehicle_system
 
@@ -53,11 +54,23 @@ def closed_loop(fmu_dir: Path, step: float, stop: float) -> System:
                           VehicleSetup(step_size=step))
 
 
-SYSTEMS = {"fi-loop": fi_loop, "closed-loop": closed_loop}
+def esp_loop(fmu_dir: Path, step: float, stop: float) -> System:
+    """Plant, driver and ESP: a 6.5 A sine with dwell (A = 22.7 deg, the plant's) lasting `stop` s;
+    the Driver carries its tables, so fmpy.ssp.simulate_ssp can run the same system."""
+    for model in ("VehiclePlant", "Driver", "EspController"):
+        build_fmu(model, fmu_dir)
+    scenario = sine_with_dwell(22.7 * DEG, 6.5)
+    scenario = sine_with_dwell(22.7 * DEG, 6.5, after=stop - scenario.stop_time + 3.0)
+    return vehicle_system(scenario, fmu_dir, fmu_dir / "tables",
+                          VehicleSetup(step_size=step, with_skyhook=False), embed_tables=True)
 
 
-def bare_calls(system: System) -> tuple[float, int]:
-    """Seconds of the master's FMI calls alone over the run, and calls per macro step."""
+SYSTEMS = {"esp-loop": esp_loop, "fi-loop": fi_loop, "closed-loop": closed_loop}
+
+
+def bare_calls(system: System, do_step_only: bool = False) -> tuple[float, int]:
+    """Seconds of the master's FMI calls alone over the run, and calls per macro step.
+    With do_step_only, only the fmi2DoStep calls (the FMUs' own stepping work)."""
     run = _Run(system, debug_logging=False, log_limit=10)
     try:
         run.initialise()
@@ -69,11 +82,13 @@ def bare_calls(system: System) -> tuple[float, int]:
         for k in range(n):
             tc.value = t0 + k * h
             for do_step, handle, sets, gets in table:
-                for fn, vr, m, values in sets:
-                    fn(handle, vr, m, values)
+                if not do_step_only:
+                    for fn, vr, m, values in sets:
+                        fn(handle, vr, m, values)
                 do_step(handle, tc, hc, true)
-                for fn, vr, m, values in gets:
-                    fn(handle, vr, m, values)
+                if not do_step_only:
+                    for fn, vr, m, values in gets:
+                        fn(handle, vr, m, values)
         elapsed = time.perf_counter() - stamp
         return elapsed, run.calls_per_step
     finally:
@@ -87,9 +102,9 @@ def best(fn, repeat: int):
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--system", choices=sorted(SYSTEMS), default="fi-loop")
-    parser.add_argument("--steps", type=int, default=20000)
-    parser.add_argument("--step-size", type=float, default=1e-3)
+    parser.add_argument("--system", choices=sorted(SYSTEMS), default="esp-loop")
+    parser.add_argument("--steps", type=int, default=12000)
+    parser.add_argument("--step-size", type=float, default=5e-3)
     parser.add_argument("--repeat", type=int, default=3)
     parser.add_argument("--skip-ssp", action="store_true", help="do not run fmpy.ssp.simulate_ssp")
     args = parser.parse_args()
@@ -105,6 +120,7 @@ def main() -> None:
 
         loop_s, total_s, attrs = best(harness, args.repeat)
         bare_s, calls = best(lambda: bare_calls(system), args.repeat)
+        step_s, _ = best(lambda: bare_calls(system, do_step_only=True), args.repeat)
         n = args.steps
         delayed = attrs["delayed"]
         shown = ", ".join(delayed[:3]) + (", ..." if len(delayed) > 3 else "")
@@ -117,8 +133,11 @@ def main() -> None:
               f"{bare_s / n * 1e6:.2f} µs)")
         print(f"per FMI call          {bare_s / n / calls * 1e6:10.3f} µs   bare ctypes call "
               f"(FMU work included)")
-        print(f"harness cost per call {(loop_s - bare_s) / n / calls * 1e6:10.3f} µs   "
-              f"(target <= 3)")
+        print(f"fmi2DoStep alone      {step_s / n * 1e6:10.2f} µs per macro step")
+        print(f"harness cost per call {(loop_s - step_s) / n / calls * 1e6:10.3f} µs   "
+              f"(harness time - doStep time) / FMI calls, ctypes included (target <= 3)")
+        print(f"  of which the master {(loop_s - bare_s) / n / calls * 1e6:10.3f} µs   "
+              f"(harness time - bare calls) / FMI calls")
         if args.skip_ssp:
             return
         ssp = save_ssp(system, tmp_dir / f"{system.name}.ssp")

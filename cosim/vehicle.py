@@ -96,6 +96,8 @@ class VehicleSetup:
     esp_enabled: bool = True
     yaw_rate_source: YawRateSource = YawRateSource.SENSOR
     skyhook_mode: SkyhookMode = SkyhookMode.PASSIVE
+    #: without the skyhook controller the plant's damper currents keep their start values
+    with_skyhook: bool = True
     step_size: float = 0.005
     faults: tuple[Fault, ...] = ()
     plant: dict[str, Value] = field(default_factory=dict)
@@ -183,7 +185,8 @@ def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
     system.add(DRIVER, driver_fmu, **{**driver_params, **setup.driver})
     system.add(ESP, fmu_dir / "EspController.fmu", enabled=bool(setup.esp_enabled),
                yaw_rate_source=int(setup.yaw_rate_source), **setup.esp)
-    system.add(SKYHOOK, fmu_dir / "SkyhookController.fmu", mode=int(setup.skyhook_mode), **setup.skyhook)
+    if setup.with_skyhook:
+        system.add(SKYHOOK, fmu_dir / "SkyhookController.fmu", mode=int(setup.skyhook_mode), **setup.skyhook)
     for name, (fmu, start) in setup.extra.items():
         system.add(name, fmu, **start)
 
@@ -191,7 +194,10 @@ def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
     if len(faults) != len(setup.faults):
         raise ValueError("two faults on the same input: one FaultInjector per connection")
     wired: set[str] = set()
+    present = {c.name for c in system.components}
     for source, target in plant_to_controllers() + list(setup.extra_connections):
+        if source.split(".")[0] not in present or target.split(".")[0] not in present:
+            continue
         wired.add(target)
         fault = faults.get(target)
         if fault is None:
@@ -206,7 +212,8 @@ def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
         raise ValueError(f"faults on {sorted(unknown)}: no such connection in the vehicle loop "
                          f"(faults go on a sensor input of a controller)")
     for source, target in controllers_to_plant():
-        system.connect(source, target, cut=True)
+        if source.split(".")[0] in present:
+            system.connect(source, target, cut=True)
     return system
 
 

@@ -358,3 +358,79 @@ def test_valgrind_memcheck_clean(name, load_fmu, tmp_path):
                            ld.md.guid, uri], capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-4000:]
     assert "ERROR SUMMARY: 0 errors" in proc.stderr
+
+
+def _plant_run(ld, fmu, h: float, stop: float, every: float) -> list[tuple[float, ...]]:
+    """Truth outputs of the plant on a steering sine, sampled every `every` s."""
+    names = ["vx", "vy", "yaw_rate", "roll_rate", "pitch_rate", "heave", "wheel_angular_velocity_rl"]
+    vrs = [ld.vr[n] for n in names]
+    steer = ld.vr["steering_wheel_angle"]
+    _start(fmu)
+    out, t, k = [], 0.0, 0
+    ratio = round(every / h)
+    while t < stop - 1e-12:
+        fmu.setReal([steer], [0.5 * math.sin(2.0 * t)])
+        fmu.doStep(t, h)
+        k += 1
+        t = k * h
+        if k % ratio == 0:
+            out.append(tuple(fmu.getReal(vrs)))
+    return out
+
+
+def test_plant_internal_step_does_not_depend_on_the_communication_step(load_fmu):
+    """Communication steps of 10 ms and of 20 ms, steering held over 20 ms in
+    both: the fixed internal step (1 ms) makes the trajectories the same."""
+    ld = load_fmu("VehiclePlant")
+    a, _ = ld.slave("a")
+    b, _ = ld.slave("b")
+    steer = ld.vr["steering_wheel_angle"]
+    runs = []
+    for fmu, h in ((a, 0.01), (b, 0.02)):
+        _start(fmu)
+        rows, t = [], 0.0
+        per_hold = round(0.02 / h)          # communication steps per 20 ms hold
+        for k in range(150):
+            fmu.setReal([steer], [0.5 * math.sin(2.0 * 0.02 * (k // per_hold))])
+            fmu.doStep(k * h, h)
+            if round((k + 1) * h / 0.02, 9).is_integer():
+                rows.append(tuple(fmu.getReal([ld.vr[n] for n in ("vx", "vy", "yaw_rate", "roll_rate")])))
+        runs.append(rows)
+        fmu.freeInstance()
+    n = min(len(runs[0]), len(runs[1]))
+    assert n >= 70
+    np.testing.assert_allclose(np.array(runs[0][:n]), np.array(runs[1][:n]), rtol=1e-9, atol=1e-12)
+
+
+def test_three_plants_with_different_parameters_are_independent(load_fmu):
+    """Three instances stepped interleaved in one process give exactly what each gives alone."""
+    ld = load_fmu("VehiclePlant")
+    masses = (1200.0, 1350.0, 1600.0)
+
+    def make(k: int, m: float):
+        f, _ = ld.slave(f"plant{k}")
+        f.setReal([ld.vr["mass"]], [m])
+        return f
+
+    alone = []
+    for k, m in enumerate(masses):
+        f = make(k, m)
+        alone.append(_plant_run(ld, f, 0.005, 2.0, 0.1))
+        f.freeInstance()
+    fmus = [make(k, m) for k, m in enumerate(masses)]
+    for f in fmus:
+        _start(f)
+    steer, names = ld.vr["steering_wheel_angle"], ["vx", "vy", "yaw_rate", "roll_rate", "pitch_rate", "heave",
+                                                   "wheel_angular_velocity_rl"]
+    together: list[list[tuple[float, ...]]] = [[], [], []]
+    for k in range(400):
+        t = k * 0.005
+        for j, f in enumerate(fmus):
+            f.setReal([steer], [0.5 * math.sin(2.0 * t)])
+            f.doStep(t, 0.005)
+            if (k + 1) % 20 == 0:
+                together[j].append(tuple(f.getReal([ld.vr[n] for n in names])))
+    assert together == alone
+    assert alone[0] != alone[1] != alone[2]
+    for f in fmus:
+        f.freeInstance()
