@@ -38,7 +38,7 @@
     <ScalarVariable name="max_steering_wheel_angle" causality="parameter" variability="fixed" description="Path follower: limit of the steering-wheel angle"><Real unit="rad" start="9.42477796076938" displayUnit="deg"/></ScalarVariable>
     <ScalarVariable name="max_steering_wheel_rate" causality="parameter" variability="fixed" description="Path follower: limit of the steering-wheel rate"><Real unit="rad/s" start="17.453292519943297" displayUnit="deg/s"/></ScalarVariable>
     <!-- parameters: speed controller -->
-    <ScalarVariable name="speed_kp" causality="parameter" variability="fixed" description="Speed controller: proportional gain, drive torque per speed error [N.m/(m/s)]"><Real start="800"/></ScalarVariable>
+    <ScalarVariable name="speed_kp" causality="parameter" variability="fixed" description="Speed controller: proportional gain, drive torque per speed error [N.m/(m/s)]"><Real unit="N.s" start="800"/></ScalarVariable>
     <ScalarVariable name="speed_ki" causality="parameter" variability="fixed" description="Speed controller: integral gain, drive torque per integrated speed error [N.m/m]"><Real unit="N" start="150"/></ScalarVariable>
     <ScalarVariable name="drive_torque_max" causality="parameter" variability="fixed" description="Speed controller: largest drive torque (front axle total)"><Real unit="N.m" start="2000"/></ScalarVariable>
     <ScalarVariable name="speed_control_brakes" causality="parameter" variability="fixed" description="Speed controller: true, a negative torque demand becomes brake torque added to the scenario's brake_demand (up to speed_brake_max); false, the demand is clipped at zero drive torque and the scenario alone brakes"><Boolean start="true"/></ScalarVariable>

@@ -564,11 +564,11 @@
     </ScalarVariable>
     <ScalarVariable name="drag_area" causality="parameter" variability="fixed"
       description="Aerodynamic drag coefficient times frontal area, in m2 (drag acts at the sprung centre of gravity)">
-      <Real start="0.65"/>
+      <Real unit="m2" start="0.65"/>
     </ScalarVariable>
     <ScalarVariable name="air_density" causality="parameter" variability="fixed"
       description="Air density, in kg/m3">
-      <Real start="1.2"/>
+      <Real unit="kg/m3" start="1.2"/>
     </ScalarVariable>
     <ScalarVariable name="brake_speed_threshold" causality="parameter" variability="fixed"
       description="Wheel speed below which brake and rolling-resistance torques fade linearly to zero (smooth stop, no reversing); widened to 0.8 T internal_step / wheel inertia for large torques T, to stay inside the RK4 stability region">
@@ -844,7 +844,7 @@
     </ScalarVariable>
     <ScalarVariable name="understeer_gradient" causality="calculatedParameter" variability="fixed" initial="calculated"
       description="Single-track understeer gradient m/L (b/Cf - a/Cr) at the static loads, in rad per m/s2">
-      <Real/>
+      <Real unit="rad.s2/m"/>
     </ScalarVariable>
   </ModelVariables>
 </fmiModelDescription>

@@ -24,5 +24,9 @@
   <Unit name="N.m/A"><BaseUnit kg="1" m="2" s="-2" A="-1"/></Unit>
   <Unit name="A"><BaseUnit A="1"/></Unit>
   <Unit name="A/s"><BaseUnit A="1" s="-1"/></Unit>
+  <Unit name="m2"><BaseUnit m="2"/></Unit>
+  <Unit name="kg/m3"><BaseUnit kg="1" m="-3"/></Unit>
+  <Unit name="N.s"><BaseUnit kg="1" m="1" s="-1"/></Unit>
+  <Unit name="rad.s2/m"><BaseUnit rad="1" s="2" m="-1"/><DisplayUnit name="deg/g" factor="561.8796561619687"/></Unit>
   <Unit name="1"><BaseUnit/></Unit>
 </UnitDefinitions>
