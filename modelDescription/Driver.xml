@@ -32,7 +32,7 @@
     <!-- parameters: steering -->
     <ScalarVariable name="steering_mode" causality="parameter" variability="fixed" description="0 open loop: steering_wheel_angle from the scenario table; 1 path follower: pure pursuit on path_file"><Integer start="0"/></ScalarVariable>
     <ScalarVariable name="preview_distance" causality="parameter" variability="fixed" description="Path follower: look-ahead distance at standstill (the look-ahead is preview_distance + preview_time * vx)"><Real unit="m" start="3"/></ScalarVariable>
-    <ScalarVariable name="preview_time" causality="parameter" variability="fixed" description="Path follower: look-ahead time (look-ahead distance grows with speed)"><Real unit="s" start="0.6"/></ScalarVariable>
+    <ScalarVariable name="preview_time" causality="parameter" variability="fixed" description="Path follower: look-ahead time (look-ahead distance grows with speed)"><Real unit="s" start="0.3"/></ScalarVariable>
     <ScalarVariable name="steering_ratio" causality="parameter" variability="fixed" description="Steering-wheel angle over road-wheel angle (path follower)"><Real unit="1" start="15"/></ScalarVariable>
     <ScalarVariable name="wheelbase" causality="parameter" variability="fixed" description="Wheelbase: the rear wheels see the road this far behind the front ones; pure-pursuit geometry"><Real unit="m" start="2.6"/></ScalarVariable>
     <ScalarVariable name="max_steering_wheel_angle" causality="parameter" variability="fixed" description="Path follower: limit of the steering-wheel angle"><Real unit="rad" start="9.42477796076938" displayUnit="deg"/></ScalarVariable>
