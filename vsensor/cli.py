@@ -185,14 +185,15 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     from vsensor.cosim.master import FMUError
-    from vsensor.cosim.model_description import ModelDescriptionError
-    from vsensor.cosim.system import SystemSpecError
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))
-    except (UsageError, BuildError, ModelDescriptionError, SystemSpecError, FMUError, OSError) as exc:
+    except (BuildError, FMUError, OSError) as exc:      # the run failed
         print(f"vsensor {args.command}: {exc}", file=sys.stderr)
-        return 2 if isinstance(exc, UsageError) else 1
+        return 1
+    except ValueError as exc:                            # bad options, files or specifications
+        print(f"vsensor {args.command}: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":  # pragma: no cover
