@@ -3,7 +3,7 @@
 VENV ?= .venv
 PYTHON ?= python3
 OUT ?= out
-SOURCES := pyproject.toml $(shell find vsensor cosim identify fmu_src modelDescription -type f -not -path '*/__pycache__/*' 2>/dev/null)
+SOURCES := pyproject.toml $(shell find app cosim identify fmu_src modelDescription -type f -not -path '*/__pycache__/*' 2>/dev/null)
 
 .PHONY: demo test clean
 

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -19,9 +20,11 @@ def test_build_writes_every_fmu(tmp_path, capsys):
     assert "FaultInjector" in capsys.readouterr().out
 
 
-def test_the_installed_command_runs():
-    out = subprocess.run([sys.executable, "-m", "vsensor", "--help"], capture_output=True, text=True, check=True)
-    assert "export-ssp" in out.stdout
+def test_the_installed_command_runs(tmp_path):
+    exe = Path(sys.executable).parent / "vsensor"
+    for cmd in ([str(exe), "--help"], [sys.executable, "-m", "vsensor", "--help"]):
+        out = subprocess.run(cmd, capture_output=True, text=True, check=True, cwd=tmp_path)
+        assert "export-ssp" in out.stdout
 
 
 def test_run_writes_results_metrics_and_plot(fmu_dir, fmu_path, tmp_path):
