@@ -35,6 +35,12 @@ def _series(A: float, fmus, work, setup: VehicleSetup):
         for k, sc in enumerate(scenarios.sine_with_dwell_series(A, direction=direction)):
             df = simulate(vehicle_system(sc, fmus, work / f"{direction:+d}_{k}", setup), progress=False)
             results.append(fmvss126.sine_with_dwell_result(plant_log(df), **dict(sc.metadata)))
+    large = [r for r in results if r.amplitude >= 5 * A * (1 - 1e-9)]
+    print(f"sine with dwell, ESP {'on' if setup.esp_enabled else 'off'}, A = {A / DEG:.1f} deg: {len(results)} runs "
+          f"({results[0].amplitude / DEG:.1f} to {max(r.amplitude for r in results) / DEG:.1f} deg, both ways), "
+          f"{sum(r.passed for r in results)} pass, {sum(r.spin for r in results)} spin; max ratio 1.000 s "
+          f"{max(r.ratio_1000 for r in results):.3f}, 1.750 s {max(r.ratio_1750 for r in results):.3f}; "
+          f"min displacement at >= 5 A {min(r.lateral_displacement for r in large):.2f} m")
     return results
 
 
@@ -76,6 +82,9 @@ def test_skyhook_on_the_accelerometers_improves_comfort(road_class, speed_kmh, f
     a_sky = np.mean(list(summary[SkyhookMode.ACCELEROMETERS].a_w.values()))
     load_passive = summary[SkyhookMode.PASSIVE].tyre_load.mean_dynamic
     load_sky = summary[SkyhookMode.ACCELEROMETERS].tyre_load.mean_dynamic
+    print(f"class {road_class} {speed_kmh:.0f} km/h: a_w {a_passive:.3f} -> {a_sky:.3f} m/s2 "
+          f"({(a_sky / a_passive - 1) * 100:+.1f} %), dynamic tyre load {load_passive:.0f} -> {load_sky:.0f} N "
+          f"({(load_sky / load_passive - 1) * 100:+.1f} %)")
     assert a_sky <= 0.85 * a_passive, (a_passive, a_sky)
     assert load_sky <= 1.10 * load_passive, (load_passive, load_sky)
 
@@ -126,6 +135,8 @@ def test_exported_ssp_runs_in_fmpy_and_matches_the_harness(A, fmus, tmp_path):
     h = system.step_size
     tolerance = 2.0 * h * np.max(np.abs(np.diff(r_ours))) / h
     diff = np.max(np.abs(r_ours[1:n + 1] - r_theirs[:n]))
+    print(f"SSP vs harness: max |r(t_k+1) - r_ssp(t_k)| = {diff:.4f} rad/s, tolerance {tolerance:.4f} rad/s, "
+          f"peak |r| {np.max(np.abs(r_ours)):.3f} rad/s")
     assert np.max(np.abs(r_ours)) > 0.5          # a real manoeuvre, not a trivial match
     assert diff <= tolerance, (diff, tolerance)
     # and it is the one-step lag, not a different system: without the alignment it is worse

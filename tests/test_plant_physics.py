@@ -179,10 +179,14 @@ def test_linear_yaw_rate_gain_matches_single_track(plant_fmu, kmh):
         assert m["ay"] <= 0.31 * G
         gain = m["yaw_rate"] / m["swa"]
         formula = (m["vx"] / st["L"]) / (1 + st["K"] * m["vx"] ** 2 / st["L"]) / st["ratio"]
+        print(f"yaw-rate gain {kmh:.0f} km/h {g_level} g: {gain:.5f} 1/s, single track {formula:.5f} 1/s, "
+              f"{(gain / formula - 1) * 100:+.2f} %")
         assert gain == pytest.approx(formula, rel=0.05), f"{kmh} km/h, {g_level} g"
         assert st["K"] > 0.0
         if g_level >= 0.2:
             k_measured = (m["swa"] / st["ratio"] - st["L"] * m["yaw_rate"] / m["vx"]) / m["ay"]
+            print(f"understeer gradient {kmh:.0f} km/h {g_level} g: measured {k_measured:.4e}, "
+                  f"formula {st['K']:.4e} rad/(m/s2), {(k_measured / st['K'] - 1) * 100:+.1f} %")
             assert k_measured > 0.0
             assert k_measured == pytest.approx(st["K"], rel=0.10), f"{kmh} km/h, {g_level} g"
 
@@ -258,6 +262,11 @@ def test_ride_frequencies_match_analytic(plant_fmu):
     undamped free response each (frequency resolution 0.05 Hz before zero padding). 10 %."""
     heave_run, (f_heave, f_pitch, f_hop) = free_response(plant_fmu, {c: 0.01 for c in CORNERS})
     pitch_run, _ = free_response(plant_fmu, {"fl": 0.01, "fr": 0.01, "rl": -0.01, "rr": -0.01})
+    for mode, run, sig, band, f in (("heave", heave_run, "heave", (0.5, 3.0), f_heave),
+                                    ("pitch", pitch_run, "pitch", (0.5, 3.0), f_pitch),
+                                    ("wheel hop", heave_run, "wheel_accel_fl", (5.0, 30.0), f_hop)):
+        measured = peak_frequency(run[sig], *band)
+        print(f"{mode}: {measured:.3f} Hz, analytic {f:.3f} Hz, {(measured / f - 1) * 100:+.2f} %")
     assert peak_frequency(heave_run["heave"], 0.5, 3.0) == pytest.approx(f_heave, rel=0.10)
     assert peak_frequency(pitch_run["pitch"], 0.5, 3.0) == pytest.approx(f_pitch, rel=0.10)
     assert peak_frequency(heave_run["wheel_accel_fl"], 5.0, 30.0) == pytest.approx(f_hop, rel=0.10)
@@ -276,6 +285,8 @@ def test_flat_road_constant_speed_does_not_drift(plant_fmu):
     fz_static = [p.par("static_normal_force_front")] * 2 + [p.par("static_normal_force_rear")] * 2
     _, r = p.run(20.0, outs)
     p.close()
+    print("drift over 20 s: " + ", ".join(f"{k} {np.max(np.abs(r[k] - (v if k == 'vx' else 0.0))):.1e}"
+                                          for k in ("vx", "vy", "yaw_rate", "roll", "pitch", "heave", "y", "yaw")))
     assert np.max(np.abs(r["vx"] - v)) < 1e-6
     for k in ("vy", "yaw_rate", "roll", "pitch", "heave", "y", "yaw"):
         assert np.max(np.abs(r[k])) < 1e-6, k
@@ -352,6 +363,8 @@ def test_sine_with_dwell_spins_without_esp(plant_fmu, amplitude_a):
     t, r = sine_with_dwell(plant_fmu, 6.5 * amp)
     r10, r175 = fmvss_ratios(t, r["yaw_rate"])
     spun = np.max(np.abs(r["yaw"])) > 90 * DEG
+    print(f"sine with dwell, no ESP, A = {amp / DEG:.1f} deg, 6.5 A: ratios {r10:.3f} / {r175:.3f}, "
+          f"max heading change {np.max(np.abs(r['yaw'])) / DEG:.0f} deg")
     assert spun or r175 > 0.20, (r10, r175)
     t, r = sine_with_dwell(plant_fmu, 1.5 * amp)
     r10, r175 = fmvss_ratios(t, r["yaw_rate"])
@@ -372,6 +385,7 @@ def test_halving_the_internal_step_changes_the_yaw_rate_by_less_than_1_percent(p
     _, coarse = sine_with_dwell(plant_fmu, factor * amp, {"internal_step": base})
     _, fine = sine_with_dwell(plant_fmu, factor * amp, {"internal_step": base / 2})
     diff = np.max(np.abs(coarse["yaw_rate"] - fine["yaw_rate"])) / np.max(np.abs(fine["yaw_rate"]))
+    print(f"halving the internal step {base * 1e3:g} ms at {factor} A: max |dr| / max |r| = {diff:.2e}")
     assert diff < 0.01
 
 
