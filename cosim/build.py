@@ -14,6 +14,7 @@ from importlib import resources
 from pathlib import Path
 
 import fmpy
+from fmpy.validation import validate_fmu
 
 from .model_description import (load_source, render_model_description, render_vars_header,
                                 render_vars_source)
@@ -111,6 +112,10 @@ def build_fmu(name: str, out_dir: str | os.PathLike[str], cc: str | None = None)
             for p in sorted(root.rglob("*")):
                 if p.is_file():
                     zf.write(p, p.relative_to(root).as_posix())
+        problems = validate_fmu(str(partial))
+        if problems:
+            partial.unlink()
+            raise BuildError(f"{name}: the built FMU does not validate: " + "; ".join(problems))
         partial.replace(target)
     return target
 

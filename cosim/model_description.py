@@ -129,6 +129,7 @@ def load_source(model_name: str, directory: Path | None = None) -> ModelSource:
             raise ModelDescriptionError(f"{where}: variability {variability!r} is not one of {VARIABILITIES}")
         if variability == "continuous" and typ != "Real":
             raise ModelDescriptionError(f"{where}: only Real variables can be continuous")
+        _check_combination(where, typ, causality, variability, sv.get("initial"))
         start = sv[0].get("start")
         if causality in ("input", "parameter") and start is None:
             raise ModelDescriptionError(f"{where}: {causality} needs a start value")
@@ -146,18 +147,47 @@ def load_source(model_name: str, directory: Path | None = None) -> ModelSource:
     return src
 
 
+#: The causality / variability combinations of FMI 2.0 (section 2.2.7) that the build supports:
+#: no constants, no locals (a model's internals live in its C state) and no independent variable.
+_ALLOWED = {
+    "parameter": ("fixed", "tunable"),
+    "calculatedParameter": ("fixed", "tunable"),
+    "input": ("discrete", "continuous"),
+    "output": ("discrete", "continuous"),
+}
+
+
+def _check_combination(where: str, typ: str, causality: str, variability: str, initial: str | None) -> None:
+    allowed = _ALLOWED.get(causality)
+    if allowed is None:
+        raise ModelDescriptionError(f"{where}: causality {causality!r} is not supported (use one of {tuple(_ALLOWED)})")
+    if variability not in allowed:
+        raise ModelDescriptionError(
+            f"{where}: a {causality} cannot have variability {variability!r} (allowed: {', '.join(allowed)})")
+    expected = "calculated" if causality in ("output", "calculatedParameter") else None
+    if initial is not None and initial != expected:
+        raise ModelDescriptionError(f"{where}: initial={initial!r} is derived by the build "
+                                    f"({expected or 'no initial attribute'} for a {causality}); remove it")
+
+
+_INT32 = (-2**31, 2**31 - 1)
+_INT_TEXT = re.compile(r"^[+-]?[0-9]+$")
+
+
 def _check_start(where: str, typ: str, start: str) -> None:
     try:
         if typ == "Real":
             if not math.isfinite(float(start)):
                 raise ValueError
         elif typ == "Integer":
-            int(start)
+            if not _INT_TEXT.match(start) or not _INT32[0] <= int(start) <= _INT32[1]:
+                raise ValueError
         elif typ == "Boolean":
             if start not in ("true", "false"):
                 raise ValueError
     except ValueError:
-        raise ModelDescriptionError(f"{where}: start={start!r} is not a valid {typ}") from None
+        raise ModelDescriptionError(f"{where}: start={start!r} is not a valid {typ}"
+                                    + (" (a 32-bit integer)" if typ == "Integer" else "")) from None
 
 
 def load_units() -> dict[str, ET.Element]:
@@ -282,7 +312,8 @@ def render_vars_header(src: ModelSource, guid: str) -> str:
         lines.append(f"#define {macro} {len(src.by_type(typ))}")
     lines.append("")
     for v in src.variables:
-        lines.append(f"#define VR_{v.name} {v.value_reference} /* {v.type} {v.causality}: {v.description} */")
+        text = " ".join(v.description.split()).replace("*/", "* /")
+        lines.append(f"#define VR_{v.name} {v.value_reference} /* {v.type} {v.causality}: {text} */")
     lines += ["", "#endif", ""]
     return "\n".join(lines)
 

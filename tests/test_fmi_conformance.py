@@ -351,8 +351,15 @@ def test_valgrind_memcheck_clean(name, load_fmu, tmp_path):
     exe = tmp_path / "driver"
     subprocess.run(["cc", "-std=c99", "-O0", "-g", f"-I{fmi_headers_dir()}", "-o", str(exe), str(src),
                     "-ldl"], check=True)
-    so = next((ld.unzipdir / "binaries").glob(f"*/{name}.so"))
-    uri = (ld.unzipdir / "resources").resolve().as_uri()
+    unzipped = ld.unzipdir
+    if name == "Driver":
+        # exercise the CSV loader and the path code too: the Driver finds tables in its resources
+        from vsensor.cosim.scenarios import lane_change
+        unzipped = Path(shutil.copytree(ld.unzipdir, tmp_path / "driver"))
+        for p in lane_change().write_tables(unzipped / "resources").values():
+            assert p.is_file()
+    so = next((unzipped / "binaries").glob(f"*/{name}.so"))
+    uri = (unzipped / "resources").resolve().as_uri()
     proc = subprocess.run(["valgrind", "--error-exitcode=99", "--leak-check=full",
                            "--errors-for-leak-kinds=definite,indirect,possible", str(exe), str(so),
                            ld.md.guid, uri], capture_output=True, text=True, timeout=600)
@@ -434,3 +441,82 @@ def test_three_plants_with_different_parameters_are_independent(load_fmu):
     assert alone[0] != alone[1] != alone[2]
     for f in fmus:
         f.freeInstance()
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_corrupted_serialised_state_is_refused(name, load_fmu):
+    """Flipping any byte of a serialised state (here: one in the header, one in the middle, the
+    FMI state field near the end) is detected: fmi2Error with a message, never a crash."""
+    ld = load_fmu(name)
+    fmu, log = ld.slave()
+    _start(fmu)
+    _run(fmu, ld, 0, 10)
+    state = fmu.getFMUstate()
+    blob = bytearray(fmu.serializeFMUstate(state))
+    for pos in (30, len(blob) // 2, len(blob) - 30):
+        bad = bytearray(blob)
+        bad[pos] ^= 0x5A
+        _expect_error(fmu, log, lambda: fmu.deSerializeFMUstate(bytes(bad)), "fmi2DeSerializeFMUstate")
+        fmu.reset()
+        _start(fmu)
+    good = fmu.deSerializeFMUstate(bytes(blob))      # the intact one still restores
+    fmu.setFMUstate(good)
+    assert _run(fmu, ld, 10, 12)
+    fmu.freeInstance()
+
+
+def test_a_state_of_another_fmu_is_refused(load_fmu):
+    plant, esp = load_fmu("VehiclePlant"), load_fmu("EspController")
+    a, _ = plant.slave("a")
+    b, log = esp.slave("b")
+    _start(a)
+    _start(b)
+    state = a.getFMUstate()
+    _expect_error(b, log, lambda: b.setFMUstate(state), "not a state of this FMU")
+    a.freeInstance()
+    b.freeInstance()
+
+
+def test_a_huge_communication_step_is_refused(load_fmu):
+    ld = load_fmu("VehiclePlant")
+    fmu, log = ld.slave()
+    _start(fmu)
+    _expect_error(fmu, log, lambda: fmu.doStep(0.0, 1e300), "internal steps")
+    fmu.freeInstance()
+
+
+@pytest.mark.parametrize("attrs,needle", [
+    ('causality="parameter" variability="continuous"', "cannot have variability 'continuous'"),
+    ('causality="input" variability="fixed"', "cannot have variability 'fixed'"),
+    ('causality="local" variability="continuous"', "causality 'local' is not supported"),
+    ('causality="parameter" variability="fixed" initial="calculated"', "initial='calculated' is derived"),
+])
+def test_source_descriptions_breaking_fmi_rules_are_refused(attrs, needle, tmp_path):
+    from vsensor.cosim.model_description import ModelDescriptionError
+    (tmp_path / "M.xml").write_text(
+        '<fmiModelDescription fmiVersion="2.0" modelName="M"><ModelVariables>'
+        f'<ScalarVariable name="v" {attrs} description="d"><Real start="1"/></ScalarVariable>'
+        '</ModelVariables></fmiModelDescription>')
+    with pytest.raises(ModelDescriptionError, match=needle):
+        load_source("M", tmp_path)
+
+
+@pytest.mark.parametrize("start", ["1_0", "99999999999", "1.5", "-2147483649"])
+def test_integer_starts_must_fit_32_bits(start, tmp_path):
+    from vsensor.cosim.model_description import ModelDescriptionError
+    (tmp_path / "M.xml").write_text(
+        '<fmiModelDescription fmiVersion="2.0" modelName="M"><ModelVariables>'
+        f'<ScalarVariable name="n" causality="parameter" variability="fixed" description="d">'
+        f'<Integer start="{start}"/></ScalarVariable></ModelVariables></fmiModelDescription>')
+    with pytest.raises(ModelDescriptionError, match="32-bit"):
+        load_source("M", tmp_path)
+
+
+def test_comment_closers_in_descriptions_do_not_break_the_header(tmp_path):
+    from vsensor.cosim.model_description import render_vars_header
+    (tmp_path / "M.xml").write_text(
+        '<fmiModelDescription fmiVersion="2.0" modelName="M"><ModelVariables>'
+        '<ScalarVariable name="u" causality="input" description="a */ b"><Real start="0"/></ScalarVariable>'
+        '</ModelVariables></fmiModelDescription>')
+    header = render_vars_header(load_source("M", tmp_path), "{g}")
+    assert "*/ b" not in header and "a * / b" in header

@@ -5,9 +5,19 @@
 #include <math.h>
 #include "vs_fmu.h"
 
+/* Keep the ring-buffer indices in range whatever the state holds (a restored
+ * FMU state is data from outside). */
+static void sanitize_history(VsInstance *c)
+{
+    if (M.hist_head < 0 || M.hist_head >= FI_HISTORY) M.hist_head = 0;
+    if (M.hist_len < 0 || M.hist_len > FI_HISTORY) M.hist_len = 0;
+}
+
 static void push_history(VsInstance *c, double t, double u)
 {
-    int k = (M.hist_head + M.hist_len) % FI_HISTORY;
+    int k;
+    sanitize_history(c);
+    k = (M.hist_head + M.hist_len) % FI_HISTORY;
     if (M.hist_len == FI_HISTORY) {
         M.hist_head = (M.hist_head + 1) % FI_HISTORY;
         k = (M.hist_head + M.hist_len - 1) % FI_HISTORY;

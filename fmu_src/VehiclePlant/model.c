@@ -484,6 +484,9 @@ fmi2Status model_do_step(VsInstance *c, fmi2Real h)
     PlantInputs u;
     PlantCtx ctx;
     int j;
+    if (!(h / R(internal_step) < (double)VS_MAX_SUBSTEPS))
+        return vs_error(c, "communication step %g s is more than %d internal steps of %g s", h,
+                        VS_MAX_SUBSTEPS, R(internal_step));
     read_inputs(c, &u, c->st.time, h);
     ctx.p = &c->res.p;
     ctx.u = &u;

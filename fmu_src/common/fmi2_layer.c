@@ -547,7 +547,11 @@ fmi2Status fmi2SetString(fmi2Component comp, const fmi2ValueReference vr[], size
 
 /* ---- FMU state ------------------------------------------------------------ */
 
+/* An FMU state: the instance's VsState and what the layer needs to resume.
+ * `magic` (first, so it can be read from any snapshot) identifies the model
+ * and its interface, so a state of another FMU is refused. */
 typedef struct {
+    unsigned long long magic;
     VsState st;
     int fmi_state;
     int initialized;    /* taken after model_initialize: resources are needed */
@@ -555,8 +559,44 @@ typedef struct {
     int stop_time_defined;
 } VsSnapshot;
 
+/* FNV-1a, 64 bit */
+static unsigned long long fnv1a(const void *data, size_t n, unsigned long long h)
+{
+    const unsigned char *p = (const unsigned char *)data;
+    size_t i;
+    for (i = 0; i < n; i++) {
+        h ^= p[i];
+        h *= 1099511628211ULL;
+    }
+    return h;
+}
+
+static unsigned long long model_magic(void)
+{
+    return fnv1a(MODEL_GUID, strlen(MODEL_GUID), 14695981039346656037ULL);
+}
+
+static int one_state(int s)
+{
+    return s != 0 && (s & (s - 1)) == 0 && (s & MASK_FMU_STATE) == s;
+}
+
+/* Why a snapshot cannot be restored, or NULL when it can. */
+static const char *snapshot_problem(const VsSnapshot *s)
+{
+    if (s->magic != model_magic()) return "it is not a state of this FMU (model or guid differs)";
+    if (!one_state(s->fmi_state)) return "its FMI state is corrupt";
+    if ((s->fmi_state & (VS_STEP_COMPLETE | VS_STEP_FAILED | VS_STEP_CANCELED | VS_TERMINATED)) &&
+        !s->initialized)
+        return "it claims to be initialised but holds no initialised model";
+    if (!isfinite(s->st.time) || !isfinite(s->start_time)) return "its time is not finite";
+    return NULL;
+}
+
 static void take_snapshot(const VsInstance *c, VsSnapshot *s)
 {
+    memset(s, 0, sizeof *s);
+    s->magic = model_magic();
     memcpy(&s->st, &c->st, sizeof s->st);
     s->fmi_state = c->fmi_state;
     s->initialized = c->resources_ready && !c->dirty;
@@ -567,8 +607,8 @@ static void take_snapshot(const VsInstance *c, VsSnapshot *s)
 
 static fmi2Status restore_snapshot(VsInstance *c, const VsSnapshot *s, const char *fn)
 {
-    if (!(s->fmi_state & MASK_FMU_STATE))
-        return fail(c, "%s: the FMU state is corrupt (state %d)", fn, s->fmi_state);
+    const char *problem = snapshot_problem(s);
+    if (problem) return fail(c, "%s: the FMU state cannot be restored: %s", fn, problem);
     memcpy(&c->st, &s->st, sizeof c->st);
     c->start_time = s->start_time;
     c->stop_time = s->stop_time;
@@ -619,12 +659,14 @@ fmi2Status fmi2FreeFMUstate(fmi2Component comp, fmi2FMUstate *FMUstate)
     return fmi2OK;
 }
 
-/* Serialised form: a header naming the model and its guid, then the snapshot. */
-#define VS_MAGIC "vsensor-fmu-state-1"
+/* Serialised form: a header naming the model, its guid, the size and a
+ * checksum of the snapshot, then the snapshot. */
+#define VS_MAGIC "vsensor-fmu-state-2"
 typedef struct {
     char magic[24];
     char guid[48];
     unsigned long long size;
+    unsigned long long checksum;
 } VsSerialHeader;
 
 fmi2Status fmi2SerializedFMUstateSize(fmi2Component comp, fmi2FMUstate FMUstate, size_t *size)
@@ -648,6 +690,7 @@ fmi2Status fmi2SerializeFMUstate(fmi2Component comp, fmi2FMUstate FMUstate,
     strncpy(h.magic, VS_MAGIC, sizeof h.magic - 1);
     strncpy(h.guid, MODEL_GUID, sizeof h.guid - 1);
     h.size = (unsigned long long)sizeof(VsSnapshot);
+    h.checksum = fnv1a(FMUstate, sizeof(VsSnapshot), 14695981039346656037ULL);
     memcpy(serializedState, &h, sizeof h);
     memcpy(serializedState + sizeof h, FMUstate, sizeof(VsSnapshot));
     return fmi2OK;
@@ -657,7 +700,8 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component comp, const fmi2Byte serialized
                                    size_t size, fmi2FMUstate *FMUstate)
 {
     VsSerialHeader h;
-    VsSnapshot *s;
+    VsSnapshot *tmp;
+    const char *problem;
     CHECK_STATE("fmi2DeSerializeFMUstate", MASK_FMU_STATE)
     if (!serializedState || !FMUstate) return fail(c, "fmi2DeSerializeFMUstate: NULL argument");
     if (size != sizeof h + sizeof(VsSnapshot))
@@ -670,17 +714,23 @@ fmi2Status fmi2DeSerializeFMUstate(fmi2Component comp, const fmi2Byte serialized
         h.size != (unsigned long long)sizeof(VsSnapshot))
         return fail(c, "fmi2DeSerializeFMUstate: the data is not a state of this %s (guid %s)",
                     MODEL_IDENTIFIER, MODEL_GUID);
-    s = (VsSnapshot *)(*FMUstate);
-    if (!s) {
-        s = (VsSnapshot *)calloc(1, sizeof *s);
-        if (!s) return fail(c, "fmi2DeSerializeFMUstate: out of memory");
+    if (fnv1a(serializedState + sizeof h, sizeof(VsSnapshot), 14695981039346656037ULL) != h.checksum)
+        return fail(c, "fmi2DeSerializeFMUstate: the data is corrupt (checksum mismatch)");
+    /* decode into a scratch snapshot; the caller's state is only overwritten when valid */
+    tmp = (VsSnapshot *)calloc(1, sizeof *tmp);
+    if (!tmp) return fail(c, "fmi2DeSerializeFMUstate: out of memory");
+    memcpy(tmp, serializedState + sizeof h, sizeof *tmp);
+    problem = snapshot_problem(tmp);
+    if (problem) {
+        free(tmp);
+        return fail(c, "fmi2DeSerializeFMUstate: the data is corrupt: %s", problem);
     }
-    memcpy(s, serializedState + sizeof h, sizeof *s);
-    if (!(s->fmi_state & MASK_FMU_STATE)) {
-        if (s != *FMUstate) free(s);
-        return fail(c, "fmi2DeSerializeFMUstate: the data is corrupt");
+    if (*FMUstate) {
+        memcpy(*FMUstate, tmp, sizeof *tmp);
+        free(tmp);
+    } else {
+        *FMUstate = tmp;
     }
-    *FMUstate = s;
     return fmi2OK;
 }
 

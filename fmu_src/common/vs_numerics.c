@@ -9,6 +9,7 @@ int vs_substeps(double H, double h_int)
     int n;
     if (!(h_int > 0.0) || !(H > 0.0)) return 1;
     q = H / h_int;
+    if (!(q < (double)VS_MAX_SUBSTEPS)) return VS_MAX_SUBSTEPS;
     n = (int)floor(q + 0.5);
     if (n >= 1 && fabs(q - (double)n) <= 1e-9 * q) return n;
     n = (int)ceil(q);

@@ -18,10 +18,14 @@
 typedef void (*vs_deriv_fn)(void *ctx, double t, const double *x, double *dx);
 
 #define VS_MAX_STATES 64
+/* The most internal steps one communication step may take (vs_substeps
+ * never returns more; models refuse longer communication steps). */
+#define VS_MAX_SUBSTEPS 10000000
 
 /* Number of internal steps used to cover a communication step H with an
  * internal step no larger than h_int: ceil(H / h_int), with H an exact
- * multiple of h_int (to 1e-9 relative) giving exactly H / h_int steps. */
+ * multiple of h_int (to 1e-9 relative) giving exactly H / h_int steps;
+ * at most VS_MAX_SUBSTEPS. */
 int vs_substeps(double H, double h_int);
 
 /* One classical Runge-Kutta 4 step of size h on x[0..n-1] (n <= VS_MAX_STATES). */
