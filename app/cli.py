@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import tempfile
 from pathlib import Path
 
 from vsensor.cosim.build import FMU_NAMES, BuildError, build_all
@@ -75,7 +76,8 @@ def _setup(args: argparse.Namespace):  # -> VehicleSetup
         raise UsageError(f"--step {args.step}: must be > 0")
     return VehicleSetup(esp_enabled=args.esp == "on", yaw_rate_source=YawRateSource(YAW_SOURCES[args.yaw_source]),
                         skyhook_mode=SkyhookMode(SKYHOOK_MODES[args.skyhook]), step_size=args.step,
-                        faults=tuple(_parse_fault(f) for f in args.fault or []), **overrides)
+                        faults=tuple(_parse_fault(f) for f in args.fault or []),
+                        virtual_sensors=args.virtual_sensors, **overrides)
 
 
 def _options(args: argparse.Namespace):  # -> RunOptions
@@ -122,9 +124,10 @@ def _cmd_export_ssp(args: argparse.Namespace) -> int:
     target = Path(args.out)
     if target.suffix != ".ssp":
         raise UsageError(f"--out {target}: the file name must end in .ssp")
-    work = target.with_suffix("")
-    system = export_system(args.scenario, _options(args), _setup(args), _fmus(args, work), work / "tables")
-    print(save_ssp(system, target))
+    with tempfile.TemporaryDirectory(prefix="vsensor-export-") as tmp:   # the .ssp carries everything
+        work = Path(tmp)
+        system = export_system(args.scenario, _options(args), _setup(args), _fmus(args, work), work / "tables")
+        print(save_ssp(system, target))
     return 0
 
 
@@ -149,6 +152,10 @@ def _scenario_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--esp", choices=("on", "off"), default="on")
     p.add_argument("--yaw-source", choices=tuple(YAW_SOURCES), default="sensor")
     p.add_argument("--skyhook", choices=tuple(SKYHOOK_MODES), default="passive")
+    p.add_argument("--virtual-sensors", choices=("none", "truth"), default="none",
+                   help="what feeds esp.yaw_rate_virtual and the skyhook's external modal velocities: "
+                        "nothing, or the plant's truth (an ideal virtual sensor); --yaw-source virtual/auto "
+                        "and --skyhook external need one")
     p.add_argument("--step", type=float, default=0.005, help="communication step in s")
     p.add_argument("--fault", action="append", metavar="TARGET:TYPE[:START[:DURATION[:MAGNITUDE]]]",
                    help=f"insert a FaultInjector before TARGET (e.g. esp.yaw_rate_sensor); TYPE one of "
@@ -185,10 +192,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     from vsensor.cosim.master import FMUError
+    from vsensor.cosim.run import RunError
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))
-    except (BuildError, FMUError, OSError) as exc:      # the run failed
+    except (BuildError, FMUError, RunError, OSError) as exc:      # the run failed
         print(f"vsensor {args.command}: {exc}", file=sys.stderr)
         return 1
     except ValueError as exc:                            # bad options, files or specifications

@@ -65,55 +65,79 @@ def write_results(df: pd.DataFrame, out: Path, fmt: Format) -> dict[str, Path]:
     return files
 
 
+class RunError(RuntimeError):
+    """A run failed after it started; the message says in which stage, and the
+    output folder keeps what was produced (error.txt says what happened)."""
+
+
 def characteristic_amplitude(setup: VehicleSetup, options: RunOptions, fmu_dir: Path, work: Path) -> float:
     """A [rad] from slowly increasing steer runs to each side on this setup (FMVSS 126)."""
     logs = []
     for direction in (1, -1):
         sc = slowly_increasing_steer(options.speed(80.0), direction=direction, friction=options.friction)
-        df = simulate(vehicle_system(sc, fmu_dir, work / f"sis_{direction:+d}", setup), progress=None)
+        try:
+            df = simulate(vehicle_system(sc, fmu_dir, work / f"sis_{direction:+d}", setup), progress=None)
+        except FMUError as exc:
+            raise RunError(f"finding A: the slowly increasing steer to the "
+                           f"{'left' if direction > 0 else 'right'} failed: {exc}") from exc
         logs.append(plant_log(df))
     return fmvss126.characteristic_amplitude(logs).A
 
 
+def _fail(out: Path, files: dict[str, Path], message: str) -> RunError:
+    files["error"] = out / "error.txt"
+    files["error"].write_text(message + "\n")
+    return RunError(f"{message} (what the run produced is in {out})")
+
+
 def run_scenario(name: str, options: RunOptions, setup: VehicleSetup, fmu_dir: Path, out: Path,
                  fmt: Format = "parquet", plots: bool = True) -> RunResult:
-    """Run the catalogue scenario `name` and write everything into `out`."""
+    """Run the catalogue scenario `name` and write everything into `out`.
+
+    Raises RunError when a stage fails after the run started (finding A, the
+    simulation, the evaluation or the plot), after writing error.txt and the
+    rows computed so far."""
     spec = entry(name)
     out.mkdir(parents=True, exist_ok=True)
     work = out / "tables"
-    A_cache: dict[str, float] = {}
+    files: dict[str, Path] = {}
 
     def A() -> float:
         if options.A_deg is not None:
             return options.A_deg * DEG
-        if "A" not in A_cache:
-            A_cache["A"] = characteristic_amplitude(setup, options, fmu_dir, work)
-        return A_cache["A"]
+        return characteristic_amplitude(setup, options, fmu_dir, work)
 
-    scenario = spec.build(options, A)
+    try:
+        scenario = spec.build(options, A)
+    except RunError as exc:
+        raise _fail(out, files, str(exc)) from exc
     system = vehicle_system(scenario, fmu_dir, work, setup)
-    files: dict[str, Path] = {}
     try:
         df = simulate(system, progress=None)
     except FMUError as exc:
         if exc.results is not None and len(exc.results):
             files.update(write_results(exc.results, out, fmt))
-        files["error"] = out / "error.txt"
-        files["error"].write_text(str(exc) + "\n")
-        raise
+        raise _fail(out, files, f"the simulation failed: {exc}") from exc
     files.update(write_results(df, out, fmt))
-    metrics = {"scenario": scenario.name, "description": scenario.description,
-               "metadata": dict(scenario.metadata),
-               "setup": {"esp_enabled": setup.esp_enabled, "yaw_rate_source": int(setup.yaw_rate_source),
-                         "skyhook_mode": int(setup.skyhook_mode), "step_size": setup.step_size,
-                         "faults": [f.__dict__ | {"fault_type": int(f.fault_type)} for f in setup.faults]},
-               "delayed_connections": list(df.attrs.get("delayed", [])),
-               "result": spec.evaluate(plant_log(df), scenario, options)}
+    metrics: dict[str, Any] = {
+        "scenario": scenario.name, "description": scenario.description, "metadata": dict(scenario.metadata),
+        "setup": {"esp_enabled": setup.esp_enabled, "yaw_rate_source": int(setup.yaw_rate_source),
+                  "skyhook_mode": int(setup.skyhook_mode), "virtual_sensors": setup.virtual_sensors,
+                  "step_size": setup.step_size,
+                  "faults": [f.__dict__ | {"fault_type": int(f.fault_type)} for f in setup.faults]},
+        "delayed_connections": list(df.attrs.get("delayed", []))}
+    try:
+        metrics["result"] = spec.evaluate(plant_log(df), scenario, options)
+    except Exception as exc:  # noqa: BLE001  (any failure of a metric: keep the results, say so)
+        raise _fail(out, files, f"evaluating the {name} metrics failed: {type(exc).__name__}: {exc}") from exc
     files["metrics"] = out / "metrics.json"
     files["metrics"].write_text(json.dumps(_json_safe(metrics), indent=1))
     if plots:
         plot = ride_plot if name in RIDE_SCENARIOS else handling_plot
-        files["plot"] = plot(df, out / f"{name}.png", scenario.description)
+        try:
+            files["plot"] = plot(df, out / f"{name}.png", scenario.description)
+        except Exception as exc:  # noqa: BLE001
+            raise _fail(out, files, f"plotting failed: {type(exc).__name__}: {exc}") from exc
     return RunResult(scenario, df, metrics, files)
 
 

@@ -25,6 +25,7 @@ import zipfile
 from dataclasses import dataclass, field
 from enum import IntEnum
 from pathlib import Path
+from typing import Literal
 
 import pandas as pd
 
@@ -108,6 +109,55 @@ class VehicleSetup:
     extra: dict[str, tuple[Path, dict[str, Value]]] = field(default_factory=dict)
     #: extra connections (source, target), e.g. ("observer.yaw_rate_virtual", "esp.yaw_rate_virtual")
     extra_connections: tuple[tuple[str, str], ...] = ()
+    #: what feeds the ESP's yaw_rate_virtual and the skyhook's external modal velocities when no
+    #: extra connection does: "none" (nothing: the modes that need them are refused) or "truth"
+    #: (the plant's true yaw rate and modal velocities: an ideal virtual sensor)
+    virtual_sensors: Literal["none", "truth"] = "none"
+
+    def __post_init__(self) -> None:
+        if self.virtual_sensors not in ("none", "truth"):
+            raise ValueError(f"virtual_sensors = {self.virtual_sensors!r} is not 'none' or 'truth'")
+        if not self.step_size > 0:
+            raise ValueError(f"step_size = {self.step_size} must be > 0")
+        for f in self.faults:
+            if f.fault_type == FaultType.NAN:
+                raise ValueError(
+                    f"fault on {f.target}: a NaN fault cannot reach a vsensor FMU, whose FMI layer refuses "
+                    "non-finite inputs with fmi2Error (the run would stop at the fault); model a lost "
+                    "signal with stuck-last, stuck-value or dropout instead")
+
+
+#: The ideal virtual sensors: the plant's truth where a virtual sensor would deliver it.
+TRUTH_VIRTUAL_SENSORS = (
+    (f"{PLANT}.yaw_rate", f"{ESP}.yaw_rate_virtual"),
+    (f"{PLANT}.heave_velocity", f"{SKYHOOK}.heave_velocity_in"),
+    (f"{PLANT}.roll_rate", f"{SKYHOOK}.roll_rate_in"),
+    (f"{PLANT}.pitch_rate", f"{SKYHOOK}.pitch_rate_in"),
+)
+#: Plant parameters of the damper map that the skyhook's inverse map must share.
+DAMPER_MAP_PARAMETERS = ("damper_current_min", "damper_current_max", "damper_reference_velocity",
+                         "damper_force_soft_rebound", "damper_force_hard_rebound",
+                         "damper_force_soft_compression", "damper_force_hard_compression",
+                         "damper_knee_velocity", "damper_digressivity")
+
+
+def _virtual_connections(setup: VehicleSetup) -> list[tuple[str, str]]:
+    """The connections that feed the virtual-sensor inputs, checked against the modes that need them."""
+    extra = list(setup.extra_connections)
+    if setup.virtual_sensors == "truth":
+        fed = {t for _, t in extra}
+        extra += [(s, t) for s, t in TRUTH_VIRTUAL_SENSORS if t not in fed]
+    fed = {t for _, t in extra}
+    if setup.yaw_rate_source != YawRateSource.SENSOR and f"{ESP}.yaw_rate_virtual" not in fed:
+        raise ValueError(f"yaw_rate_source {setup.yaw_rate_source.name.lower()} needs a virtual yaw-rate "
+                         f"sensor feeding {ESP}.yaw_rate_virtual (an extra connection, or "
+                         "virtual_sensors='truth' for an ideal one)")
+    if setup.with_skyhook and setup.skyhook_mode == SkyhookMode.EXTERNAL:
+        missing = [t for _, t in TRUTH_VIRTUAL_SENSORS[1:] if t not in fed]
+        if missing:
+            raise ValueError(f"skyhook mode external needs modal velocities feeding {', '.join(missing)} "
+                             "(extra connections, or virtual_sensors='truth' for ideal ones)")
+    return extra
 
 
 def plant_to_controllers() -> list[tuple[str, str]]:
@@ -183,10 +233,18 @@ def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
     else:
         driver_fmu, driver_params = fmu_dir / "Driver.fmu", driver_parameters(scenario, tables_dir)
     system.add(DRIVER, driver_fmu, **{**driver_params, **setup.driver})
+    virtual = _virtual_connections(setup)
+    esp = dict(setup.esp)
+    if f"{ESP}.yaw_rate_virtual" not in {t for _, t in virtual}:
+        # nothing feeds the virtual yaw rate: monitor the sensor against the wheel-speed kinematics
+        esp.setdefault("monitor_reference", 1)
     system.add(ESP, fmu_dir / "EspController.fmu", enabled=bool(setup.esp_enabled),
-               yaw_rate_source=int(setup.yaw_rate_source), **setup.esp)
+               yaw_rate_source=int(setup.yaw_rate_source), **esp)
     if setup.with_skyhook:
-        system.add(SKYHOOK, fmu_dir / "SkyhookController.fmu", mode=int(setup.skyhook_mode), **setup.skyhook)
+        # the skyhook inverts the plant's damper map: give it the plant's map parameters
+        shared = {k: v for k, v in setup.plant.items() if k in DAMPER_MAP_PARAMETERS}
+        system.add(SKYHOOK, fmu_dir / "SkyhookController.fmu", mode=int(setup.skyhook_mode),
+                   **{**shared, **setup.skyhook})
     for name, (fmu, start) in setup.extra.items():
         system.add(name, fmu, **start)
 
@@ -195,7 +253,7 @@ def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
         raise ValueError("two faults on the same input: one FaultInjector per connection")
     wired: set[str] = set()
     present = {c.name for c in system.components}
-    for source, target in plant_to_controllers() + list(setup.extra_connections):
+    for source, target in plant_to_controllers() + virtual:
         if source.split(".")[0] not in present or target.split(".")[0] not in present:
             continue
         wired.add(target)

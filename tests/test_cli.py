@@ -92,3 +92,41 @@ def test_fault_on_a_connection_that_does_not_exist(fmu_dir, fmu_path, tmp_path, 
     assert main(["run", "straight", "--out", str(tmp_path), "--fmus", str(fmu_dir),
                  "--fault", "esp.nothing:offset:1:0:1"]) == 2
     assert "esp.nothing" in capsys.readouterr().err
+
+
+def test_a_run_failing_midway_keeps_the_rows_it_computed(fmu_dir, fmu_path, tmp_path, capsys):
+    """A high-CoG car on high friction rolls over in the sine with dwell without ESP: the plant
+    stops with an error, and the Parquet results hold every row up to that step."""
+    fmu_path("VehiclePlant")
+    out = tmp_path / "rollover"
+    assert main(["run", "sine-with-dwell", "--A", "22.7", "--esp", "off", "--friction", "1.5",
+                 "--set", "plant.cog_height=0.9", "--fmus", str(fmu_dir), "--out", str(out), "--no-plots"]) == 1
+    err = capsys.readouterr().err
+    assert "plant" in err and "fmi2DoStep" in err and "rolling over" in err
+    df = pd.read_parquet(out / "results.parquet")
+    assert 1.0 < df["time"].iloc[-1] < 3.0 and (df["time"].diff().dropna() > 0).all()
+    assert "rolling over" in (out / "error.txt").read_text()
+
+
+@pytest.mark.parametrize("argv,needle", [
+    (["--yaw-source", "auto"], "needs a virtual yaw-rate sensor"),
+    (["--yaw-source", "virtual"], "needs a virtual yaw-rate sensor"),
+    (["--skyhook", "external"], "needs modal velocities"),
+    (["--fault", "esp.yaw_rate_sensor:nan:1"], "NaN fault cannot reach"),
+])
+def test_modes_without_what_they_need_are_refused(argv, needle, fmu_dir, fmu_path, tmp_path, capsys):
+    fmu_path("VehiclePlant")
+    assert main(["run", "straight", "--out", str(tmp_path), "--fmus", str(fmu_dir), *argv]) == 2
+    assert needle in capsys.readouterr().err
+
+
+def test_limp_home_with_an_ideal_virtual_sensor(fmu_dir, fmu_path, tmp_path):
+    fmu_path("VehiclePlant")
+    assert main(["run", "step-steer", "--A", "22.7", "--yaw-source", "auto", "--virtual-sensors", "truth",
+                 "--fault", "esp.yaw_rate_sensor:stuck-value:1.2:0:0", "--fmus", str(fmu_dir),
+                 "--out", str(tmp_path), "--no-plots"]) == 0
+    df = pd.read_parquet(tmp_path / "results.parquet")
+    latched = df["time"][df["esp.limp_home"]]
+    assert 1.2 < latched.min() < 1.7
+    late = df["time"] > latched.min() + 0.05
+    assert (df["esp.yaw_rate_used"][late] - df["plant.yaw_rate"][late]).abs().max() < 1e-12

@@ -54,6 +54,8 @@ def test_sine_with_dwell_esp_off_fails_at_high_amplitude(A, fmus, tmp_path):
     high = [r for r in results if r.amplitude >= 6.5 * A * (1 - 1e-9)]
     assert high
     assert not any(r.passed for r in high), [(r.amplitude / A, r.ratio_1750, r.spin) for r in high]
+    # each fails on stability, not on a technicality: it spins or exceeds the 1.75 s ratio
+    assert all(r.spin or r.ratio_1750 > 0.20 for r in high)
     assert not fmvss126.series_passed(results)
 
 
@@ -141,3 +143,30 @@ def test_exported_ssp_runs_in_fmpy_and_matches_the_harness(A, fmus, tmp_path):
     assert diff <= tolerance, (diff, tolerance)
     # and it is the one-step lag, not a different system: without the alignment it is worse
     assert diff < np.max(np.abs(r_ours[:n] - r_theirs[:n]))
+
+
+def test_catalogue_scenarios_run_in_closed_loop(fmus, tmp_path):
+    """Every scenario of `vsensor run` runs in the loop and gives sane metrics (A given: 22.7 deg)."""
+    from vsensor.cosim.run import run_scenario
+    from vsensor.cosim.catalog import CATALOG
+    setup, opts = VehicleSetup(), RunOptions(A_deg=22.7, duration=None)
+    got = {}
+    for name in CATALOG:
+        if name in ("sine-with-dwell", "slowly-increasing-steer"):
+            continue                      # shown above
+        got[name] = run_scenario(name, opts, setup, fmus, tmp_path / name, plots=False).metrics["result"]
+    lane = got["lane-change"]
+    print(f"lane change 60 km/h: completed {lane['completed']}, worst cone violation {lane['max_violation']:.3f} m")
+    assert lane["completed"] and lane["max_violation"] < 0.10
+    circle = got["circle"]
+    print(f"circle: understeer gradient {circle['understeer_gradient']:.4e} rad/(m/s2)")
+    assert 0.5 * 2.49e-3 < circle["understeer_gradient"] < 2.0 * 2.49e-3   # plant: 2.49e-3 at static loads
+    step = got["step-steer"]
+    print(f"step steer: response time {step['yaw_rate']['response_time']:.3f} s, "
+          f"overshoot {step['yaw_rate']['overshoot']:.3f}")
+    assert 0.05 < step["yaw_rate"]["response_time"] < 0.5 and step["yaw_rate"]["overshoot"] < 0.5
+    assert got["straight"]["max_abs_yaw_rate"] < 0.01
+    assert got["reversal-steer"]["max_abs_sideslip"] < 10 * DEG
+    assert 0 < got["bump"]["tyre_load"]["mean_dynamic"] < 5000
+    assert 0 < np.mean(list(got["ride"]["a_w"].values())) < 5
+    assert got["split-mu"]["stopping_distance"] > 0
