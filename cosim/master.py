@@ -2,7 +2,7 @@
 FMUs through fmpy's FMU2Slave and returns every output at every communication
 point as a DataFrame.
 
-Semantics (t_k = start_time + k h):
+Semantics (t_k = start_time + k h), by default (``coupling="gauss-seidel"``):
 
 - Order: components are stepped in the order of :func:`vsensor.cosim.schedule.plan`.
   A Gauss-Seidel connection (source stepped first) gives the target, over
@@ -22,6 +22,25 @@ Semantics (t_k = start_time + k h):
   a fixed-step master cannot retry a step) raises :class:`FMUError`, naming the
   instance, the call and the time, with the FMUs' last log messages and the
   rows computed so far.
+
+Jacobi coupling (``simulate(system, coupling="jacobi")``) exists to compare with
+tools that couple that way, fmpy.ssp.simulate_ssp in particular, whose
+semantics it reproduces:
+
+- every connection is delayed by one step: over [t_k, t_k+1] every connected
+  input holds its source's output at t_k, whatever the order; the components
+  are stepped in declaration order and ``df.attrs["delayed"]`` lists every
+  connection;
+- over the first step [t_0, t_1] every connected input holds 0 (0.0, 0 or
+  False for its type), not its start value nor its source's initial output;
+- initialisation sets the start values only: no connected input is set in
+  initialisation mode (a connected input keeps its start value until the
+  first fmi2DoStep, where it is set to 0).
+
+simulate_ssp labels its rows with the time at the start of the step, holding
+the values at its end, and has no row for t_0: its row k is this master's row
+k + 1 (t_k+1).  A loop-free chain of d connections thus lags by d steps in
+Jacobi against none in Gauss-Seidel; Gauss-Seidel is the more accurate scheme.
 
 The hot loop calls the FMU's C functions through ctypes function pointers
 with no argtypes, on arguments built once (value-reference and value arrays,
@@ -50,7 +69,7 @@ from tqdm import tqdm
 
 from .fmu_check import safe_extract
 from .results import OutputLayout, layout_outputs, make_frame
-from .schedule import Schedule, plan_system
+from .schedule import COUPLINGS, Coupling, Schedule, plan_system
 from .system import Connection, ResolvedSystem, System, resolve, variable_type
 
 STATUS = ("fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending")
@@ -198,9 +217,13 @@ def _set_start_values(rs: ResolvedSystem, inst: _Instance, t0: float) -> None:
 class _Run:
     """One simulation: set-up, loop, tear-down."""
 
-    def __init__(self, system: System, debug_logging: bool, log_limit: int) -> None:
+    def __init__(self, system: System, debug_logging: bool, log_limit: int,
+                 coupling: Coupling = "gauss-seidel") -> None:
+        if coupling not in COUPLINGS:
+            raise ValueError(f"coupling {coupling!r} is not one of {', '.join(COUPLINGS)}")
         self.rs = resolve(system)
-        self.schedule: Schedule = plan_system(system)
+        self.coupling = coupling
+        self.schedule: Schedule = plan_system(system, coupling)
         self.layout: OutputLayout = layout_outputs(self.rs)
         self.book = _LogBook(log_limit)
         self.callbacks = _callbacks(self.book)
@@ -305,6 +328,11 @@ class _Run:
         self.res_real[0] = self.real.now
         self.res_int[0] = self.ints.now
         self.rows = 1
+        # The delayed inputs of the first step: the initial outputs, or 0 in Jacobi mode
+        # (the buffers start zeroed).  steps() takes this copy at the end of each step.
+        if self.coupling == "gauss-seidel":
+            self.real.prev[:] = self.real.now
+            self.ints.prev[:] = self.ints.now
 
     # -- the loop -------------------------------------------------------------------------
     def steps(self, k0: int, k1: int) -> None:
@@ -322,10 +350,6 @@ class _Run:
         for k in range(k0, k1):
             t = t0 + k * h
             tc.value = t
-            if snap_real:
-                real_prev[:] = real_now
-            if snap_int:
-                int_prev[:] = int_now
             for name, do_step, handle, sets, gets in plan_:
                 for fn, vr, n, values, gather, call in sets:
                     gather()
@@ -342,6 +366,10 @@ class _Run:
             res_real[k + 1] = real_now
             res_int[k + 1] = int_now
             self.rows = k + 2
+            if snap_real:
+                real_prev[:] = real_now
+            if snap_int:
+                int_prev[:] = int_now
 
     # -- tear-down ------------------------------------------------------------------------
     def close(self, terminate: bool) -> None:
@@ -356,6 +384,7 @@ class _Run:
 
     def frame(self) -> pd.DataFrame:
         df = make_frame(self.layout, self.time, self.res_real, self.res_int, self.rows)
+        df.attrs["coupling"] = self.coupling
         df.attrs["order"] = list(self.schedule.order)
         df.attrs["delayed"] = [str(c) for c in self.schedule.delayed]
         df.attrs["log"] = [str(r) for r in self.book.records]
@@ -371,16 +400,19 @@ def _use_progress(progress: bool | None) -> bool:
 
 
 def simulate(system: System, *, progress: bool | None = None, debug_logging: bool = False,
-             log_limit: int = 200) -> pd.DataFrame:
+             log_limit: int = 200, coupling: Coupling = "gauss-seidel") -> pd.DataFrame:
     """Run the System; return every output at every communication point.
 
+    coupling: "gauss-seidel" (the default: loops cut at the fewest connections, the rest
+    undelayed) or "jacobi" (every connection delayed, 0 over the first step, as
+    fmpy.ssp.simulate_ssp; see the module docstring).
     progress: a tqdm bar (shown after 2 s); None shows it when stderr is a terminal.
     debug_logging: instantiate the FMUs with loggingOn (their debug categories).
-    ``df.attrs`` holds ``units``, the step ``order``, the ``delayed`` connections,
-    the last ``log`` messages and ``timing`` (seconds, FMI calls per macro step).
+    ``df.attrs`` holds ``units``, the ``coupling``, the step ``order``, the ``delayed``
+    connections, the last ``log`` messages and ``timing`` (seconds, FMI calls per macro step).
     """
     stamp = _time.perf_counter()
-    run = _Run(system, debug_logging, log_limit)
+    run = _Run(system, debug_logging, log_limit, coupling)
     timing = {"setup_s": 0.0, "loop_s": 0.0, "teardown_s": 0.0}
     terminate = False
     try:

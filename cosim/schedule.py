@@ -20,6 +20,11 @@ connections it delays, derived from the connection graph alone.
 
   The components are then stepped in a topological order of the uncut
   connections, ties again in declaration order.
+
+That is Gauss-Seidel coupling, the master's default.  With Jacobi coupling
+(:func:`plan_system` with ``coupling="jacobi"``) every connection is delayed
+and the components are stepped in declaration order (which then does not
+change the results); the preferred cuts play no part.
 """
 
 from __future__ import annotations
@@ -28,11 +33,16 @@ import heapq
 from collections import defaultdict
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Literal
 
 from .system import Connection, System
 
 #: Largest strongly connected group ordered exactly (2**n subsets).
 EXACT_LIMIT = 12
+
+Coupling = Literal["gauss-seidel", "jacobi"]
+#: The coupling schemes of the master (see vsensor.cosim.master).
+COUPLINGS: tuple[Coupling, ...] = ("gauss-seidel", "jacobi")
 
 
 @dataclass(frozen=True)
@@ -201,6 +211,13 @@ def plan(components: Sequence[str], connections: Sequence[Connection],
     return Schedule(tuple(_topological(components, gauss_seidel)), gauss_seidel, delayed)
 
 
-def plan_system(system: System) -> Schedule:
-    """The schedule the master will use for this System (no FMU is loaded)."""
-    return plan([c.name for c in system.components], system.connections, system.preferred_cuts)
+def plan_system(system: System, coupling: Coupling = "gauss-seidel") -> Schedule:
+    """The schedule the master will use for this System (no FMU is loaded).
+
+    coupling "jacobi": declaration order, every connection delayed."""
+    names = [c.name for c in system.components]
+    if coupling == "jacobi":
+        return Schedule(tuple(names), (), tuple(system.connections))
+    if coupling != "gauss-seidel":
+        raise ValueError(f"coupling {coupling!r} is not one of {', '.join(COUPLINGS)}")
+    return plan(names, system.connections, system.preferred_cuts)

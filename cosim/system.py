@@ -13,6 +13,11 @@ Build one in Python::
 
 ``cut=True`` names a preferred cut: where the connections form a loop, the
 master delays these first (see :mod:`vsensor.cosim.schedule`).
+
+A start value must have the variable's type: a Python float or int for a
+Real (finite), an int for an Integer or Enumeration, within the range of an
+fmi2Integer (a 32-bit C int: -2**31 .. 2**31 - 1; a bool or a float is
+refused), a bool for a Boolean, a str for a String.
 """
 
 from __future__ import annotations
@@ -34,6 +39,8 @@ Value = float | int | bool | str
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 #: Types the master can exchange over a connection.
 CONNECTABLE_TYPES = ("Real", "Integer", "Boolean")
+#: The range of an fmi2Integer (a C int); Enumeration values too.
+INT32_MIN, INT32_MAX = -2**31, 2**31 - 1
 
 
 class SystemSpecError(ValueError):
@@ -170,6 +177,13 @@ def _check_times(system: System) -> int:
     return n
 
 
+def _finite(value: float | int) -> bool:
+    try:
+        return math.isfinite(value)
+    except OverflowError:  # an int beyond the range of a float
+        return False
+
+
 def _check_value(where: str, v: ScalarVariable, value: Value) -> None:
     kind = variable_type(v)
     ok = {
@@ -180,8 +194,11 @@ def _check_value(where: str, v: ScalarVariable, value: Value) -> None:
     }.get(kind, False)
     if not ok:
         raise SystemSpecError(f"{where}: {value!r} ({type(value).__name__}) is not {_a(kind)} value")
-    if kind == "Real" and not math.isfinite(float(value)):
+    if kind == "Real" and not _finite(value):
         raise SystemSpecError(f"{where}: start value {value!r} is not finite")
+    if kind == "Integer" and not INT32_MIN <= value <= INT32_MAX:
+        raise SystemSpecError(f"{where}: {value!r} does not fit an FMI Integer "
+                              f"(a 32-bit int, {INT32_MIN} .. {INT32_MAX})")
 
 
 def _check_start_values(c: Component, variables: dict[str, ScalarVariable]) -> None:

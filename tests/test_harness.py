@@ -130,6 +130,36 @@ def test_three_loop_with_a_branch(fi: Path) -> None:
     np.testing.assert_allclose(df["D.signal_out"], 6.0 * (k + 1) + 10.0, rtol=0, atol=1e-9)
 
 
+def test_jacobi_delays_every_connection_and_starts_connected_inputs_at_zero(fi: Path) -> None:
+    """A (gain 0.5) <-> B (offset 1) with Jacobi coupling: both connections delayed, stepped
+    in declaration order.  A's start input 4 lasts through initialisation only (A = 2, B = 1
+    at t_0); the first step gives both inputs 0 (A = 0, B = 1 at t_1); then
+    A(t_k+1) = 0.5 B(t_k) and B(t_k+1) = A(t_k) + 1, so A(t_k+2) = 0.5 A(t_k) + 0.5."""
+    s = System(step_size=H, stop_time=0.3)
+    s.add("B", fi, fault_type=OFFSET, magnitude=1.0)
+    s.add("A", fi, fault_type=GAIN, magnitude=0.5, signal_in=4.0)
+    s.connect("A.signal_out", "B.signal_in")
+    s.connect("B.signal_out", "A.signal_in")
+    sched = plan_system(s, "jacobi")
+    assert sched.order == ("B", "A") and sched.gauss_seidel == ()
+    assert sched.delayed == tuple(s.connections)
+    df = simulate(s, progress=False, coupling="jacobi")
+    assert df.attrs["coupling"] == "jacobi" and df.attrs["order"] == ["B", "A"]
+    assert df.attrs["delayed"] == ["A.signal_out -> B.signal_in", "B.signal_out -> A.signal_in"]
+    a, b = df["A.signal_out"].to_numpy(), df["B.signal_out"].to_numpy()
+    assert (a[0], b[0]) == (2.0, 1.0)  # initialisation: start values, no input set
+    assert (a[1], b[1]) == (0.0, 1.0)  # the first step: connected inputs 0
+    np.testing.assert_allclose(a[2:], 0.5 * b[1:-1], rtol=0, atol=1e-15)
+    np.testing.assert_allclose(b[2:], a[1:-1] + 1.0, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(a[3:], 0.5 * a[1:-2] + 0.5, rtol=0, atol=1e-15)
+    # the default is unchanged: Gauss-Seidel, one cut (declaration order: B first)
+    gs = simulate(s, progress=False)
+    assert gs.attrs["coupling"] == "gauss-seidel"
+    assert gs.attrs["delayed"] == ["A.signal_out -> B.signal_in"]
+    with pytest.raises(ValueError, match="coupling 'seidel' is not one of gauss-seidel, jacobi"):
+        simulate(s, progress=False, coupling="seidel")  # type: ignore[arg-type]
+
+
 def c(text: str) -> Connection:
     a, b = text.split("->")
     return Connection.of(a.strip(), b.strip())
@@ -249,6 +279,38 @@ def test_bad_start_values_are_named(fi: Path, values: dict, message: str) -> Non
     with pytest.raises(SystemSpecError, match="component \"A\"") as info:
         resolve(s)
     assert message in str(info.value)
+
+
+INT32 = "does not fit an FMI Integer (a 32-bit int, -2147483648 .. 2147483647)"
+
+
+@pytest.mark.parametrize("value, message", [
+    (2**32 + 7, f"4294967303 {INT32}"),
+    (2**31, f"2147483648 {INT32}"),
+    (-2**31 - 1, f"-2147483649 {INT32}"),
+    (True, "True (bool) is not an Integer value"),
+    (7.5, "7.5 (float) is not an Integer value"),
+    (7.0, "7.0 (float) is not an Integer value"),
+])
+def test_integer_start_values_must_fit_an_fmi_integer(fi: Path, value: object,
+                                                      message: str) -> None:
+    """The master passes an Integer as a C int: 2**32 + 7 would arrive as 7, so it is refused,
+    naming the component, the variable and the value; the int32 extremes run."""
+    s = System(step_size=H, stop_time=0.1)
+    s.add("noisy", fi, fault_type=6, magnitude=1.0, seed=value)
+    with pytest.raises(SystemSpecError) as info:
+        simulate(s, progress=False)
+    assert str(info.value) == f'component "noisy" ({fi.name}), start value "seed": {message}'
+    for ok in (2**31 - 1, -2**31):
+        s.component("noisy").start_values["seed"] = ok
+        assert len(simulate(s, progress=False)) == 11
+
+
+def test_huge_int_for_a_real_is_not_finite(fi: Path) -> None:
+    s = System(step_size=H, stop_time=0.1)
+    s.add("A", fi, magnitude=10**400)
+    with pytest.raises(SystemSpecError, match='start value "magnitude": start value 1000'):
+        resolve(s)
 
 
 def test_times_must_be_whole_steps(fi: Path) -> None:

@@ -107,6 +107,43 @@ def test_simulate_ssp_matches_within_the_jacobi_tolerance(fi: Path, tmp_path: Pa
         assert np.max(np.abs(ours - ssp[f"{name}.signal_out"])[30:]) <= 1e-4
 
 
+def test_jacobi_mode_reproduces_simulate_ssp(fi: Path, tmp_path: Path) -> None:
+    """coupling="jacobi" is simulate_ssp's scheme: every connection delayed by one step, every
+    connected input 0 over the first step (D's start input 4 is overridden, as in
+    simulate_ssp).  Row labels: simulate_ssp's row k (labelled t_k) holds the values after the
+    step from t_k, so it is the harness row k + 1 (t_k+1); the harness row 0 (t_0, after
+    initialisation) has no counterpart.  Every output, chain and loop alike, matches to 1e-12."""
+    path = save_ssp(chain(fi), tmp_path / "chain.ssp")
+    s = load_ssp(path, tmp_path / "unpacked")
+    harness = simulate(s, progress=False, coupling="jacobi")
+    assert harness.attrs["coupling"] == "jacobi"
+    assert harness.attrs["order"] == ["A", "B", "C", "D", "E"]
+    assert harness.attrs["delayed"] == [str(c) for c in s.connections]
+    n = round(s.stop_time / H)
+    ssp = simulate_ssp(str(path), stop_time=s.stop_time - H / 2, step_size=H,
+                       parameter_set=ssp_parameter_set(s))
+    assert len(ssp) == n and len(harness) == n + 1
+    np.testing.assert_allclose(harness["time"].to_numpy()[1:], ssp["time"] + H, atol=1e-9)
+    outputs = [c for c in harness.columns if c != "time"]
+    assert len(outputs) == 10 and all(c in ssp.dtype.names for c in outputs)
+    worst = max(float(np.max(np.abs(harness[c].to_numpy(dtype=float)[1:]
+                                    - ssp[c].astype(float)))) for c in outputs)
+    print(f"\njacobi harness vs simulate_ssp: max |difference| over {len(outputs)} outputs "
+          f"x {n} rows = {worst:.3g}")
+    assert worst <= 1e-12
+    # not trivially equal: the delays show (B lags A by one step, C by two; the first step
+    # gives B and C the input 0, so B(t_1) = 2 and C(t_1) = C(t_2) - ... = 4)
+    a, b, c = (harness[f"{x}.signal_out"].to_numpy() for x in "ABC")
+    assert b[1] == 2.0 and c[1] == 4.0 and c[2] == 6.0
+    np.testing.assert_allclose(b[2:], a[1:-1] + 2.0, atol=1e-12)
+    np.testing.assert_allclose(c[3:], a[1:-2] + 6.0, atol=1e-12)
+    # the loop: D and E both start from 0 inputs, then each sees the other one step late
+    d, e = (harness[f"{x}.signal_out"].to_numpy() for x in "DE")
+    assert (d[1], e[1]) == (0.0, 1.0)
+    np.testing.assert_allclose(d[2:], 0.5 * e[1:-1], atol=1e-12)
+    np.testing.assert_allclose(e[2:], d[1:-1] + 1.0, atol=1e-12)
+
+
 def test_parameter_set_refuses_instance_names_that_prefix_others(fi: Path) -> None:
     s = System(step_size=H, stop_time=0.1)
     s.add("A", fi, magnitude=1.0)
