@@ -520,3 +520,31 @@ def test_comment_closers_in_descriptions_do_not_break_the_header(tmp_path):
         '</ModelVariables></fmiModelDescription>')
     header = render_vars_header(load_source("M", tmp_path), "{g}")
     assert "*/ b" not in header and "a * / b" in header
+
+
+def test_plant_variable_communication_steps_follow_the_same_trajectory(load_fmu):
+    """Steps of 1, 4, 13, 2 and 30 ms (multiples of the 1 ms internal step), with the steering
+    held over each 50 ms, give the trajectory of uniform 1 ms steps at the common points."""
+    ld = load_fmu("VehiclePlant")
+    names = ["vx", "vy", "yaw_rate", "roll_rate", "pitch_rate", "heave"]
+    steer = ld.vr["steering_wheel_angle"]
+    pattern = (1, 4, 13, 2, 30)                       # ms, sums to 50 ms
+
+    def run(steps_ms):
+        fmu, _ = ld.slave()
+        _start(fmu)
+        t_ms, rows = 0, {}
+        for h_ms in steps_ms:
+            fmu.setReal([steer], [0.6 * math.sin(2.0 * (t_ms // 50) * 0.05)])
+            fmu.doStep(t_ms / 1000.0, h_ms / 1000.0)
+            t_ms += h_ms
+            if t_ms % 50 == 0:
+                rows[t_ms] = fmu.getReal([ld.vr[n] for n in names])
+        fmu.freeInstance()
+        return rows
+
+    variable = run(list(pattern) * 40)
+    uniform = run([1] * 2000)
+    assert len(variable) == 40
+    for t_ms, row in variable.items():
+        np.testing.assert_allclose(row, uniform[t_ms], rtol=1e-9, atol=1e-12, err_msg=f"t = {t_ms} ms")
