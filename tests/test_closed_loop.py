@@ -108,19 +108,19 @@ def test_yaw_rate_sensor_fault_latches_limp_home(fmus, tmp_path):
 
 
 def test_exported_ssp_runs_in_fmpy_and_matches_the_harness(A, fmus, tmp_path):
-    """The vehicle loop of a 6.5 A sine with dwell, exported with `export_system`
-    + `save_ssp`, run by our master (loaded back from the .ssp) and by
-    fmpy.ssp.simulate_ssp.
+    """The vehicle loop of a 6.5 A sine with dwell, exported with `export_system` + `save_ssp`,
+    run by our master (loaded back from the .ssp) and by fmpy.ssp.simulate_ssp.
 
-    Tolerance, from the Jacobi semantics of simulate_ssp: it delays *every*
-    connection by one step, and labels the values at t_k+1 with t_k.  The
-    controller -> plant connections are delayed in our master too; the plant ->
-    controller (sensor) connections are Gauss-Seidel in ours and one step late
-    in simulate_ssp, and its connectors start at 0 for the first step.  So the
-    ESP acts on sensor values one step (h = 5 ms) older: the yaw rate behaves as
-    if the control action came h later, and differs by about h * max|dr/dt|.
-    We allow twice that (feedback can amplify the lag), after aligning the time
-    labels by one row."""
+    simulate_ssp is Jacobi: every connection is delayed by one step, every connected input is 0
+    over the first step, and its row labelled t_k holds the values at t_k+1.  Our master in
+    coupling="jacobi" has exactly these semantics, so the two must agree to rounding: 1e-9 of
+    each output's peak (the only difference is how the time is accumulated, t + h + h ... in
+    simulate_ssp against t0 + k h here).
+
+    Our default Gauss-Seidel run differs from simulate_ssp by the extra step of delay that Jacobi
+    puts on the plant -> controller (sensor) connections (the controller -> plant ones are
+    delayed in both): the ESP acts on sensor values h = 5 ms older, so the yaw rate behaves as if
+    the control came h later and differs by about h max|dr/dt|; we allow twice that."""
     from fmpy.ssp.simulation import simulate_ssp
     from vsensor.cosim.run import export_system
     from vsensor.cosim.ssp import load_ssp, save_ssp, ssp_parameter_set
@@ -128,21 +128,33 @@ def test_exported_ssp_runs_in_fmpy_and_matches_the_harness(A, fmus, tmp_path):
     ssp = save_ssp(export_system("sine-with-dwell", options, VehicleSetup(), fmus, tmp_path / "tables"),
                    tmp_path / "swd.ssp")
     system = load_ssp(ssp, tmp_path / "loaded")
-    ours = simulate(system, progress=False)
     theirs = simulate_ssp(str(ssp), stop_time=system.stop_time, step_size=system.step_size,
                           parameter_set=ssp_parameter_set(system))
+    n = len(theirs)
+
+    jacobi = simulate(system, progress=False, coupling="jacobi")
+    worst, compared = 0.0, 0
+    for col in theirs.dtype.names[1:]:
+        if col not in jacobi.columns:             # simulate_ssp also records the input connectors
+            continue
+        compared += 1
+        a = jacobi[col].to_numpy(dtype=float)[1:n + 1]
+        b = np.asarray(theirs[col], dtype=float)[:len(a)]
+        worst = max(worst, float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-12)))
+    print(f"SSP vs harness (jacobi): worst difference over {compared} outputs {worst:.1e} of the output's peak")
+    assert compared > 30 and worst < 1e-9
+
+    ours = simulate(system, progress=False)
     r_ours = ours["plant.yaw_rate"].to_numpy()
     r_theirs = np.asarray(theirs["plant.yaw_rate"])
-    n = min(len(r_ours) - 1, len(r_theirs))
-    h = system.step_size
-    tolerance = 2.0 * h * np.max(np.abs(np.diff(r_ours))) / h
-    diff = np.max(np.abs(r_ours[1:n + 1] - r_theirs[:n]))
-    print(f"SSP vs harness: max |r(t_k+1) - r_ssp(t_k)| = {diff:.4f} rad/s, tolerance {tolerance:.4f} rad/s, "
-          f"peak |r| {np.max(np.abs(r_ours)):.3f} rad/s")
+    m = min(len(r_ours) - 1, n)
+    tolerance = 2.0 * np.max(np.abs(np.diff(r_ours)))          # 2 h max|dr/dt|
+    diff = np.max(np.abs(r_ours[1:m + 1] - r_theirs[:m]))
+    print(f"SSP vs harness (gauss-seidel): max |r(t_k+1) - r_ssp(t_k)| = {diff:.4f} rad/s, tolerance "
+          f"{tolerance:.4f} rad/s, peak |r| {np.max(np.abs(r_ours)):.3f} rad/s")
     assert np.max(np.abs(r_ours)) > 0.5          # a real manoeuvre, not a trivial match
     assert diff <= tolerance, (diff, tolerance)
-    # and it is the one-step lag, not a different system: without the alignment it is worse
-    assert diff < np.max(np.abs(r_ours[:n] - r_theirs[:n]))
+    assert diff > 1e-6                           # Gauss-Seidel really is a different coupling
 
 
 def test_catalogue_scenarios_run_in_closed_loop(fmus, tmp_path):
