@@ -442,45 +442,22 @@ static fmi2Status check_get(VsInstance *c, const char *fn, const fmi2ValueRefere
     return refresh(c, fn);
 }
 
-fmi2Status fmi2GetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr,
-                       fmi2Real value[])
-{
-    size_t k;
-    CHECK_STATE("fmi2GetReal", MASK_GET)
-    if (check_get(c, "fmi2GetReal", vr, nvr, value, VS_NR) != fmi2OK) return fmi2Error;
-    for (k = 0; k < nvr; k++) value[k] = c->st.r[vr[k]];
-    return fmi2OK;
-}
+/* The four getters differ only in the value type and the array they read. */
+#define VS_DEFINE_GETTER(fn, ctype, array, count)                                          \
+    fmi2Status fn(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr,          \
+                  ctype value[])                                                          \
+    {                                                                                     \
+        size_t k;                                                                         \
+        CHECK_STATE(#fn, MASK_GET)                                                        \
+        if (check_get(c, #fn, vr, nvr, value, count) != fmi2OK) return fmi2Error;         \
+        for (k = 0; k < nvr; k++) value[k] = c->st.array[vr[k]];                          \
+        return fmi2OK;                                                                    \
+    }
 
-fmi2Status fmi2GetInteger(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr,
-                          fmi2Integer value[])
-{
-    size_t k;
-    CHECK_STATE("fmi2GetInteger", MASK_GET)
-    if (check_get(c, "fmi2GetInteger", vr, nvr, value, VS_NI) != fmi2OK) return fmi2Error;
-    for (k = 0; k < nvr; k++) value[k] = c->st.i[vr[k]];
-    return fmi2OK;
-}
-
-fmi2Status fmi2GetBoolean(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr,
-                          fmi2Boolean value[])
-{
-    size_t k;
-    CHECK_STATE("fmi2GetBoolean", MASK_GET)
-    if (check_get(c, "fmi2GetBoolean", vr, nvr, value, VS_NB) != fmi2OK) return fmi2Error;
-    for (k = 0; k < nvr; k++) value[k] = c->st.b[vr[k]];
-    return fmi2OK;
-}
-
-fmi2Status fmi2GetString(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr,
-                         fmi2String value[])
-{
-    size_t k;
-    CHECK_STATE("fmi2GetString", MASK_GET)
-    if (check_get(c, "fmi2GetString", vr, nvr, value, VS_NS) != fmi2OK) return fmi2Error;
-    for (k = 0; k < nvr; k++) value[k] = c->st.s[vr[k]];
-    return fmi2OK;
-}
+VS_DEFINE_GETTER(fmi2GetReal, fmi2Real, r, VS_NR)
+VS_DEFINE_GETTER(fmi2GetInteger, fmi2Integer, i, VS_NI)
+VS_DEFINE_GETTER(fmi2GetBoolean, fmi2Boolean, b, VS_NB)
+VS_DEFINE_GETTER(fmi2GetString, fmi2String, s, VS_NS)
 
 fmi2Status fmi2SetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t nvr,
                        const fmi2Real value[])
