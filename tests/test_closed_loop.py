@@ -181,4 +181,8 @@ def test_catalogue_scenarios_run_in_closed_loop(fmus, tmp_path):
     assert got["reversal-steer"]["max_abs_sideslip"] < 10 * DEG
     assert 0 < got["bump"]["tyre_load"]["mean_dynamic"] < 5000
     assert 0 < np.mean(list(got["ride"]["a_w"].values())) < 5
-    assert got["split-mu"]["stopping_distance"] > 0
+    split = got["split-mu"]
+    print(f"split-mu braking 80 km/h: stopping distance {split['stopping_distance']:.1f} m, "
+          f"max heading change {split['max_abs_yaw'] / DEG:.0f} deg")
+    assert split["stopping_distance"] > 0
+    assert split["max_abs_yaw"] < 90 * DEG       # anti-lock plus yaw control: no spin (driver does not steer)

@@ -144,8 +144,12 @@ def test_speed_estimate_robust_to_a_locked_rear_wheel(fmu):
     t_lock = 0.1
     rl = lambda t: np.where(t < t_lock, 20.0 / R_WHEEL, 0.0)     # rear left locks under braking
     rr = lambda t: np.full_like(t, 19.0 / R_WHEEL)
-    braking = run(fmu, stop=0.2, brake_demand=2000.0, wheel_speed_rl=rl, wheel_speed_rr=rr)
+    braking = run(fmu, stop=0.2, speed=19.0, brake_demand=2000.0, wheel_speed_rl=rl, wheel_speed_rr=rr)
     assert braking["vehicle_speed"][-1] == pytest.approx(19.0)
+    # under braking the fastest of the four wheels counts, whichever it is
+    front = run(fmu, stop=0.2, speed=18.0, brake_demand=2000.0, wheel_speed_fl=lambda t: np.full_like(t, 19.5 / R_WHEEL),
+                wheel_speed_rl=rl, wheel_speed_rr=rr)
+    assert front["vehicle_speed"][-1] == pytest.approx(19.5)
     coasting = run(fmu, stop=0.2, wheel_speed_rl=lambda t: np.full_like(t, 20.0 / R_WHEEL),
                    wheel_speed_rr=rr)
     assert coasting["vehicle_speed"][-1] == pytest.approx(19.5)
@@ -223,3 +227,32 @@ def test_bad_parameters_give_an_error(fmu, params, text):
         simulate_fmu(fmu, stop_time=0.01, step_size=H, start_values=params, validate=False,
                      logger=lambda *args: messages.append(args[-1].decode()))
     assert any(text in m for m in messages), messages
+
+
+def test_anti_lock_releases_a_locking_wheel_and_reapplies(fmu):
+    """Driver braking 2000 N.m at 20 m/s: the front-left wheel shows 30 % slip from 0.1 s to
+    0.3 s, then rolls again. Its torque falls while it slips (abs_active), the other wheels keep
+    theirs, and it comes back once the slip is gone."""
+    slipping = lambda t: np.where((t >= 0.1) & (t < 0.3), 14.0 / R_WHEEL, 20.0 / R_WHEEL)
+    res = run(fmu, stop=0.8, brake_demand=2000.0, wheel_speed_fl=slipping)
+    t = res["time"]
+    full = 0.5 * 0.65 * 2000.0
+    assert res["brake_torque_fl"][t < 0.1].min() == pytest.approx(full)
+    assert res["abs_active"][(t > 0.12) & (t < 0.3)].all()
+    assert res["brake_torque_fl"][(t > 0.25) & (t < 0.3)].max() < 0.1 * full
+    np.testing.assert_allclose(res["brake_torque_fr"], full)
+    assert not res["abs_active"][t > 0.32].any()
+    assert res["brake_torque_fl"][-1] == pytest.approx(full)
+    off = run(fmu, stop=0.3, params={"abs_enabled": False}, brake_demand=2000.0, wheel_speed_fl=slipping)
+    np.testing.assert_allclose(off["brake_torque_fl"], full)
+
+
+def test_stability_braking_while_the_driver_brakes_releases_the_other_side_first(fmu):
+    """Braking straight (no steering) while the car yaws left at 0.3 rad/s: the controller needs a
+    moment to the right, and takes it first from the left wheels' driver torque."""
+    res = run(fmu, stop=0.3, brake_demand=2000.0, yaw_rate_sensor=0.3)
+    late = res["time"] > 0.2
+    assert res["esp_active"][late].all() and (res["yaw_moment_demand"][late] < 0).all()
+    full_front, full_rear = 0.5 * 0.65 * 2000.0, 0.5 * 0.35 * 2000.0
+    assert (res["brake_torque_fl"][late] < full_front).all()
+    assert (res["brake_torque_fr"][late] >= full_front).all() and (res["brake_torque_rr"][late] >= full_rear).all()

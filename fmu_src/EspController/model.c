@@ -19,7 +19,8 @@
  * wheel when the car oversteers (e r < 0: it yaws more than the reference, or
  * against it), the rear one when it understeers.  Brake force 2 |M_z| / track,
  * torque = force * rolling_radius, added to the driver's demand split by
- * brake_balance, each wheel limited to brake_torque_max.
+ * brake_balance, each wheel limited to brake_torque_max; while the driver brakes, the moment
+ * is first taken by releasing the wheels of the other side.
  *
  * Sensor monitor, conditions on yaw_rate_sensor (fault_code bits):
  *   1 not finite, or |r| >= sensor_range;
@@ -60,6 +61,8 @@ static fmi2Status check_parameters(VsInstance *c)
         {"rolling_radius", VR_rolling_radius}, {"mu_estimate", VR_mu_estimate},
         {"sensor_range", VR_sensor_range}, {"residual_threshold", VR_residual_threshold},
         {"stuck_excitation", VR_stuck_excitation}, {"debounce_time", VR_debounce_time},
+        {"abs_slip_release", VR_abs_slip_release}, {"abs_release_rate", VR_abs_release_rate},
+        {"abs_apply_rate", VR_abs_apply_rate},
     };
     static const struct { const char *name; int vr; } non_negative[] = {
         {"understeer_gradient", VR_understeer_gradient}, {"yaw_kp", VR_yaw_kp},
@@ -84,6 +87,9 @@ static fmi2Status check_parameters(VsInstance *c)
         return vs_error(c, "parameter deactivation_threshold = %g must not exceed "
                         "activation_threshold = %g", R(deactivation_threshold),
                         R(activation_threshold));
+    if (!(R(abs_slip_apply) >= 0.0 && R(abs_slip_apply) < R(abs_slip_release)))
+        return vs_error(c, "parameter abs_slip_apply = %g must lie in [0, abs_slip_release = %g)",
+                        R(abs_slip_apply), R(abs_slip_release));
     if (!(R(brake_balance) >= 0.0 && R(brake_balance) <= 1.0))
         return vs_error(c, "parameter brake_balance = %g must lie in [0, 1]", R(brake_balance));
     if (I(yaw_rate_source) < 0 || I(yaw_rate_source) > 2)
@@ -95,8 +101,35 @@ static fmi2Status check_parameters(VsInstance *c)
     return fmi2OK;
 }
 
-/* Yaw-rate sensor monitor over the step h (h = 0 at initialisation). */
-static void monitor(VsInstance *c, double h, double v, double r_kin)
+/* Anti-lock braking over the step h: each wheel whose slip (v - w R) / v
+ * exceeds abs_slip_release has its brake torque let through at a falling
+ * share (abs_release_rate per s) until the slip is below abs_slip_apply, when
+ * the share rises again (abs_apply_rate per s).  Applied to tq[] in place;
+ * returns whether any wheel is in its release phase. */
+static int anti_lock(VsInstance *c, double h, double v, const double w[4], double tq[4])
+{
+    int k, any = 0;
+    for (k = 0; k < 4; k++) {
+        double slip = v > R(min_speed) ? (v - w[k] * R(rolling_radius)) / v : 0.0;
+        if (!B(abs_enabled) || tq[k] <= 0.0) {
+            M.abs_gain[k] = 1.0;
+            M.abs_active[k] = 0;
+            continue;
+        }
+        if (slip > R(abs_slip_release)) M.abs_active[k] = 1;
+        else if (slip < R(abs_slip_apply)) M.abs_active[k] = 0;
+        M.abs_gain[k] = vs_clamp(M.abs_gain[k] + (M.abs_active[k] ? -R(abs_release_rate) : R(abs_apply_rate)) * h,
+                                 0.0, 1.0);
+        tq[k] *= M.abs_gain[k];
+        any |= M.abs_active[k];
+    }
+    return any;
+}
+
+/* Yaw-rate sensor monitor over the step h (h = 0 at initialisation).  With
+ * kinematic_valid false (a rear wheel slipping under anti-lock control) the
+ * rear-wheel kinematic reference is not trusted and its residual not checked. */
+static void monitor(VsInstance *c, double h, double v, double r_kin, int kinematic_valid)
 {
     double raw = R(yaw_rate_sensor), ref, residual;
     int code = 0;
@@ -126,7 +159,8 @@ static void monitor(VsInstance *c, double h, double v, double r_kin)
             if (ref > M.ref_max) M.ref_max = ref;
             if (M.ref_max - M.ref_min > R(stuck_excitation)) code |= ESP_FAULT_STUCK;
         }
-        if (fabs(residual) > R(residual_threshold)) code |= ESP_FAULT_RESIDUAL;
+        if (fabs(residual) > R(residual_threshold) && (kinematic_valid || I(monitor_reference) != 1))
+            code |= ESP_FAULT_RESIDUAL;
     } else {
         M.anchored = 0;
     }
@@ -152,21 +186,26 @@ static void update(VsInstance *c, double h)
 {
     double radius = R(rolling_radius), driver = finite_or(R(brake_demand), 0.0);
     double wrl = wheel(R(wheel_speed_rl)), wrr = wheel(R(wheel_speed_rr));
-    double v, r_kin, delta, r_ref, limit, r, e, mz = 0.0, dt_stab, tq[4];
+    double v, r_kin, delta, r_ref, limit, r, e, mz = 0.0, dt_stab, tq[4], w[4];
     int braking, k;
 
     if (isfinite(R(yaw_rate_sensor))) M.last_sensor = R(yaw_rate_sensor);
     if (isfinite(R(yaw_rate_virtual))) M.last_virtual = R(yaw_rate_virtual);
 
-    /* vehicle speed and kinematic yaw rate from the rear wheels */
+    /* vehicle speed (under braking: the fastest wheel, the one that slips least) and the
+     * kinematic yaw rate from the rear wheels */
+    w[0] = wheel(R(wheel_speed_fl));
+    w[1] = wheel(R(wheel_speed_fr));
+    w[2] = wrl;
+    w[3] = wrr;
     braking = driver > R(braking_threshold) || M.stability_braking;
-    v = radius * (braking ? (wrl > wrr ? wrl : wrr) : 0.5 * (wrl + wrr));
+    v = radius * (braking ? fmax(fmax(w[0], w[1]), fmax(w[2], w[3])) : 0.5 * (wrl + wrr));
     if (v < 0.0) v = 0.0;
     r_kin = radius * (wrr - wrl) / R(track_rear);
     R(vehicle_speed) = v;
     R(yaw_rate_kinematic) = r_kin;
 
-    monitor(c, h, v, r_kin);
+    monitor(c, h, v, r_kin, !(M.abs_active[2] || M.abs_active[3]));
 
     /* reference yaw rate */
     delta = finite_or(R(steering_wheel_angle), 0.0) / R(steering_ratio);
@@ -217,10 +256,21 @@ static void update(VsInstance *c, double h)
     if (dt_stab > 0.0) {
         int oversteer = e * r < 0.0;
         int left = mz > 0.0;
-        tq[oversteer ? (left ? 0 : 1) : (left ? 2 : 3)] += dt_stab;
+        /* While the driver brakes, the moment comes first from releasing the wheels of the
+         * other side (front first: on split friction it is their brake force that yaws the
+         * car), then from braking the wheel of this side. */
+        const int other[2] = {left ? 1 : 0, left ? 3 : 2};
+        double rest = dt_stab;
+        for (k = 0; k < 2 && rest > 0.0; k++) {
+            double cut = fmin(tq[other[k]], rest);
+            tq[other[k]] -= cut;
+            rest -= cut;
+        }
+        tq[oversteer ? (left ? 0 : 1) : (left ? 2 : 3)] += rest;
     }
     M.stability_braking = dt_stab > 0.0;
     for (k = 0; k < 4; k++) tq[k] = vs_clamp(tq[k], 0.0, R(brake_torque_max));
+    B(abs_active) = anti_lock(c, h, v, w, tq) ? fmi2True : fmi2False;
     R(brake_torque_fl) = tq[0];
     R(brake_torque_fr) = tq[1];
     R(brake_torque_rl) = tq[2];
@@ -229,6 +279,7 @@ static void update(VsInstance *c, double h)
 
 fmi2Status model_initialize(VsInstance *c)
 {
+    int k;
     fmi2Status s = check_parameters(c);
     if (s != fmi2OK) return s;
     M.active = 0;
@@ -243,6 +294,10 @@ fmi2Status model_initialize(VsInstance *c)
     M.latched = 0;
     M.anchored = 0;
     M.stuck_anchor = M.ref_min = M.ref_max = 0.0;
+    for (k = 0; k < 4; k++) {
+        M.abs_gain[k] = 1.0;
+        M.abs_active[k] = 0;
+    }
     update(c, 0.0);
     return fmi2OK;
 }

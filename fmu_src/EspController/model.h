@@ -25,6 +25,9 @@ typedef struct {
     double stuck_anchor;      /* sensor value the stuck check compares with */
     double ref_min, ref_max;  /* range of the reference signal since the anchor was set */
     int anchored;
+    /* anti-lock braking: the share of each wheel's brake torque let through, in [0, 1] */
+    double abs_gain[4];
+    int abs_active[4];        /* release phase of the wheel (slip beyond abs_slip_release) */
 } ModelState;
 
 typedef struct {
