@@ -102,10 +102,9 @@ def _fmus(args: argparse.Namespace, out: Path) -> Path:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from vsensor.cosim.catalog import CATALOG
+    from vsensor.cosim.catalog import entry
     from vsensor.cosim.run import run_scenario
-    if args.scenario not in CATALOG:
-        raise UsageError(f"scenario {args.scenario!r} is not one of {', '.join(CATALOG)}")
+    entry(args.scenario)              # an unknown name is refused before anything is built
     out = Path(args.out)
     setup, options = _setup(args), _options(args)
     result = run_scenario(args.scenario, options, setup, _fmus(args, out), out, fmt=args.format,
@@ -116,11 +115,10 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 
 def _cmd_export_ssp(args: argparse.Namespace) -> int:
-    from vsensor.cosim.catalog import CATALOG
+    from vsensor.cosim.catalog import entry
     from vsensor.cosim.run import export_system
     from vsensor.cosim.ssp import save_ssp
-    if args.scenario not in CATALOG:
-        raise UsageError(f"scenario {args.scenario!r} is not one of {', '.join(CATALOG)}")
+    entry(args.scenario)              # an unknown name is refused before anything is built
     target = Path(args.out)
     if target.suffix != ".ssp":
         raise UsageError(f"--out {target}: the file name must end in .ssp")

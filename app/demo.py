@@ -39,7 +39,7 @@ def run_demo(out: Path) -> Path:
         r = run_scenario("sine-with-dwell", options, VehicleSetup(esp_enabled=esp), fmus,
                          out / f"sine_with_dwell_esp_{'on' if esp else 'off'}")
         m = r.metrics["result"]
-        passed = bool(m["yaw_1000_ok"] and m["yaw_1750_ok"] and m["displacement_ok"] is not False and not m["spin"])
+        passed = m["passed"]
         summary[f"sine_with_dwell_esp_{'on' if esp else 'off'}"] = m
         lines.append(f"| {'on' if esp else 'off'} | {m['ratio_1000']:.3f} | {m['ratio_1750']:.3f} | "
                      f"{m['lateral_displacement']:.2f} | {m['spin']} | {passed} |")

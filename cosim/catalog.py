@@ -65,7 +65,10 @@ class Entry:
 
 def as_dict(result: Any) -> dict[str, Any]:
     """A metrics dataclass as plain JSON-able data, with its units."""
-    data = asdict(result) if is_dataclass(result) else dict(result)
+    if hasattr(result, "to_dict"):          # a result's own view (e.g. with derived verdicts)
+        data = result.to_dict()
+    else:
+        data = asdict(result) if is_dataclass(result) else dict(result)
     units = getattr(result, "UNITS", None)
     if units:
         data["units"] = dict(units)
@@ -103,10 +106,14 @@ def _eval_step(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, Any]:
     return as_dict(iso7401.step_steer_result(log))
 
 
+def _extend(base: dict[str, Any], values: dict[str, float], units: dict[str, str]) -> dict[str, Any]:
+    """base metrics (with their "units") plus more values and their units."""
+    return {**base, **values, "units": {**base["units"], **units}}
+
+
 def _eval_reversal(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, Any]:
-    return {**_eval_straight(log, s, o), "max_abs_sideslip": float(np.max(np.abs(log["sideslip"]))),
-            "units": {"max_abs_yaw_rate": "rad/s", "max_abs_y": "m", "final_vx": "m/s",
-                      "max_abs_sideslip": "rad"}}
+    return _extend(_eval_straight(log, s, o), {"max_abs_sideslip": float(np.max(np.abs(log["sideslip"])))},
+                   {"max_abs_sideslip": "rad"})
 
 
 def _lane_change(o: RunOptions, A: AProvider) -> Scenario:
@@ -144,10 +151,9 @@ def _split_mu(o: RunOptions, A: AProvider) -> Scenario:
 def _eval_split_mu(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, Any]:
     moving = log["vx"].to_numpy() > 0.5
     stop = int(np.argmin(moving)) if not moving.all() else len(log) - 1
-    return {**_eval_straight(log, s, o), "stopping_distance": float(log["x"].iloc[stop]),
-            "max_abs_yaw": float(np.max(np.abs(log["yaw"]))),
-            "units": {"max_abs_yaw_rate": "rad/s", "max_abs_y": "m", "final_vx": "m/s",
-                      "stopping_distance": "m", "max_abs_yaw": "rad"}}
+    return _extend(_eval_straight(log, s, o),
+                   {"stopping_distance": float(log["x"].iloc[stop]), "max_abs_yaw": float(np.max(np.abs(log["yaw"])))},
+                   {"stopping_distance": "m", "max_abs_yaw": "rad"})
 
 
 def _ride(o: RunOptions, A: AProvider) -> Scenario:
