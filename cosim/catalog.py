@@ -121,7 +121,8 @@ def _lane_change(o: RunOptions, A: AProvider) -> Scenario:
 
 
 def _eval_lane_change(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, Any]:
-    return as_dict(iso3888.cone_check(log, iso3888.iso3888_2_course()))
+    course = iso3888.iso3888_2_course(float(s.metadata["vehicle_width"]), float(s.metadata["entry"]))
+    return as_dict(iso3888.cone_check(log, course))
 
 
 def _circle(o: RunOptions, A: AProvider) -> Scenario:

@@ -17,7 +17,8 @@ import pandas as pd
 from .catalog import DEG, RunOptions, entry
 from .master import FMUError, simulate
 from .metrics import fmvss126
-from .plots import handling_plot, ride_plot
+from .metrics.iso3888 import iso3888_2_course
+from .plots import PlotContext, handling_plot, ride_plot, run_conditions, sine_with_dwell_marks
 from .scenario import Scenario
 from .scenarios import slowly_increasing_steer
 from .system import System
@@ -135,10 +136,21 @@ def run_scenario(name: str, options: RunOptions, setup: VehicleSetup, fmu_dir: P
     if plots:
         plot = ride_plot if name in RIDE_SCENARIOS else handling_plot
         try:
-            files["plot"] = plot(df, out / f"{name}.png", scenario.description)
+            files["plot"] = plot(df, out / f"{name}.png", plot_context(scenario, setup, metrics["result"]))
         except Exception as exc:  # noqa: BLE001
             raise _fail(out, files, f"plotting failed: {type(exc).__name__}: {exc}") from exc
     return RunResult(scenario, df, metrics, files)
+
+
+def plot_context(scenario: Scenario, setup: VehicleSetup, result: dict[str, Any]) -> PlotContext:
+    """What the plot of a run says besides its traces: conditions, FMVSS 126 marks, the cones."""
+    marks, points, note, course = (), (), "", None
+    manoeuvre = scenario.metadata.get("manoeuvre")
+    if manoeuvre == "sine_with_dwell":
+        marks, points, note = sine_with_dwell_marks(result)
+    elif manoeuvre == "lane_change_iso3888_2":
+        course = iso3888_2_course(float(scenario.metadata["vehicle_width"]), float(scenario.metadata["entry"]))
+    return PlotContext(scenario.description, run_conditions(setup, scenario), marks, note, points, course)
 
 
 def export_system(name: str, options: RunOptions, setup: VehicleSetup, fmu_dir: Path,
