@@ -185,6 +185,8 @@ def build_parser() -> argparse.ArgumentParser:
     d = sub.add_parser("demo", help="the main job on the built-in defaults")
     d.add_argument("--out", default="out", help="output folder (default: out)")
     d.set_defaults(func=_cmd_demo)
+    from vsensor.identify_cli import add_commands
+    add_commands(sub)
     return p
 
 
