@@ -145,6 +145,34 @@ def _eval_straight(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, A
             "units": {"max_abs_yaw_rate": "rad/s", "max_abs_y": "m", "final_vx": "m/s"}}
 
 
+BANK_SLOPE = 0.05
+"""Cross-slope of the banked-road scenario (5 %, left edge higher)."""
+BANK_RAMP = (30.0, 20.0)
+"""Where the banked-road scenario's cross-slope ramps in: start and length [m]."""
+
+
+def _banked(o: RunOptions, A: AProvider) -> Scenario:
+    return scenarios.straight_line(o.speed(80.0), o.duration or 10.0, hold_lane=True,
+                                   bank=scenarios.cross_slope_ramp(BANK_SLOPE, *BANK_RAMP))
+
+
+def _eval_banked(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, Any]:
+    """Means on the banked section (from 10 m past the end of the ramp): what the lateral
+    accelerometer reads with no turn, and the steering that holds the lane."""
+    on = log["x"].to_numpy() > sum(BANK_RAMP) + 10.0
+    if not on.any():
+        raise ValueError("banked-road: the run ended before the car reached the banked section")
+    mean = {k: float(np.mean(log[k].to_numpy()[on]))
+            for k in ("ay_sensor", "ay", "yaw_rate", "steering_wheel_angle", "roll")}
+    values = {f"mean_{k}_on_bank": v for k, v in mean.items()}
+    values["bank_angle"] = float(np.arctan(BANK_SLOPE))
+    values["g_sin_bank"] = 9.80665 * float(np.sin(values["bank_angle"]))
+    return _extend(_eval_straight(log, s, o), values,
+                   {"mean_ay_sensor_on_bank": "m/s2", "mean_ay_on_bank": "m/s2", "mean_yaw_rate_on_bank": "rad/s",
+                    "mean_steering_wheel_angle_on_bank": "rad", "mean_roll_on_bank": "rad", "bank_angle": "rad",
+                    "g_sin_bank": "m/s2"})
+
+
 def _split_mu(o: RunOptions, A: AProvider) -> Scenario:
     return scenarios.split_mu_braking(o.speed(80.0))
 
@@ -185,6 +213,8 @@ CATALOG: dict[str, Entry] = {
                          _eval_lane_change),
     "circle": Entry("ISO 4138 steady-state circle, slowly increasing speed", _circle, _eval_circle),
     "straight": Entry("Straight line at constant speed", _straight, _eval_straight),
+    "banked-road": Entry("Straight line onto a 5 % cross-slope (left edge higher), path follower holding "
+                         "the lane", _banked, _eval_banked),
     "split-mu": Entry("Braking on split friction (1.0 left / 0.3 right)", _split_mu, _eval_split_mu),
     "ride": Entry("ISO 8608 random road of --road-class at --speed", _ride, _eval_ride),
     "bump": Entry("Symmetric 1-cos bump at --speed", _bump, _eval_bump),

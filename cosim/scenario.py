@@ -9,8 +9,11 @@ A scenario is three tables plus a few scalars:
 - ``path`` -> ``path.csv`` (path-following scenarios only): ``x``, ``y`` [m] of the reference path in
   the ground frame; the car starts at x = 0, y = 0, heading +x.
 - ``road`` -> ``road.csv``: ``distance`` [m] travelled, ``height_left``, ``height_right`` [m],
-  ``friction_left``, ``friction_right`` [-]. The front wheels see the road at their distance, the
-  rear wheels what the front ones saw one wheelbase earlier (the Driver does that).
+  ``friction_left``, ``friction_right`` [-], ``bank_angle`` [rad] (the road's cross-slope, positive
+  when its left edge is higher, within +-0.5 rad; 0 by default, and a road table given without the
+  column is level). The front wheels see the road at their distance, the rear wheels what the front
+  ones saw one wheelbase earlier (the Driver does that); the car's bank is the mean under its two
+  axles.
 
 Every table carries its units in ``df.attrs["units"]`` (column -> unit). CSV files hold a header
 line of column names and plain numbers; the units and scalars go to ``scenario.json`` with
@@ -21,7 +24,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
@@ -38,8 +41,13 @@ CONTROLS_UNITS: Mapping[str, str] = MappingProxyType(
 )
 PATH_UNITS: Mapping[str, str] = MappingProxyType({"x": "m", "y": "m"})
 ROAD_UNITS: Mapping[str, str] = MappingProxyType(
-    {"distance": "m", "height_left": "m", "height_right": "m", "friction_left": "1", "friction_right": "1"}
+    {"distance": "m", "height_left": "m", "height_right": "m", "friction_left": "1", "friction_right": "1",
+     "bank_angle": "rad"}
 )
+#: Road columns a table may leave out, with the value they then take.
+ROAD_DEFAULTS: Mapping[str, float] = MappingProxyType({"bank_angle": 0.0})
+MAX_BANK_ANGLE = 0.5
+"""Largest |bank_angle| [rad] of a road table (as the Driver FMU checks it)."""
 FILE_NAMES: Mapping[str, str] = MappingProxyType({"controls": "scenario.csv", "path": "path.csv", "road": "road.csv"})
 META_FILE = "scenario.json"
 CSV_FLOAT_FORMAT = "%.10g"
@@ -94,8 +102,10 @@ def road_table(
     height_right: np.ndarray | float = 0.0,
     friction_left: np.ndarray | float = 1.0,
     friction_right: np.ndarray | float = 1.0,
+    bank_angle: np.ndarray | float = 0.0,
 ) -> pd.DataFrame:
-    """The ``road.csv`` table: by distance travelled [m], heights [m] and friction [-] per track."""
+    """The ``road.csv`` table: by distance travelled [m], heights [m] and friction [-] per track,
+    and the cross-slope ``bank_angle`` [rad, left edge higher positive]."""
     return _table(
         {
             "distance": distance,
@@ -103,14 +113,44 @@ def road_table(
             "height_right": height_right,
             "friction_left": friction_left,
             "friction_right": friction_right,
+            "bank_angle": bank_angle,
         },
         ROAD_UNITS,
     )
 
 
-def flat_road(length: float, friction_left: float = 1.0, friction_right: float = 1.0) -> pd.DataFrame:
-    """A level road of ``length`` [m] with constant friction [-] on each track (two rows)."""
-    return road_table(np.array([0.0, max(float(length), 1.0)]), 0.0, 0.0, friction_left, friction_right)
+def flat_road(length: float, friction_left: float = 1.0, friction_right: float = 1.0,
+              bank_angle: float = 0.0) -> pd.DataFrame:
+    """A plane road of ``length`` [m] with constant friction [-] on each track and a constant
+    cross-slope ``bank_angle`` [rad] (level by default; two rows)."""
+    return road_table(np.array([0.0, max(float(length), 1.0)]), 0.0, 0.0, friction_left, friction_right,
+                      bank_angle)
+
+
+Bank = float | tuple[Sequence[float], Sequence[float]]
+"""A road bank profile: a constant angle [rad], or breakpoints (distances [m], angles [rad])
+interpolated linearly and held beyond the ends."""
+
+
+def banked_road(road: pd.DataFrame, bank: Bank) -> pd.DataFrame:
+    """``road`` with its ``bank_angle`` set to ``bank`` (see :data:`Bank`); the table gains the
+    breakpoints of the profile, its other columns interpolated there as the Driver would, so the
+    road under the car is unchanged."""
+    if isinstance(bank, tuple):
+        where, angle = (np.asarray(b, dtype=float) for b in bank)
+        if where.ndim != 1 or where.shape != angle.shape or where.size < 1:
+            raise ScenarioError(f"bank: distances and angles must be two sequences of one length, got {bank!r}")
+        _check_increasing("bank distances", where)
+    else:
+        where, angle = np.array([0.0]), np.array([float(bank)])
+    _check_range("bank angles", angle, -MAX_BANK_ANGLE, MAX_BANK_ANGLE)
+    table = road.loc[:, [c for c in ROAD_UNITS if c in road.columns]]
+    distance = table["distance"].to_numpy(dtype=float)
+    inside = where[(where > distance[0]) & (where < distance[-1])]
+    grid = np.unique(np.concatenate([distance, inside]))
+    columns = {c: np.interp(grid, distance, table[c].to_numpy(dtype=float))
+               for c in table.columns if c not in ("distance", "bank_angle")}
+    return road_table(grid, **columns, bank_angle=np.interp(grid, where, angle))
 
 
 def _check_table(where: str, df: object, units: Mapping[str, str]) -> pd.DataFrame:
@@ -208,13 +248,17 @@ class Scenario:
         _check_range("controls.speed_control", controls["speed_control"].to_numpy(), 0.0, 1.0)
         _check_range("controls.brake_demand", controls["brake_demand"].to_numpy(), 0.0)
 
-        road = _check_table("road", self.road, ROAD_UNITS)
+        road = self.road
+        if isinstance(road, pd.DataFrame) and any(c not in road.columns for c in ROAD_DEFAULTS):
+            road = road.assign(**{c: v for c, v in ROAD_DEFAULTS.items() if c not in road.columns})
+        road = _check_table("road", road, ROAD_UNITS)
         distance = road["distance"].to_numpy()
         if distance[0] > 0.0:
             raise ScenarioError(f"road.distance: must start at or before 0 m, starts at {distance[0]!r}")
         _check_increasing("road.distance", distance)
         for column in ("friction_left", "friction_right"):
             _check_range(f"road.{column}", road[column].to_numpy(), 0.0)
+        _check_range("road.bank_angle", road["bank_angle"].to_numpy(), -MAX_BANK_ANGLE, MAX_BANK_ANGLE)
 
         path = None
         if self.steering_mode == "path":

@@ -6,6 +6,7 @@ short linear ramps of ``STEP`` seconds (the Driver interpolates linearly between
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Sequence
 
 import numpy as np
@@ -13,7 +14,7 @@ import pandas as pd
 
 from .metrics.iso3888 import iso3888_2_course
 from .roads import RandomRoadSpec, bump_road, fade_in_road, random_road
-from .scenario import Scenario, controls_table, flat_road, path_table
+from .scenario import Bank, Scenario, banked_road, controls_table, flat_road, path_table
 
 KMH = 1.0 / 3.6
 """One km/h in m/s."""
@@ -250,19 +251,47 @@ def steady_state_circle(radius: float = 100.0, speed_start: float = 20.0 * KMH, 
     )
 
 
+# ---- road bank ------------------------------------------------------------------------------------
+
+def on_bank(scenario: Scenario, bank: Bank) -> Scenario:
+    """``scenario`` on a cross-slope: its road with the ``bank`` profile (a constant angle [rad], or
+    breakpoints (distances [m], angles [rad]); positive when the road's left edge is higher)."""
+    if bank == 0.0:
+        return scenario
+    angles = np.asarray(bank[1] if isinstance(bank, tuple) else [bank], dtype=float)
+    peak = float(angles[np.argmax(np.abs(angles))])
+    return dataclasses.replace(
+        scenario, name=f"{scenario.name}_bank{100 * np.tan(peak):+.1f}pct", road=banked_road(scenario.road, bank),
+        description=f"{scenario.description}, on a cross-slope up to {100 * np.tan(peak):+.1f} %",
+        metadata={**scenario.metadata, "bank_angle": peak},
+    )
+
+
+def cross_slope_ramp(slope: float, start: float = 30.0, length: float = 20.0) -> Bank:
+    """A bank profile: level, then ramped over ``length`` [m] from ``start`` [m] to a cross-slope of
+    ``slope`` (0.05 = 5 %, the left edge higher when positive), held."""
+    return ([start, start + length], [0.0, float(np.arctan(slope))])
+
+
 # ---- straight ahead -------------------------------------------------------------------------------
 
 def straight_line(speed: float = SPEED_80, duration: float = 10.0, road: pd.DataFrame | None = None,
-                  name: str = "straight_line") -> Scenario:
-    """Straight ahead at ``speed`` [m/s] for ``duration`` [s], zero steering, on ``road`` (level by default)."""
-    return _scenario(
+                  name: str = "straight_line", bank: Bank = 0.0, hold_lane: bool = False) -> Scenario:
+    """Straight ahead at ``speed`` [m/s] for ``duration`` [s] on ``road`` (level by default) with the
+    ``bank`` profile (see :func:`on_bank`): zero steering, or with ``hold_lane`` the path follower on
+    the line y = 0 (on a bank it steers up the slope)."""
+    path = None
+    if hold_lane:
+        x = np.arange(0.0, speed * duration * 1.2 + 60.0, 5.0)
+        path = path_table(x, np.zeros_like(x))
+    return on_bank(_scenario(
         name,
-        f"Straight line at {speed / KMH:.0f} km/h for {duration:g} s",
+        f"Straight line at {speed / KMH:.0f} km/h for {duration:g} s" + (", holding the lane" if hold_lane else ""),
         speed, duration,
         _controls(duration, vx=speed),
         {"manoeuvre": "straight_line", "speed": speed},
-        road=road,
-    )
+        road=road, path=path,
+    ), bank)
 
 
 def split_mu_braking(speed: float = SPEED_80, friction_left: float = 1.0, friction_right: float = 0.3,
@@ -289,16 +318,17 @@ def split_mu_braking(speed: float = SPEED_80, friction_left: float = 1.0, fricti
 # ---- ride -----------------------------------------------------------------------------------------
 
 def ride(road_class: str, speed: float, duration: float = 20.0, seed: int = 0, fade_in: float = 10.0,
-         track: float = 1.5, coherence_decay: float = 2.0) -> Scenario:
+         track: float = 1.5, coherence_decay: float = 2.0, bank: Bank = 0.0) -> Scenario:
     """Straight ahead at ``speed`` [m/s] for ``duration`` [s] on an ISO 8608 road of ``road_class``.
 
     The road (see :mod:`vsensor.cosim.roads`) is faded in over the first ``fade_in`` [m] so the car
-    starts on level ground; left/right tracks ``track`` [m] apart, partly coherent.
+    starts on level ground; left/right tracks ``track`` [m] apart, partly coherent; ``bank`` is the
+    road's cross-slope profile (see :func:`on_bank`).
     """
     length = speed * duration + 50.0
     profile = random_road(RandomRoadSpec(road_class, length, seed=seed, track=track, coherence_decay=coherence_decay))
     profile = fade_in_road(profile, fade_in)
-    return _scenario(
+    return on_bank(_scenario(
         f"ride_{road_class.upper()}_{speed / KMH:.0f}kmh_seed{seed}",
         f"Straight ahead on an ISO 8608 class {road_class.upper()} road at {speed / KMH:.0f} km/h",
         speed, duration,
@@ -306,7 +336,7 @@ def ride(road_class: str, speed: float, duration: float = 20.0, seed: int = 0, f
         {"manoeuvre": "ride", "road_class": road_class.upper(), "seed": seed, "speed": speed,
          "settle_time": fade_in / speed + 1.0},
         road=profile.to_table(),
-    )
+    ), bank)
 
 
 def bump(speed: float, height: float = 0.04, length: float = 0.8, distance: float = 20.0,

@@ -4,7 +4,8 @@ optional external source of the virtual yaw rate.
 
 Wiring (all names from INTERFACES.md)::
 
-    driver  -> plant     steering, drive torque, road heights, frictions      (delayed)
+    driver  -> plant     steering, drive torque, road heights, frictions,
+                         road bank angle                                      (delayed)
     plant   -> driver    vx, x, y, yaw
     driver  -> esp       brake_demand
     plant   -> esp       steering_wheel_angle_sensor, wheel speeds, yaw_rate_sensor, ay_sensor
@@ -179,6 +180,7 @@ def controllers_to_plant() -> list[tuple[str, str]]:
     pairs = [(f"{DRIVER}.{v}", f"{PLANT}.{v}") for v in ("steering_wheel_angle", "drive_torque")]
     pairs += [(f"{DRIVER}.road_height_{c}", f"{PLANT}.road_height_{c}") for c in CORNERS]
     pairs += [(f"{DRIVER}.friction_{c}", f"{PLANT}.friction_{c}") for c in CORNERS]
+    pairs.append((f"{DRIVER}.road_bank_angle", f"{PLANT}.road_bank_angle"))
     pairs += [(f"{ESP}.brake_torque_{c}", f"{PLANT}.brake_torque_{c}") for c in CORNERS]
     pairs += [(f"{SKYHOOK}.damper_current_{c}", f"{PLANT}.damper_current_{c}") for c in CORNERS]
     return pairs

@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="Driver"
-  description="Scenario playback (steering, speed target, brake) with a PI speed controller, an optional pure-pursuit path follower, and the road profile and friction under each wheel by distance travelled"
+  description="Scenario playback (steering, speed target, brake) with a PI speed controller, an optional pure-pursuit path follower, and the road profile, friction and bank angle under each wheel by distance travelled"
   author="vsensor" version="0.1.0">
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>
   <ModelVariables>
@@ -21,6 +21,7 @@
     <ScalarVariable name="friction_fr" causality="output" description="Tyre-road friction coefficient under the front right wheel"><Real unit="1"/></ScalarVariable>
     <ScalarVariable name="friction_rl" causality="output" description="Tyre-road friction coefficient under the rear left wheel"><Real unit="1"/></ScalarVariable>
     <ScalarVariable name="friction_rr" causality="output" description="Tyre-road friction coefficient under the rear right wheel"><Real unit="1"/></ScalarVariable>
+    <ScalarVariable name="road_bank_angle" causality="output" description="Road bank (cross-slope) angle under the car, positive when the road's left edge is higher: the mean of the road table's bank_angle at the front and the rear axle (0 without a road table or without that column)"><Real unit="rad" displayUnit="deg"/></ScalarVariable>
     <!-- outputs: for logging and metrics -->
     <ScalarVariable name="distance" causality="output" description="Distance travelled by the front axle (initial_distance plus the integral of vx)"><Real unit="m"/></ScalarVariable>
     <ScalarVariable name="vx_target" causality="output" description="Speed target of the scenario at this time"><Real unit="m/s"/></ScalarVariable>
@@ -28,7 +29,7 @@
     <!-- parameters: tables -->
     <ScalarVariable name="scenario_file" causality="parameter" variability="fixed" description="scenario.csv (time [s], steering_wheel_angle [rad], vx_target [m/s], speed_control [1 hold vx_target, 0 coast; the controller is on while the interpolated value is >= 0.5], brake_demand [N.m]), linear interpolation, held after the last row: absolute path, or relative to the FMU's resources folder; empty: scenario.csv in the resources folder if there, else straight ahead, coasting, no braking"><String start=""/></ScalarVariable>
     <ScalarVariable name="path_file" causality="parameter" variability="fixed" description="path.csv (x,y) reference path for steering_mode 1: absolute path, or relative to the FMU's resources folder; empty: path.csv in the resources folder if there"><String start=""/></ScalarVariable>
-    <ScalarVariable name="road_file" causality="parameter" variability="fixed" description="road.csv (distance,height_left,height_right,friction_left,friction_right): absolute path, or relative to the FMU's resources folder; empty: road.csv in the resources folder if there, else a flat road, friction 1"><String start=""/></ScalarVariable>
+    <ScalarVariable name="road_file" causality="parameter" variability="fixed" description="road.csv (distance [m], height_left, height_right [m], friction_left, friction_right [-], and optionally bank_angle [rad, left edge higher positive, within +-0.5; 0 when the column is missing]): absolute path, or relative to the FMU's resources folder; empty: road.csv in the resources folder if there, else a flat road, friction 1"><String start=""/></ScalarVariable>
     <!-- parameters: steering -->
     <ScalarVariable name="steering_mode" causality="parameter" variability="fixed" description="0 open loop: steering_wheel_angle from the scenario table; 1 path follower: pure pursuit on path_file"><Integer start="0"/></ScalarVariable>
     <ScalarVariable name="preview_distance" causality="parameter" variability="fixed" description="Path follower: look-ahead distance at standstill (the look-ahead is preview_distance + preview_time * vx)"><Real unit="m" start="3"/></ScalarVariable>

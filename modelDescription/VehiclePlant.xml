@@ -78,6 +78,10 @@
       description="Road friction factor rear right, scales the tyre peak forces (clipped to [0.01, 3])">
       <Real unit="1" start="1.0"/>
     </ScalarVariable>
+    <ScalarVariable name="road_bank_angle" causality="input" variability="continuous"
+      description="Road bank (cross-slope) angle under the car, positive when the road's left edge is higher: gravity's component -g*sin(angle) acts across the car (a car going straight must steer up the slope), g*cos(angle) into the road, and the lateral accelerometers read g*sin(angle) more">
+      <Real unit="rad" displayUnit="deg" start="0.0"/>
+    </ScalarVariable>
     <ScalarVariable name="vx" causality="output" variability="continuous" initial="calculated"
       description="Longitudinal velocity of the centre of gravity (vehicle yaw frame)">
       <Real unit="m/s" displayUnit="km/h"/>
@@ -99,7 +103,7 @@
       <Real unit="m/s2"/>
     </ScalarVariable>
     <ScalarVariable name="ay" causality="output" variability="continuous" initial="calculated"
-      description="Lateral acceleration of the centre of gravity, dvy/dt + yaw_rate*vx (kinematic, no gravity)">
+      description="Lateral acceleration of the centre of gravity, dvy/dt + yaw_rate*vx (kinematic, no gravity; on a banked road the accelerometers read g*sin(bank + roll) more)">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <ScalarVariable name="x" causality="output" variability="continuous" initial="calculated"
@@ -199,15 +203,15 @@
       <Real unit="rad/s" displayUnit="deg/s"/>
     </ScalarVariable>
     <ScalarVariable name="ay_sensor" causality="output" variability="continuous" initial="calculated"
-      description="Lateral accelerometer at the centre of gravity, body fixed: reads ay + g*sin(roll) minus the roll acceleration lever (noise, bias, quantisation, range)">
+      description="Lateral accelerometer at the centre of gravity, body fixed, reads the specific force: ay + g*sin(roll + road_bank_angle) minus the roll acceleration lever (standing on a bank whose left edge is higher it reads +g*sin(bank)); noise, bias, quantisation, range">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <ScalarVariable name="ay_front_sensor" causality="output" variability="continuous" initial="calculated"
-      description="Lateral accelerometer on the front crosspiece (body fixed, at the front axle plus ay_front_sensor_offset)">
+      description="Lateral accelerometer on the front crosspiece (body fixed, at the front axle plus ay_front_sensor_offset): specific force as ay_sensor, plus the yaw acceleration times its distance ahead of the centre of gravity">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <ScalarVariable name="ay_rear_sensor" causality="output" variability="continuous" initial="calculated"
-      description="Lateral accelerometer on the rear crosspiece (body fixed, at the rear axle plus ay_rear_sensor_offset)">
+      description="Lateral accelerometer on the rear crosspiece (body fixed, at the rear axle plus ay_rear_sensor_offset): specific force as ay_sensor, plus the yaw acceleration times its distance ahead of the centre of gravity">
       <Real unit="m/s2"/>
     </ScalarVariable>
     <ScalarVariable name="sideslip_sensor" causality="output" variability="continuous" initial="calculated"
@@ -378,6 +382,22 @@
       description="Damper valve current rear right after the first-order lag">
       <Real unit="A"/>
     </ScalarVariable>
+    <ScalarVariable name="effective_rolling_radius_fl" causality="output" variability="continuous" initial="calculated"
+      description="Effective rolling radius front left at the tyre's present deflection (wheel ground speed = wheel_angular_velocity * this radius when the tyre does not slip)">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="effective_rolling_radius_fr" causality="output" variability="continuous" initial="calculated"
+      description="Effective rolling radius front right at the tyre's present deflection (wheel ground speed = wheel_angular_velocity * this radius when the tyre does not slip)">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="effective_rolling_radius_rl" causality="output" variability="continuous" initial="calculated"
+      description="Effective rolling radius rear left at the tyre's present deflection (wheel ground speed = wheel_angular_velocity * this radius when the tyre does not slip)">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="effective_rolling_radius_rr" causality="output" variability="continuous" initial="calculated"
+      description="Effective rolling radius rear right at the tyre's present deflection (wheel ground speed = wheel_angular_velocity * this radius when the tyre does not slip)">
+      <Real unit="m"/>
+    </ScalarVariable>
     <ScalarVariable name="mass" causality="parameter" variability="fixed"
       description="Total vehicle mass (sprung + unsprung)">
       <Real unit="kg" start="1350.0"/>
@@ -475,20 +495,32 @@
       <Real unit="N.s/m" start="100.0"/>
     </ScalarVariable>
     <ScalarVariable name="rolling_radius_fl" causality="parameter" variability="fixed"
-      description="Effective rolling radius front left">
+      description="Effective rolling radius front left at the corner's static load on a level road (the effective radius then varies with the tyre's deflection, see tyre_effective_radius_b)">
       <Real unit="m" start="0.3"/>
     </ScalarVariable>
     <ScalarVariable name="rolling_radius_fr" causality="parameter" variability="fixed"
-      description="Effective rolling radius front right">
+      description="Effective rolling radius front right at the corner's static load on a level road (the effective radius then varies with the tyre's deflection, see tyre_effective_radius_b)">
       <Real unit="m" start="0.3"/>
     </ScalarVariable>
     <ScalarVariable name="rolling_radius_rl" causality="parameter" variability="fixed"
-      description="Effective rolling radius rear left">
+      description="Effective rolling radius rear left at the corner's static load on a level road (the effective radius then varies with the tyre's deflection, see tyre_effective_radius_b)">
       <Real unit="m" start="0.3"/>
     </ScalarVariable>
     <ScalarVariable name="rolling_radius_rr" causality="parameter" variability="fixed"
-      description="Effective rolling radius rear right">
+      description="Effective rolling radius rear right at the corner's static load on a level road (the effective radius then varies with the tyre's deflection, see tyre_effective_radius_b)">
       <Real unit="m" start="0.3"/>
+    </ScalarVariable>
+    <ScalarVariable name="tyre_effective_radius_b" causality="parameter" variability="fixed"
+      description="Effective rolling radius law (Pacejka MF 6.1, BREFF): R_e = R_0 - (Fz0/Cz) (D atan(B rho) + F rho), rho the tyre deflection over its value Fz0/Cz at tyre_nominal_load (Cz = tyre_vertical_stiffness); R_0 per wheel from rolling_radius_* at the static load. D = F = 0: constant radius">
+      <Real unit="1" start="8.4"/>
+    </ScalarVariable>
+    <ScalarVariable name="tyre_effective_radius_d" causality="parameter" variability="fixed"
+      description="Effective rolling radius law, DREFF: the atan part of the fall of the radius with the deflection (radial tyre, belt nearly inextensible)">
+      <Real unit="1" start="0.26"/>
+    </ScalarVariable>
+    <ScalarVariable name="tyre_effective_radius_f" causality="parameter" variability="fixed"
+      description="Effective rolling radius law, FREFF: the linear part (fraction of the deflection by which the radius falls at high load)">
+      <Real unit="1" start="0.07"/>
     </ScalarVariable>
     <ScalarVariable name="wheel_inertia_front" causality="parameter" variability="fixed"
       description="Spin inertia of a front wheel (with its share of the drivetrain)">
@@ -845,6 +877,22 @@
     <ScalarVariable name="understeer_gradient" causality="calculatedParameter" variability="fixed" initial="calculated"
       description="Single-track understeer gradient m/L (b/Cf - a/Cr) at the static loads, in rad per m/s2">
       <Real unit="rad.s2/m"/>
+    </ScalarVariable>
+    <ScalarVariable name="unloaded_radius_fl" causality="calculatedParameter" variability="fixed" initial="calculated"
+      description="R_0 of the effective rolling radius law front left: rolling_radius_fl plus the fall of the radius at the static load">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="unloaded_radius_fr" causality="calculatedParameter" variability="fixed" initial="calculated"
+      description="R_0 of the effective rolling radius law front right: rolling_radius_fr plus the fall of the radius at the static load">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="unloaded_radius_rl" causality="calculatedParameter" variability="fixed" initial="calculated"
+      description="R_0 of the effective rolling radius law rear left: rolling_radius_rl plus the fall of the radius at the static load">
+      <Real unit="m"/>
+    </ScalarVariable>
+    <ScalarVariable name="unloaded_radius_rr" causality="calculatedParameter" variability="fixed" initial="calculated"
+      description="R_0 of the effective rolling radius law rear right: rolling_radius_rr plus the fall of the radius at the static load">
+      <Real unit="m"/>
     </ScalarVariable>
   </ModelVariables>
 </fmiModelDescription>

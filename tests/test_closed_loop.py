@@ -178,6 +178,14 @@ def test_catalogue_scenarios_run_in_closed_loop(fmus, tmp_path):
           f"overshoot {step['yaw_rate']['overshoot']:.3f}")
     assert 0.05 < step["yaw_rate"]["response_time"] < 0.5 and step["yaw_rate"]["overshoot"] < 0.5
     assert got["straight"]["max_abs_yaw_rate"] < 0.01
+    bank = got["banked-road"]     # held in the lane on a 5 % cross-slope: no turn, yet ay_sensor reads the slope
+    print(f"banked road 80 km/h: ay_sensor {bank['mean_ay_sensor_on_bank']:.3f} m/s2 (g sin(bank) "
+          f"{bank['g_sin_bank']:.3f}), ay {bank['mean_ay_on_bank']:.3f} m/s2, steering "
+          f"{bank['mean_steering_wheel_angle_on_bank'] / DEG:+.2f} deg")
+    expected = 9.80665 * np.sin(bank["bank_angle"] + bank["mean_roll_on_bank"])
+    assert abs(bank["mean_ay_sensor_on_bank"] - expected) < 0.05           # sensor bias and noise
+    assert abs(bank["mean_ay_on_bank"]) < 0.02 and abs(bank["mean_yaw_rate_on_bank"]) < 0.002
+    assert bank["mean_steering_wheel_angle_on_bank"] > 0.5 * DEG             # steers up the slope
     assert got["reversal-steer"]["max_abs_sideslip"] < 10 * DEG
     assert 0 < got["bump"]["tyre_load"]["mean_dynamic"] < 5000
     assert 0 < np.mean(list(got["ride"]["a_w"].values())) < 5

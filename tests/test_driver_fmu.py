@@ -203,7 +203,7 @@ def test_rear_road_is_front_road_one_wheelbase_later(fmu, tmp_path):
     for _ in range(350):
         d.step(vx=vx)
         out.append([d.t, d.get("distance")] + [d.get(f"road_height_{c}") for c in ("fl", "fr", "rl", "rr")]
-                   + [d.get(f"friction_{c}") for c in ("fl", "fr", "rl", "rr")])
+                   + [d.get(f"friction_{c}") for c in ("fl", "fr", "rl", "rr")] + [d.get("road_bank_angle")])
     d.close()
     out = np.array(out)
     t, s = out[:, 0], out[:, 1]
@@ -219,6 +219,27 @@ def test_rear_road_is_front_road_one_wheelbase_later(fmu, tmp_path):
     np.testing.assert_allclose(out[:, 8], np.interp(s - WHEELBASE, dist, mul), atol=1e-12)
     np.testing.assert_allclose(out[:, 7], 0.9)
     np.testing.assert_allclose(out[:, 9], 0.9)
+    assert np.all(out[:, 10] == 0.0)          # a table without bank_angle is a level road
+
+
+def test_road_bank_angle_is_the_mean_under_the_two_axles(fmu, tmp_path):
+    # the optional bank_angle column, in any column position: a 5 % cross-slope ramped in from 10 m
+    # to 20 m; the car's bank is the mean of the table at the front and the rear axle
+    dist = np.array([0.0, 10.0, 20.0, 100.0])
+    bank = np.array([0.0, 0.0, math.atan(0.05), math.atan(0.05)])
+    road = write_csv(tmp_path / "road.csv", "distance,bank_angle,height_left,height_right,friction_left,friction_right",
+                     np.column_stack([dist, bank, np.zeros(4), np.zeros(4), np.ones(4), np.ones(4)]))
+    d = Driver(fmu, road_file=str(road)).init()
+    out = []
+    for _ in range(600):
+        d.step(vx=10.0)
+        out.append([d.get("distance"), d.get("road_bank_angle"), d.get("road_height_fl"), d.get("friction_rr")])
+    d.close()
+    s, got = np.array(out)[:, 0], np.array(out)[:, 1]
+    expected = 0.5 * (np.interp(s, dist, bank) + np.interp(s - WHEELBASE, dist, bank))
+    np.testing.assert_allclose(got, expected, atol=1e-12)
+    assert got.max() == pytest.approx(math.atan(0.05)) and np.ptp(got[s < 10.0]) == 0.0
+    np.testing.assert_allclose(np.array(out)[:, 2:], [[0.0, 1.0]] * len(out))
 
 
 def test_path_follower_steers_towards_the_path_with_limits(fmu, tmp_path):
@@ -274,9 +295,13 @@ def test_bad_scenario_file_gives_error_naming_file_and_line(fmu, tmp_path, case)
 def test_bad_road_distance_and_path(fmu, tmp_path):
     road = tmp_path / "road.csv"
     road.write_text("distance,height_left,height_right,friction_left,friction_right\n0,0,0,1,1\n5,0,0,1,1\n4,0,0,1,1\n")
+    banked = tmp_path / "banked.csv"
+    banked.write_text("distance,height_left,height_right,friction_left,friction_right,bank_angle\n"
+                      "0,0,0,1,1,0\n5,0,0,1,1,0.7\n")
     path = tmp_path / "path.csv"
     path.write_text("x,y\n0,0\n0,0\n")
     for params, expected in (({"road_file": str(road)}, f"'{road}': line 4, column 'distance'"),
+                             ({"road_file": str(banked)}, "line 3, column 'bank_angle': 0.7 is outside [-0.5, 0.5]"),
                              ({"path_file": str(path), "steering_mode": 1}, "lines 2 and 3"),
                              ({"steering_mode": 1}, "needs path_file")):
         d = Driver(fmu, **params)

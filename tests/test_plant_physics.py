@@ -8,8 +8,10 @@ description), never taken from the plant's outputs:
 3. no drift on a flat road at constant speed;
 4. without ESP, a sine with dwell at 6.5 A spins the car (FMVSS 126 1.75 s ratio > 20 %);
 5. halving the internal step changes the yaw-rate trace by < 1 %;
-plus the steady-state lateral load-transfer balance, braking to a stop, the damper map, the
-sensors (seeded, switchable, per-wheel radius) and the parameter checks.
+plus the steady-state lateral load-transfer balance, the load-dependent effective rolling radius
+(Pacejka MF 6.1) in a steady turn, the road bank (standing and driving straight on a cross-slope),
+braking to a stop, the damper map, the sensors (seeded, switchable, per-wheel radius) and the
+parameter checks.
 """
 
 from __future__ import annotations
@@ -147,21 +149,26 @@ def test_calculated_parameters_match_the_single_track_figures(plant_fmu):
 
 # ---- 1. linear-range yaw-rate gain ---------------------------------------------------------
 
-def steady_turn(fmu, v, ay_target, params=None, duration=8.0):
+def steady_turn(fmu, v, ay_target, params=None, duration=8.0, extra=()):
     """Constant steer (ramped in over 1 s) at constant speed; means over the last second."""
     p = start(fmu, dict(NO_RESISTANCE, vx_start=v, **(params or {})))
     st = single_track(p)
     delta = st["L"] * ay_target / v**2 + st["K"] * ay_target      # road-wheel angle for ay_target
     swa = delta * st["ratio"]
     drive = hold_speed(v)
-    outs = ["vx", "yaw_rate", "ay", "roll"] + [f"normal_force_{c}" for c in CORNERS]
+    outs = ["vx", "yaw_rate", "ay", "roll"] + [f"normal_force_{c}" for c in CORNERS] + list(extra)
     t, r = p.run(duration, outs, lambda t, q: {"steering_wheel_angle": swa * min(t, 1.0), "drive_torque": drive(q)})
     tail = t > duration - 1.0
     mean = {k: float(np.mean(val[tail])) for k, val in r.items()}
     mean["swa"] = swa
     mean["yaw_rate_ripple"] = float(np.ptp(r["yaw_rate"][tail]))
     p_info = {n: p.par(n) for n in ("sprung_mass", "sprung_cog_height", "roll_axis_height",
-                                     "track_front", "track_rear", "cog_height")}
+                                     "track_front", "track_rear", "cog_height", "cog_to_front_axle",
+                                     "wheelbase", "tyre_nominal_load", "tyre_vertical_stiffness",
+                                     "tyre_effective_radius_b", "tyre_effective_radius_d",
+                                     "tyre_effective_radius_f")}
+    p_info.update({f"{n}_{c}": p.par(f"{n}_{c}") for n in ("rolling_radius", "unloaded_radius")
+                   for c in CORNERS})
     p.close()
     return mean, st, p_info
 
@@ -204,6 +211,158 @@ def test_steady_lateral_load_transfer_balances_the_moment(plant_fmu):
         expected = st["m"] * m["ay"] * q["cog_height"] + shift
         assert moment == pytest.approx(expected, rel=0.005), f"{g_level} g"
         assert sum(fz) == pytest.approx(st["m"] * G, rel=1e-4)
+
+
+# ---- effective rolling radius --------------------------------------------------------------
+
+def effective_radius(q, corner, fz):
+    """Pacejka MF 6.1: R_e = R_0 - rho_0 (D atan(B rho) + F rho), rho = (Fz / Cz) / rho_0,
+    rho_0 = Fz0 / Cz; R_0 from rolling_radius_* at the corner's static load (computed here)."""
+    cz, fz0 = q["tyre_vertical_stiffness"], q["tyre_nominal_load"]
+    b, d, f = (q[f"tyre_effective_radius_{k}"] for k in "bdf")
+    rho0 = fz0 / cz
+    drop = lambda load: rho0 * (d * np.arctan(b * load / fz0) + f * load / fz0)
+    fz_static = q["static_front" if corner[0] == "f" else "static_rear"]
+    r0 = q[f"rolling_radius_{corner}"] + drop(fz_static)
+    return r0, r0 - drop(fz)
+
+
+def corner_position(q, corner):
+    """x, y of a corner relative to the centre of gravity."""
+    a, L = q["cog_to_front_axle"], q["wheelbase"]
+    track = q["track_front"] if corner[0] == "f" else q["track_rear"]
+    return (a if corner[0] == "f" else a - L), (0.5 if corner[1] == "l" else -0.5) * track
+
+
+@pytest.mark.parametrize("kmh", [80.0, 120.0])
+def test_effective_rolling_radius_follows_the_load_in_a_steady_turn(plant_fmu, kmh):
+    """A 0.4 g steady left turn: each wheel's effective rolling radius is the MF 6.1 formula at its
+    measured normal force (1e-7 m), the free-rolling rear wheels turn at omega R_e = vx - r y_i
+    (1e-6), so the rear right/left wheel-speed ratio is the geometric one times R_e,rl / R_e,rr:
+    the loaded outer wheel spins faster than the geometry says by a few tenths of a percent, which
+    the rear-axle kinematic yaw rate (omega_rr - omega_rl) R / t reads as extra yaw rate. With
+    D_reff = F_reff = 0 the radius is constant and the ratio is the geometric one."""
+    rear = [f"{n}_{c}" for n in ("wheel_angular_velocity", "effective_rolling_radius") for c in CORNERS]
+    m, st, q = steady_turn(plant_fmu, kmh / 3.6, 0.4 * G, extra=rear)
+    q.update(static_front=st["fz_front"], static_rear=st["fz_rear"])
+    for c in CORNERS:
+        r0, re = effective_radius(q, c, m[f"normal_force_{c}"])
+        assert q[f"unloaded_radius_{c}"] == pytest.approx(r0, abs=1e-12), c
+        assert m[f"effective_rolling_radius_{c}"] == pytest.approx(re, abs=1e-7), c
+    ground = {}
+    for c in ("rl", "rr"):
+        _, y = corner_position(q, c)
+        ground[c] = m["vx"] - m["yaw_rate"] * y
+        assert m[f"wheel_angular_velocity_{c}"] * m[f"effective_rolling_radius_{c}"] == pytest.approx(
+            ground[c], rel=1e-6), c
+    ratio = m["wheel_angular_velocity_rr"] / m["wheel_angular_velocity_rl"]
+    geometric = ground["rr"] / ground["rl"]
+    formula = geometric * (effective_radius(q, "rl", m["normal_force_rl"])[1]
+                           / effective_radius(q, "rr", m["normal_force_rr"])[1])
+    kinematic = ((m["wheel_angular_velocity_rr"] - m["wheel_angular_velocity_rl"]) * q["rolling_radius_rl"]
+                 / q["track_rear"])
+    front = m["wheel_angular_velocity_fr"] / m["wheel_angular_velocity_fl"]
+    print(f"0.4 g turn at {kmh:.0f} km/h (ay {m['ay'] / G:.3f} g): rear right/left wheel speed "
+          f"{(ratio - 1) * 100:+.3f} % (geometry {(geometric - 1) * 100:+.3f} %, radius "
+          f"{(ratio / geometric - 1) * 100:+.3f} %), front {(front - 1) * 100:+.3f} %; rear kinematic yaw "
+          f"rate {kinematic / DEG:.2f} deg/s against {m['yaw_rate'] / DEG:.2f} deg/s "
+          f"(error {(kinematic - m['yaw_rate']) / DEG:+.2f} deg/s)")
+    assert ratio == pytest.approx(formula, rel=1e-6)
+    assert 0.002 < ratio / geometric - 1 < 0.01              # a few tenths of a percent
+    assert kinematic > m["yaw_rate"]
+
+    m, _, _ = steady_turn(plant_fmu, kmh / 3.6, 0.4 * G, extra=rear,
+                          params={"tyre_effective_radius_d": 0.0, "tyre_effective_radius_f": 0.0})
+    for c in CORNERS:
+        assert m[f"effective_rolling_radius_{c}"] == pytest.approx(0.3, abs=1e-12), c
+    _, y_rl = corner_position(q, "rl")
+    _, y_rr = corner_position(q, "rr")
+    assert (m["wheel_angular_velocity_rr"] / m["wheel_angular_velocity_rl"]
+            == pytest.approx((m["vx"] - m["yaw_rate"] * y_rr) / (m["vx"] - m["yaw_rate"] * y_rl), rel=1e-6))
+
+
+# ---- road bank ---------------------------------------------------------------------------------
+
+BANK = math.atan(0.05)          # a 5 % cross-slope, left edge higher
+
+
+def test_standing_on_a_bank_reads_g_sin_bank_and_loads_the_downhill_wheels(plant_fmu):
+    """Standing still on a 5 % cross-slope (left edge higher): once the start transient has died
+    out, the lateral accelerometers read the specific force g sin(bank + roll) with no motion
+    (ay = 0), i.e. g sin(bank) plus the body's roll down the slope (roll > 0, right side down);
+    the tyres carry m g cos(bank); the load moves to the right (downhill) wheels by the moment
+    of the lateral gravity component,
+    sum over axles (Fz_right - Fz_left) t / 2 = m g sin(bank) h + ms g cos(bank) (h_s - h_roll) roll."""
+    p = start(plant_fmu, {"vx_start": 0.0, "road_bank_angle": BANK})
+    q = {n: p.par(n) for n in ("mass", "sprung_mass", "sprung_cog_height", "roll_axis_height",
+                               "track_front", "track_rear", "cog_height")}
+    outs = ["ay", "roll", "vy", "ay_sensor", "ay_front_sensor", "ay_rear_sensor"] + [f"normal_force_{c}" for c in CORNERS]
+    t, r = p.run(6.0, outs)
+    p.close()
+    tail = t > 5.0
+    m = {k: float(np.mean(v[tail])) for k, v in r.items()}
+    reading = G * math.sin(BANK + m["roll"])
+    print(f"standing on a 5 % cross-slope: ay_sensor {m['ay_sensor']:.4f} m/s2, g sin(bank) "
+          f"{G * math.sin(BANK):.4f}, g sin(bank + roll) {reading:.4f} (roll {m['roll'] / DEG:.3f} deg)")
+    assert abs(m["ay"]) < 1e-3 and np.max(np.abs(r["vy"][tail])) < 1e-3
+    assert 0.0 < m["roll"] < 0.5 * BANK
+    for s in ("ay_sensor", "ay_front_sensor", "ay_rear_sensor"):
+        assert m[s] == pytest.approx(reading, abs=2e-3), s
+        # what is left of the start transient: at standstill nothing damps the car's sway on the
+        # tyres' lateral springs but the roll dampers it couples to
+        assert np.ptp(r[s][tail]) < 0.05, s
+    assert m["ay_sensor"] > G * math.sin(BANK)
+    fz = [m[f"normal_force_{c}"] for c in CORNERS]
+    assert sum(fz) == pytest.approx(q["mass"] * G * math.cos(BANK), rel=1e-5)
+    moment = (fz[1] - fz[0]) * q["track_front"] / 2 + (fz[3] - fz[2]) * q["track_rear"] / 2
+    shift = q["sprung_mass"] * G * math.cos(BANK) * (q["sprung_cog_height"] - q["roll_axis_height"]) * m["roll"]
+    assert moment == pytest.approx(q["mass"] * G * math.sin(BANK) * q["cog_height"] + shift, rel=0.005)
+
+
+@pytest.mark.parametrize("kmh", [80.0, 120.0])
+def test_driving_straight_on_a_bank_needs_the_understeer_steer(plant_fmu, kmh):
+    """Straight ahead on a 5 % cross-slope (left edge higher), heading held by a PI steering
+    controller: the tyres must hold m g sin(bank) up the slope with no yaw, which in the single-track
+    model takes the road-wheel angle K g sin(bank) (K the understeer gradient: an understeering car
+    steers left, up the slope) while the car crabs with vy = -v (m g sin(bank) a / L) / Cr;
+    ay = 0 but every lateral accelerometer reads g sin(bank + roll). Left alone the car turns right
+    (downhill)."""
+    v = kmh / 3.6
+    outs = ["vy", "yaw_rate", "ay", "roll", "ay_sensor", "ay_front_sensor", "ay_rear_sensor"]
+    p = start(plant_fmu, dict(NO_RESISTANCE, vx_start=v, road_bank_angle=BANK))
+    st = single_track(p)
+    drive = hold_speed(v)
+    integral = [0.0]
+
+    def heading_hold(t, q):
+        yaw, r = q.get("yaw", "yaw_rate")
+        integral[0] += yaw * H
+        swa = -(1.0 * yaw + 0.1 * r + 0.5 * integral[0]) * st["ratio"]
+        return {"steering_wheel_angle": swa, "drive_torque": drive(q)}
+
+    steer = []
+    t, r = p.run(10.0, outs, lambda t, q: steer.append(heading_hold(t, q)) or steer[-1])
+    p.close()
+    swa = np.array([u["steering_wheel_angle"] for u in steer])
+    tail = t[1:] > 8.0
+    m = {k: float(np.mean(val[1:][tail])) for k, val in r.items()}
+    gs = G * math.sin(BANK)
+    expected = st["K"] * gs * st["ratio"]
+    vy = -v * (st["m"] * gs * st["a"] / st["L"]) / st["cr"]
+    print(f"straight on a 5 % cross-slope at {kmh:.0f} km/h: steering-wheel angle {np.mean(swa[tail]) / DEG:.3f} deg "
+          f"(single track {expected / DEG:.3f} deg), vy {m['vy']:.4f} m/s ({vy:.4f}), ay {m['ay']:.1e}, "
+          f"ay_sensor {m['ay_sensor']:.4f} m/s2 (g sin(bank) {gs:.4f}, roll {m['roll'] / DEG:.3f} deg)")
+    assert np.ptp(swa[tail]) < 1e-3 * expected * 10 and abs(m["yaw_rate"]) < 1e-4
+    assert np.mean(swa[tail]) == pytest.approx(expected, rel=0.03)
+    assert m["vy"] == pytest.approx(vy, rel=0.05)
+    assert abs(m["ay"]) < 2e-3
+    for s in ("ay_sensor", "ay_front_sensor", "ay_rear_sensor"):
+        assert m[s] == pytest.approx(G * math.sin(BANK + m["roll"]), abs=2e-3), s
+
+    p = start(plant_fmu, dict(NO_RESISTANCE, vx_start=v, road_bank_angle=BANK))
+    _, r = p.run(3.0, ["yaw_rate", "y"], lambda t, q: {"drive_torque": drive(q)})
+    p.close()
+    assert r["yaw_rate"][-1] < -1e-3 and r["y"][-1] < -0.1
 
 
 # ---- 2. ride frequencies -----------------------------------------------------------------------
@@ -489,7 +648,8 @@ def test_sensors_are_seeded_switchable_and_realistic(plant_fmu):
 
 @pytest.mark.parametrize("name,value", [("mass", -1.0), ("tyre_vertical_stiffness", 0.0),
                                         ("cog_to_front_axle", 3.0), ("internal_step", 0.05),
-                                        ("damper_force_hard_rebound", 100.0)])
+                                        ("damper_force_hard_rebound", 100.0),
+                                        ("tyre_effective_radius_d", -0.1), ("tyre_effective_radius_f", 20.0)])
 def test_bad_parameters_are_refused_with_their_name(plant_fmu, name, value):
     messages = []
 

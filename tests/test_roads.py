@@ -126,6 +126,6 @@ def test_bump_road_symmetric_and_validated():
     np.testing.assert_array_equal(road.left, road.right)
     assert np.interp(20.5, road.distance, road.left) == pytest.approx(0.03, rel=1e-3)
     table = road.to_table(0.8, 0.8)
-    assert list(table.columns) == ["distance", "height_left", "height_right", "friction_left", "friction_right"]
+    assert list(table.columns) == ["distance", "height_left", "height_right", "friction_left", "friction_right", "bank_angle"]
     with pytest.raises(ValueError, match="total_length > start \\+ length"):
         bump_road(20.0, 1.0, 0.03, 20.5)

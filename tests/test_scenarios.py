@@ -28,7 +28,7 @@ def test_write_tables_produces_the_driver_contract(tmp_path):
     assert {k: p.name for k, p in paths.items()} == {"controls": "scenario.csv", "road": "road.csv", "path": "path.csv"}
     lines = paths["controls"].read_text().splitlines()
     assert lines[0] == "time,steering_wheel_angle,vx_target,speed_control,brake_demand"
-    assert paths["road"].read_text().splitlines()[0] == "distance,height_left,height_right,friction_left,friction_right"
+    assert paths["road"].read_text().splitlines()[0] == "distance,height_left,height_right,friction_left,friction_right,bank_angle"
     assert paths["path"].read_text().splitlines()[0] == "x,y"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["path.csv", "road.csv", "scenario.csv"]
     back = pd.read_csv(paths["path"])
@@ -76,6 +76,7 @@ def _base(**changes: object) -> Scenario:
         (dict(controls=controls_table(np.array([0.0, 1.0]), 0.0, -1.0)), r"controls\.vx_target"),
         (dict(road=flat_road(100.0, friction_right=-0.1)), r"road\.friction_right: value -0\.1 at row 0 is below 0\.0"),
         (dict(road=flat_road(100.0).iloc[::-1]), r"road\.distance"),
+        (dict(road=flat_road(100.0, bank_angle=0.6)), r"road\.bank_angle: value 0\.6 at row 0 is above 0\.5"),
         (dict(controls=controls_table(np.array([0.0, 1.0])).drop(columns="brake_demand")), r"controls: columns must be .* missing \['brake_demand'\]"),
         (dict(stop_time=0.0), r"stop_time: must be a finite number > 0"),
         (dict(initial_speed=float("nan")), r"initial_speed"),
@@ -269,3 +270,46 @@ def test_bump_series_speeds_and_profile():
     peak = road.loc[road["height_left"].idxmax()]
     assert peak["height_left"] == pytest.approx(0.05, rel=1e-3) and peak["distance"] == pytest.approx(20.5, abs=0.02)
     np.testing.assert_array_equal(road["height_left"], road["height_right"])
+
+
+# ---- road bank -------------------------------------------------------------------------------------
+
+def test_a_road_table_without_bank_angle_is_level(tmp_path):
+    """Old road tables (five columns) keep working: the bank reads 0, also through save and load."""
+    old = flat_road(100.0).drop(columns="bank_angle")
+    scn = _base(road=old)
+    assert list(scn.road.columns)[-1] == "bank_angle" and (scn.road["bank_angle"] == 0.0).all()
+    assert scn.road.attrs["units"]["bank_angle"] == "rad"
+    scn.save(tmp_path)
+    (tmp_path / "road.csv").write_text("distance,height_left,height_right,friction_left,friction_right\n0,0,0,1,1\n100,0,0,1,1\n")
+    assert (Scenario.load(tmp_path).road["bank_angle"] == 0.0).all()
+
+
+def test_on_bank_adds_the_profile_and_keeps_the_road():
+    """A bank profile by distance is added at its breakpoints; the heights and frictions at every
+    distance are what they were (linear interpolation, as the Driver reads the table)."""
+    base = S.ride("C", 20.0, duration=5.0)
+    ramp = S.cross_slope_ramp(0.05, start=30.0, length=20.0)
+    scn = S.on_bank(base, ramp)
+    assert scn.name == base.name + "_bank+5.0pct" and scn.metadata["bank_angle"] == pytest.approx(np.arctan(0.05))
+    road = scn.road
+    assert {30.0, 50.0} <= set(road["distance"])
+    s = np.linspace(0.0, base.road["distance"].iloc[-1], 5001)
+    for column in ("height_left", "height_right", "friction_left"):
+        np.testing.assert_allclose(np.interp(s, road["distance"], road[column]),
+                                   np.interp(s, base.road["distance"], base.road[column]), atol=1e-12)
+    np.testing.assert_allclose(np.interp(s, road["distance"], road["bank_angle"]),
+                               np.interp(s, [30.0, 50.0], [0.0, np.arctan(0.05)]), atol=1e-12)
+    assert S.on_bank(base, 0.0) is base
+    constant = S.straight_line(bank=-0.03)
+    assert (constant.road["bank_angle"] == -0.03).all()
+    with pytest.raises(ScenarioError, match="bank angles"):
+        S.on_bank(base, 0.7)
+    with pytest.raises(ScenarioError, match="bank distances"):
+        S.on_bank(base, ([10.0, 5.0], [0.0, 0.1]))
+
+
+def test_straight_line_can_hold_its_lane():
+    scn = S.straight_line(bank=S.cross_slope_ramp(0.05), hold_lane=True)
+    assert scn.steering_mode == "path" and (scn.path["y"] == 0.0).all()
+    assert scn.path["x"].iloc[-1] > scn.initial_speed * scn.stop_time

@@ -85,6 +85,7 @@ void drv_csv_free(DrvTable *t)
     }
     free(t->row_line);
     t->row_line = NULL;
+    memset(t->present, 0, sizeof t->present);
     t->nrows = 0;
     t->ncols = 0;
 }
@@ -126,6 +127,12 @@ static int grow(DrvTable *t, int *cap)
 int drv_csv_load(const char *path, const char *const *names, int ncols, DrvTable *t, char *err,
                  size_t errlen)
 {
+    return drv_csv_load_optional(path, names, ncols, ncols, t, err, errlen);
+}
+
+int drv_csv_load_optional(const char *path, const char *const *names, int ncols, int nrequired, DrvTable *t,
+                          char *err, size_t errlen)
+{
     FILE *f;
     LineBuf lb = {NULL, 0};
     char *fields[MAX_FIELDS + 1];
@@ -133,8 +140,9 @@ int drv_csv_load(const char *path, const char *const *names, int ncols, DrvTable
     int nfields = 0, lineno = 0, cap = 0, j, k, r;
 
     drv_csv_free(t);
-    if (ncols < 1 || ncols > DRV_CSV_MAX_COLS)
-        return fail(NULL, &lb, t, err, errlen, "internal: %d columns asked for", ncols);
+    if (ncols < 1 || ncols > DRV_CSV_MAX_COLS || nrequired < 1 || nrequired > ncols)
+        return fail(NULL, &lb, t, err, errlen, "internal: %d columns (%d required) asked for", ncols,
+                    nrequired);
     f = fopen(path, "r");
     if (!f) return fail(NULL, &lb, t, err, errlen, "cannot open the file (%s)", strerror(errno));
 
@@ -159,12 +167,14 @@ int drv_csv_load(const char *path, const char *const *names, int ncols, DrvTable
                 index[j] = k;
             }
         }
+        t->present[j] = index[j] >= 0;
+        if (index[j] < 0 && j >= nrequired) continue;     /* optional: reads as 0 */
         if (index[j] < 0) {
             char want[256];
             size_t used = 0;
             int q;
             want[0] = '\0';
-            for (q = 0; q < ncols && used < sizeof want; q++)
+            for (q = 0; q < nrequired && used < sizeof want; q++)
                 used += (size_t)snprintf(want + used, sizeof want - used, "%s%s", q ? "," : "",
                                          names[q]);
             return fail(f, &lb, t, err, errlen,
@@ -189,9 +199,14 @@ int drv_csv_load(const char *path, const char *const *names, int ncols, DrvTable
         if (t->nrows == cap && grow(t, &cap) != 0)
             return fail(f, &lb, t, err, errlen, "line %d: out of memory", lineno);
         for (j = 0; j < ncols; j++) {
-            const char *cell = fields[index[j]];
+            const char *cell;
             char *end;
             double v;
+            if (index[j] < 0) {
+                t->col[j][t->nrows] = 0.0;
+                continue;
+            }
+            cell = fields[index[j]];
             errno = 0;
             v = strtod(cell, &end);
             if (cell[0] == '\0')

@@ -18,6 +18,7 @@ typedef struct {
     int nrows;                       /* rows of data */
     int ncols;                       /* columns kept (those asked for, in that order) */
     double *col[DRV_CSV_MAX_COLS];   /* col[j][k]: column j at row k (malloc'd) */
+    int present[DRV_CSV_MAX_COLS];   /* 0 for an optional column the file does not have (read as 0) */
     int *row_line;                   /* file line number of each row (malloc'd) */
 } DrvTable;
 
@@ -27,6 +28,12 @@ typedef struct {
  * "line 3, column 'vx_target': 'abc' is not a number") and returns -1. */
 int drv_csv_load(const char *path, const char *const *names, int ncols, DrvTable *t, char *err,
                  size_t errlen);
+
+/* As drv_csv_load, but only the first nrequired columns must be in the file;
+ * an optional column (j >= nrequired) that is missing reads as 0 in every row
+ * and has present[j] == 0. */
+int drv_csv_load_optional(const char *path, const char *const *names, int ncols, int nrequired, DrvTable *t,
+                          char *err, size_t errlen);
 
 /* Check that column j is strictly increasing; on failure write a message
  * naming the line into err and return -1. */

@@ -3,7 +3,9 @@
  * the last row), holds the speed target with a PI controller, optionally
  * steers along a reference path (pure pursuit), and gives the road height and
  * friction under each wheel from a road table by distance travelled (front
- * wheels at the distance s, rear wheels at s - wheelbase).
+ * wheels at the distance s, rear wheels at s - wheelbase), and the road's bank
+ * (cross-slope) angle under the car: the mean of the table's bank_angle at
+ * the two axles (an optional column; a table without it is a level road).
  *
  * Speed controller: u = speed_kp * e + speed_ki * integral(e), e = vx_target -
  * vx, active while the scenario's speed_control >= 0.5 (the integral is held
@@ -27,7 +29,7 @@ static const char *const SCENARIO_COLUMNS[SC_NCOLS] = {"time", "steering_wheel_a
                                                        "speed_control", "brake_demand"};
 static const char *const PATH_COLUMNS[PA_NCOLS] = {"x", "y"};
 static const char *const ROAD_COLUMNS[RD_NCOLS] = {"distance", "height_left", "height_right",
-                                                   "friction_left", "friction_right"};
+                                                   "friction_left", "friction_right", "bank_angle"};
 
 /* Load the table named by the String parameter `param` (value `file`).  An
  * empty `file` takes `default_name` from the FMU's resources folder when it is
@@ -35,7 +37,7 @@ static const char *const ROAD_COLUMNS[RD_NCOLS] = {"distance", "height_left", "h
  * otherwise. */
 static fmi2Status load_table(VsInstance *c, const char *param, const char *file,
                              const char *default_name, const char *const *names, int ncols,
-                             DrvTable *t)
+                             int nrequired, DrvTable *t)
 {
     char path[VS_STRLEN], err[VS_STRLEN];
     if (!file[0]) {
@@ -48,7 +50,7 @@ static fmi2Status load_table(VsInstance *c, const char *param, const char *file,
     }
     if (vs_resolve_path(c, file, path) != 0)
         return vs_error(c, "parameter %s = '%s': the path is too long", param, file);
-    if (drv_csv_load(path, names, ncols, t, err, sizeof err) != 0)
+    if (drv_csv_load_optional(path, names, ncols, nrequired, t, err, sizeof err) != 0)
         return vs_error(c, "parameter %s: file '%s': %s", param, path, err);
     return fmi2OK;
 }
@@ -67,7 +69,8 @@ static fmi2Status load_tables(VsInstance *c)
     fmi2Status s;
     int k;
 
-    s = load_table(c, "scenario_file", S(scenario_file), "scenario.csv", SCENARIO_COLUMNS, SC_NCOLS, &r->scenario);
+    s = load_table(c, "scenario_file", S(scenario_file), "scenario.csv", SCENARIO_COLUMNS, SC_NCOLS, SC_NCOLS,
+                   &r->scenario);
     if (s != fmi2OK) return s;
     if (r->scenario.nrows > 0) {
         if (drv_csv_check_increasing(&r->scenario, SC_TIME, "time", err, sizeof err) != 0 ||
@@ -80,18 +83,19 @@ static fmi2Status load_tables(VsInstance *c)
             return table_error(c, "scenario_file", S(scenario_file), err);
     }
 
-    s = load_table(c, "road_file", S(road_file), "road.csv", ROAD_COLUMNS, RD_NCOLS, &r->road);
+    s = load_table(c, "road_file", S(road_file), "road.csv", ROAD_COLUMNS, RD_NCOLS, RD_NREQUIRED, &r->road);
     if (s != fmi2OK) return s;
     if (r->road.nrows > 0) {
         if (drv_csv_check_increasing(&r->road, RD_DISTANCE, "distance", err, sizeof err) != 0 ||
             drv_csv_check_range(&r->road, RD_MU_L, "friction_left", 0.0, HUGE_VAL, err,
                                 sizeof err) != 0 ||
             drv_csv_check_range(&r->road, RD_MU_R, "friction_right", 0.0, HUGE_VAL, err,
-                                sizeof err) != 0)
+                                sizeof err) != 0 ||
+            drv_csv_check_range(&r->road, RD_BANK, "bank_angle", -0.5, 0.5, err, sizeof err) != 0)
             return table_error(c, "road_file", S(road_file), err);
     }
 
-    s = load_table(c, "path_file", S(path_file), "path.csv", PATH_COLUMNS, PA_NCOLS, &r->path);
+    s = load_table(c, "path_file", S(path_file), "path.csv", PATH_COLUMNS, PA_NCOLS, PA_NCOLS, &r->path);
     if (s != fmi2OK) return s;
     if (r->path.nrows > 0) {
         if (r->path.nrows < 2)
@@ -212,9 +216,12 @@ static void update(VsInstance *c, double t, double h)
         R(road_height_rr) = table_at(&r->road, RD_HEIGHT_R, s_rear, &M.hint_rear);
         R(friction_rl) = table_at(&r->road, RD_MU_L, s_rear, &M.hint_rear);
         R(friction_rr) = table_at(&r->road, RD_MU_R, s_rear, &M.hint_rear);
+        R(road_bank_angle) = 0.5 * (table_at(&r->road, RD_BANK, s_front, &M.hint_front) +
+                                    table_at(&r->road, RD_BANK, s_rear, &M.hint_rear));
     } else {
         R(road_height_fl) = R(road_height_fr) = R(road_height_rl) = R(road_height_rr) = 0.0;
         R(friction_fl) = R(friction_fr) = R(friction_rl) = R(friction_rr) = 1.0;
+        R(road_bank_angle) = 0.0;
     }
 }
 

@@ -11,7 +11,8 @@
 /* Columns of the three tables, in the order of the *_COLUMNS lists in model.c. */
 enum { SC_TIME = 0, SC_SWA, SC_VX_TARGET, SC_SPEED_CONTROL, SC_BRAKE, SC_NCOLS };
 enum { PA_X = 0, PA_Y, PA_NCOLS };
-enum { RD_DISTANCE = 0, RD_HEIGHT_L, RD_HEIGHT_R, RD_MU_L, RD_MU_R, RD_NCOLS };
+enum { RD_DISTANCE = 0, RD_HEIGHT_L, RD_HEIGHT_R, RD_MU_L, RD_MU_R, RD_BANK, RD_NCOLS };
+#define RD_NREQUIRED RD_BANK  /* bank_angle is optional (0 when the table has none) */
 
 typedef struct {
     double distance;       /* front axle, m */

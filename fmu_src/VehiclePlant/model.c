@@ -59,6 +59,8 @@ static const struct {
     {VR_wheel_accel_sensor_noise, NONNEG}, {VR_wheel_accel_sensor_quantum, NONNEG},
     {VR_wheel_accel_sensor_range, NONNEG}, {VR_stroke_sensor_noise, NONNEG},
     {VR_stroke_sensor_quantum, NONNEG}, {VR_stroke_sensor_range, NONNEG},
+    {VR_tyre_effective_radius_b, NONNEG}, {VR_tyre_effective_radius_d, NONNEG},
+    {VR_tyre_effective_radius_f, NONNEG},
 };
 
 static fmi2Status bad_param(VsInstance *c, int vr, const char *rule)
@@ -232,6 +234,28 @@ static fmi2Status setup_inertia(VsInstance *c, PlantParams *p)
     return fmi2OK;
 }
 
+/* Effective rolling radius law (plant_dyn.h): R_0 of each wheel such that
+ * R_e at the corner's static deflection is its rolling_radius_* parameter. */
+static fmi2Status setup_effective_radius(VsInstance *c, PlantParams *p)
+{
+    static const int vr_r0[4] = CORNER_VRS(unloaded_radius);
+    int i;
+    p->reff_b = R(tyre_effective_radius_b);
+    p->reff_d = R(tyre_effective_radius_d);
+    p->reff_f = R(tyre_effective_radius_f);
+    p->rho0 = R(tyre_nominal_load) / p->kt;
+    for (i = 0; i < 4; i++) {
+        double rho = p->d0[i] / p->rho0;
+        p->r0[i] = p->rad[i] + p->rho0 * (p->reff_d * atan(p->reff_b * rho) + p->reff_f * rho);
+        c->st.r[vr_r0[i]] = p->r0[i];
+        if (!(plant_effective_radius(p, i, 2.0 * p->d0[i]) > 0.5 * p->r0[i]))
+            return vs_error(c, "parameters tyre_effective_radius_d = %g and tyre_effective_radius_f = %g "
+                            "shrink the rolling radius by more than half at twice the static load",
+                            p->reff_d, p->reff_f);
+    }
+    return fmi2OK;
+}
+
 /* The internal RK4 step must resolve the fastest dynamics: wheel hop on a
  * bump stop, and the wheel spin against the tyre's longitudinal relaxation
  * spring (omega^2 = R^2 C_kappa f / (Iw sigma_x), at up to 2.5 times the
@@ -266,6 +290,7 @@ static fmi2Status derive(VsInstance *c, PlantParams *p)
     p->travel_r = R(suspension_travel_rebound);
     p->kt = R(tyre_vertical_stiffness);
     p->ct = R(tyre_vertical_damping);
+    if ((s = setup_effective_radius(c, p)) != fmi2OK) return s;
     p->sigma_x = R(relaxation_length_longitudinal);
     p->sigma_y = R(relaxation_length_lateral);
     p->f_roll = R(rolling_resistance);
@@ -301,6 +326,8 @@ static void read_inputs(VsInstance *c, PlantInputs *u, double t0, double h)
     u->t0 = t0;
     u->cos_d = cos(delta);
     u->sin_d = sin(delta);
+    u->sin_bank = sin(R(road_bank_angle));
+    u->cos_bank = cos(R(road_bank_angle));
     for (i = 0; i < 4; i++) {
         double brake = c->st.r[vr_brake[i]], resist;
         u->drive[i] = i < 2 ? 0.5 * R(drive_torque) : 0.0;     /* open differential */
@@ -328,14 +355,16 @@ static double sense(VsInstance *c, double truth, double noise, double bias, doub
 
 /* Lateral specific force at a body-fixed point (x forward of the CoG, height
  * h): the kinematic ay + rdot x, less the roll lever (h - roll axis) pdot,
- * plus the tilt of the sensor axis g sin(roll). */
+ * plus gravity along the sensor axis, tilted by the body roll on the road and
+ * the road bank: g sin(roll + bank) (a car standing on a bank whose left edge
+ * is higher reads +g sin(bank), and more as the body rolls down the slope). */
 static double lateral_accel_at(const VsInstance *c, const PlantAux *a, double x, double h)
 {
     const PlantParams *p = &c->res.p;
     const double L = R(wheelbase), xf = R(cog_to_front_axle);
     double h_axis = R(roll_centre_height_front) +
                     (R(roll_centre_height_rear) - R(roll_centre_height_front)) * (xf - x) / L;
-    return a->ay + a->rdot * x - (h - h_axis) * a->pdot + p->g * sin(c->st.m.x[X_PHI]);
+    return a->ay + a->rdot * x - (h - h_axis) * a->pdot + p->g * sin(c->st.m.x[X_PHI] + R(road_bank_angle));
 }
 
 static void ground_truth(VsInstance *c, const PlantAux *a)
@@ -345,6 +374,7 @@ static void ground_truth(VsInstance *c, const PlantAux *a)
     static const int vr_k[4] = CORNER_VRS(slip_ratio), vr_al[4] = CORNER_VRS(slip_angle);
     static const int vr_fx[4] = CORNER_VRS(longitudinal_force), vr_fy[4] = CORNER_VRS(lateral_force);
     static const int vr_fd[4] = CORNER_VRS(damper_force), vr_id[4] = CORNER_VRS(damper_current_actual);
+    static const int vr_re[4] = CORNER_VRS(effective_rolling_radius);
     const double *x = M.x;
     int i;
     R(vx) = x[X_VX];
@@ -374,6 +404,7 @@ static void ground_truth(VsInstance *c, const PlantAux *a)
         c->st.r[vr_fy[i]] = a->fyw[i];
         c->st.r[vr_fd[i]] = a->f_damp[i];
         c->st.r[vr_id[i]] = x[X_ID + i];
+        c->st.r[vr_re[i]] = a->r_eff[i];
     }
 }
 
@@ -436,7 +467,10 @@ static void update_outputs(VsInstance *c, const PlantInputs *u, double t, double
 
 /* Static equilibrium on the road heights given at start: wheels on the road
  * with their static tyre deflection, the body on the plane through the
- * axle means (a warped road leaves a small transient). */
+ * axle means (a warped road leaves a small transient).  On a banked road the
+ * tyres start deflected sideways so that they hold the car against the
+ * lateral gravity m g sin(bank), shared by the axles as the static loads
+ * are (no yaw moment); the load transfer and the body roll then settle. */
 static void initial_state(VsInstance *c)
 {
     const PlantParams *p = &c->res.p;
@@ -453,6 +487,11 @@ static void initial_state(VsInstance *c)
     M.x[X_PHI] = 0.5 * ((road[0] - road[1]) / R(track_front) + (road[2] - road[3]) / R(track_rear));
     M.x[X_VX] = R(vx_start);
     for (i = 0; i < 4; i++) {
+        const int front = i < 2;
+        double share = 0.5 * p->m * (front ? 1.0 - R(cog_to_front_axle) / R(wheelbase)
+                                           : R(cog_to_front_axle) / R(wheelbase));
+        M.x[X_UY + i] = p->sigma_y * share * p->g * sin(R(road_bank_angle)) /
+                        tyre_cornering_stiffness(&p->tyre[front ? 0 : 1], p->fz0[i]);
         M.x[X_OMEGA + i] = R(vx_start) / p->rad[i];
         M.x[X_ZU + i] = road[i];
         M.x[X_ID + i] = vs_clamp(c->st.r[vr_cur[i]], p->damper.current_min, p->damper.current_max);

@@ -14,6 +14,7 @@
 typedef struct {
     double df;        /* suspension force less its static preload (spring, bar, stops, damper) */
     double fz;        /* tyre normal force */
+    double r_eff;     /* effective rolling radius at the tyre's deflection */
     double fxv, fyv;  /* tyre force in the vehicle frame */
     double fxw, fyw;  /* tyre force in the wheel frame */
     double domega;
@@ -49,15 +50,28 @@ static void strokes(const PlantParams *p, const double *x, double *s, double *sd
     }
 }
 
-/* Normal force from the tyre deflection (lift-off: 0, never pulling). */
-static double normal_force(const PlantParams *p, const PlantInputs *u, int i, double tr, const double *x)
+double plant_effective_radius(const PlantParams *p, int i, double defl)
+{
+    double rho = defl > 0.0 ? defl / p->rho0 : 0.0, r;
+    r = p->r0[i] - p->rho0 * (p->reff_d * atan(p->reff_b * rho) + p->reff_f * rho);
+    return r > 0.5 * p->r0[i] ? r : 0.5 * p->r0[i];   /* far beyond any real load */
+}
+
+/* Normal force from the tyre deflection (lift-off: 0, never pulling), and
+ * the effective rolling radius at that deflection. */
+static void normal_force(const PlantParams *p, const PlantInputs *u, int i, double tr, const double *x,
+                         Corner *k)
 {
     double road = u->road0[i] + u->road_rate[i] * tr;
     double defl = p->d0[i] + road - x[X_ZU + i];
     double fz;
-    if (defl <= 0.0) return 0.0;
+    k->r_eff = plant_effective_radius(p, i, defl);
+    if (defl <= 0.0) {
+        k->fz = 0.0;
+        return;
+    }
     fz = p->kt * defl + p->ct * (u->road_rate[i] - x[X_ZUD + i]);
-    return fz > 0.0 ? fz : 0.0;
+    k->fz = fz > 0.0 ? fz : 0.0;
 }
 
 /* Tyre forces, slip-state rates and wheel spin acceleration of corner i. */
@@ -77,8 +91,8 @@ static void corner_tyre(const PlantParams *p, const PlantInputs *u, int i, const
     kappa = x[X_UX + i] / p->sigma_x;
     tana = x[X_UY + i] / p->sigma_y;
     omega = x[X_OMEGA + i];
-    /* longitudinal slip velocity omega R - Vx, lateral -Vy */
-    dx[X_UX + i] = relax_rate(omega * p->rad[i] - vxw, avx, kappa);
+    /* longitudinal slip velocity omega R_e - Vx, lateral -Vy */
+    dx[X_UX + i] = relax_rate(omega * k->r_eff - vxw, avx, kappa);
     dx[X_UY + i] = relax_rate(-vyw, avx, tana);
     tyre_forces(&p->tyre[front ? 0 : 1], k->fz, u->mu_road[i], kappa, tana, &k->fxw, &k->fyw);
     if (front) {
@@ -100,6 +114,7 @@ static void corner_tyre(const PlantParams *p, const PlantInputs *u, int i, const
         aux->tan_alpha[i] = tana;
         aux->fxw[i] = k->fxw;
         aux->fyw[i] = k->fyw;
+        aux->r_eff[i] = k->r_eff;
     }
 }
 
@@ -130,7 +145,9 @@ void plant_eval(const PlantParams *p, const PlantInputs *u, double t, const doub
     const double vx = x[X_VX], vy = x[X_VY], r = x[X_R], r2 = r * r;
     const double tr = t - u->t0;
     Corner k[4];
-    double sum_fx, sum_fy = 0.0, mz = 0.0, f_drag, rdot, ax, ay, pdot, qdot, wdot;
+    /* gravity across the road and into it (see plant_dyn.h: road bank) */
+    const double g_y = p->g * u->sin_bank, g_n = p->g * u->cos_bank, dg = p->g - g_n;
+    double sum_fx, sum_fy = 0.0, mz = 0.0, f_drag, rdot, ax, ay, ay_s, pdot, qdot, wdot;
     double n0, m0, heave = 0.0, lx, ly, jz[4], cpsi, spsi;
     int i;
 
@@ -138,7 +155,7 @@ void plant_eval(const PlantParams *p, const PlantInputs *u, double t, const doub
     f_drag = -p->k_drag * vx * fabs(vx);          /* acts at the sprung CoG */
     sum_fx = f_drag;
     for (i = 0; i < 4; i++) {
-        k[i].fz = normal_force(p, u, i, tr, x);
+        normal_force(p, u, i, tr, x, &k[i]);
         corner_tyre(p, u, i, x, dx, &k[i], aux);
         sum_fx += k[i].fxv;
         sum_fy += k[i].fyv;
@@ -150,7 +167,7 @@ void plant_eval(const PlantParams *p, const PlantInputs *u, double t, const doub
      * by e_theta * theta:  m ax + ms e_theta qdot = sum Fx,
      * i_theta qdot = n0 - k_ax ax  (moments about the pitch centre; the
      * longitudinal link forces pass through it and give none). */
-    n0 = p->ms * p->g * p->e_theta * x[X_THETA] + p->ms * p->e_theta * r2 * p->xs + p->e_theta * f_drag;
+    n0 = p->ms * g_n * p->e_theta * x[X_THETA] + p->ms * p->e_theta * r2 * p->xs + p->e_theta * f_drag;
     for (i = 0; i < 4; i++) {
         /* lateral link force less its ay part (which cancels left/right) */
         ly = k[i].fyv - p->mu[i] * (rdot * p->xc[i] - r2 * p->yc[i]);
@@ -161,9 +178,10 @@ void plant_eval(const PlantParams *p, const PlantInputs *u, double t, const doub
     qdot = (n0 - p->k_ax * sum_fx / p->m) / p->den_theta;
     ax = (sum_fx - p->ms * p->e_theta * qdot) / p->m;
 
-    /* Lateral and roll:  m ay - ms e_phi pdot = sum Fy,
-     * i_phi pdot = m0 + k_ay ay  (moments about the roll axis). */
-    m0 = p->ms * p->g * p->e_phi * x[X_PHI] + p->ms * p->e_phi * rdot * p->xs;
+    /* Lateral and roll, in the lateral specific force ay_s = ay + g sin(bank):
+     * m ay_s - ms e_phi pdot = sum Fy,  i_phi pdot = m0 + k_ay ay_s  (moments
+     * about the roll axis). */
+    m0 = p->ms * g_n * p->e_phi * x[X_PHI] + p->ms * p->e_phi * rdot * p->xs;
     for (i = 0; i < 4; i++) {
         lx = k[i].fxv - p->mu[i] * (ax - rdot * p->yc[i] - r2 * p->xc[i]);
         ly = k[i].fyv - p->mu[i] * (rdot * p->xc[i] - r2 * p->yc[i]);
@@ -172,17 +190,18 @@ void plant_eval(const PlantParams *p, const PlantInputs *u, double t, const doub
         jz[i] = p->jx[i] * lx;                    /* longitudinal jacking, lateral added below */
     }
     pdot = (m0 + p->k_ay * sum_fy / p->m) / p->den_phi;
-    ay = (sum_fy + p->ms * p->e_phi * pdot) / p->m;
+    ay_s = (sum_fy + p->ms * p->e_phi * pdot) / p->m;
+    ay = ay_s - g_y;
 
     /* Heave of the sprung mass and vertical motion of the wheels. */
     for (i = 0; i < 4; i++) {
-        ly = k[i].fyv - p->mu[i] * (ay + rdot * p->xc[i] - r2 * p->yc[i]);
+        ly = k[i].fyv - p->mu[i] * (ay_s + rdot * p->xc[i] - r2 * p->yc[i]);
         jz[i] += p->jy[i] * ly;
         heave += k[i].df + jz[i];
         dx[X_ZU + i] = x[X_ZUD + i];
-        dx[X_ZUD + i] = ((k[i].fz - p->fz0[i]) - k[i].df - jz[i]) / p->mu[i];
+        dx[X_ZUD + i] = ((k[i].fz - p->fz0[i]) - k[i].df - jz[i]) / p->mu[i] + dg;
     }
-    wdot = heave / p->ms;
+    wdot = heave / p->ms + dg;
 
     cpsi = cos(x[X_PSI]);
     spsi = sin(x[X_PSI]);

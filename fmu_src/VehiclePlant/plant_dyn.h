@@ -22,6 +22,25 @@
  *     sum over axles of (Fz_outer - Fz_inner) t / 2 = m ay h + m_s g e phi
  * (h: CoG height of the whole vehicle; the last term is the sideways shift
  * of the rolled sprung mass), and likewise for the longitudinal transfer.
+ *
+ * Road bank.  On a cross-slope of angle phi_b (positive when the road's left
+ * edge is higher) gravity has the component -g sin(phi_b) along the road's y
+ * axis and g cos(phi_b) into the road.  A uniform field acts on every mass as
+ * an inertial acceleration does, so the equations above hold with the
+ * kinematic ay replaced by ay + g sin(phi_b) (the lateral specific force)
+ * wherever a mass's own inertia enters (the lateral/roll solve, the link
+ * forces, the jacking), and with g cos(phi_b) for the vertical loads.  In a
+ * steady state on a bank the load-transfer balance above thus reads
+ * m (ay + g sin(phi_b)) h + m_s g cos(phi_b) e phi.
+ *
+ * Effective rolling radius (Pacejka, MF 6.1).  The wheel's longitudinal slip
+ * velocity is omega R_e - Vx with
+ *     R_e = R_0 - rho_0 (D_reff atan(B_reff rho_n) + F_reff rho_n),
+ * rho the tyre's vertical deflection (from the unsprung mass's state and the
+ * road), rho_0 = F_z0 / C_z its value at the tyre's nominal load and
+ * rho_n = rho / rho_0.  R_0 is set per wheel so that R_e at the corner's
+ * static load equals the rolling_radius_* parameter; the lever of the tyre's
+ * longitudinal force on the wheel stays that radius.
  */
 #ifndef PLANT_DYN_H
 #define PLANT_DYN_H
@@ -71,6 +90,9 @@ typedef struct {
     double fz0[4], d0[4];         /* static normal forces and tyre deflections */
     TyreParams tyre[2];           /* front, rear */
     double sigma_x, sigma_y;      /* relaxation lengths */
+    double r0[4];                 /* unloaded radius of the effective-rolling-radius law */
+    double reff_b, reff_d, reff_f;/* its B_reff, D_reff, F_reff */
+    double rho0;                  /* tyre deflection at the nominal load F_z0 / C_z */
     double f_roll;                /* rolling-resistance coefficient */
     double k_drag;                /* 0.5 rho Cd A */
     double omega_reg;             /* brake / rolling-resistance fade speed */
@@ -88,6 +110,7 @@ typedef struct {
     double road0[4], road_rate[4];/* road height at t0 and its rate over the step */
     double mu_road[4];
     double i_cmd[4];              /* damper current command (clipped) */
+    double sin_bank, cos_bank;    /* road bank (cross-slope) angle, left edge higher positive */
 } PlantInputs;
 
 /* By-products of an evaluation, for the outputs. */
@@ -96,6 +119,7 @@ typedef struct {
     double rdot, pdot, qdot, wdot;
     double zudd[4];
     double fz[4], fxw[4], fyw[4], kappa[4], tan_alpha[4];
+    double r_eff[4];              /* effective rolling radius */
     double stroke[4], stroke_vel[4], f_damp[4];
 } PlantAux;
 
@@ -103,6 +127,9 @@ typedef struct {
     const PlantParams *p;
     const PlantInputs *u;
 } PlantCtx;
+
+/* Effective rolling radius of corner i at the tyre deflection defl (m). */
+double plant_effective_radius(const PlantParams *p, int i, double defl);
 
 /* dx = f(t, x); aux (may be NULL) receives the by-products. */
 void plant_eval(const PlantParams *p, const PlantInputs *u, double t, const double *x, double *dx,
