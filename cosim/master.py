@@ -2,6 +2,11 @@
 FMUs through fmpy's FMU2Slave and returns every output at every communication
 point as a DataFrame.
 
+What a run does is decided before any FMU is loaded, by :func:`vsensor.cosim.plan.make_plan`
+(a pure function of the resolved System: the calls, their arguments, the order); the
+runner here binds that plan to ctypes and only loads, instantiates, initialises, steps
+and frees.
+
 Semantics (t_k = start_time + k h), by default (``coupling="gauss-seidel"``):
 
 - Order: components are stepped in the order of :func:`vsensor.cosim.schedule.plan`.
@@ -68,9 +73,10 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 from tqdm import tqdm
 
 from .fmu_check import safe_extract
-from .results import OutputLayout, layout_outputs, make_frame
-from .schedule import COUPLINGS, Coupling, Schedule, plan_system
-from .system import Connection, ResolvedSystem, System, resolve, variable_type
+from .plan import InstancePlan, Plan, SetCall, StartValues, make_plan
+from .results import Block, make_frame
+from .schedule import Coupling, check_coupling
+from .system import System, resolve
 
 STATUS = ("fmi2OK", "fmi2Warning", "fmi2Discard", "fmi2Error", "fmi2Fatal", "fmi2Pending")
 #: Log messages of an instance quoted in an FMUError.
@@ -79,9 +85,11 @@ QUOTED_MESSAGES = 8
 TAKE_THRESHOLD = 8
 
 _C = {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int}
-_SET = {"Real": "fmi2SetReal", "Integer": "fmi2SetInteger", "Boolean": "fmi2SetBoolean",
-        "String": "fmi2SetString"}
-_GET = {"Real": "fmi2GetReal", "Integer": "fmi2GetInteger", "Boolean": "fmi2GetBoolean"}
+#: The FMI functions the runner calls.
+_FUNCTIONS = ("fmi2SetupExperiment", "fmi2EnterInitializationMode", "fmi2ExitInitializationMode",
+              "fmi2DoStep", "fmi2Terminate", "fmi2FreeInstance",
+              *(f"fmi2Set{k}" for k in ("Real", "Integer", "Boolean", "String")),
+              *(f"fmi2Get{k}" for k in _C))
 
 
 @dataclass(frozen=True)
@@ -163,14 +171,14 @@ class _Buffers:
         return (ctype * count).from_buffer(self.c, start * ctypes.sizeof(ctype))
 
 
-def _gather(dst: ctypes.Array, src: _Buffers, pairs: list[tuple[int, int]]) -> Callable[[], None]:
-    """A function copying src slots into dst positions: [(dst_index, src_slot)]."""
-    if len(pairs) > TAKE_THRESHOLD:
-        idx = np.array([j for _, j in sorted(pairs)], dtype=np.intp)
+def _gather(dst: ctypes.Array, src: _Buffers, slots: list[int]) -> Callable[[], None]:
+    """A function copying src slots into dst: dst[i] = src[slots[i]]."""
+    if len(slots) > TAKE_THRESHOLD:
+        idx = np.array(slots, dtype=np.intp)
         out = np.frombuffer(dst, dtype=src.np.dtype)
         buf = src.np
         return lambda: np.take(buf, idx, out=out, mode="clip")
-    table = tuple(pairs)
+    table = tuple(enumerate(slots))
     c = src.c
 
     def copy() -> None:
@@ -179,16 +187,25 @@ def _gather(dst: ctypes.Array, src: _Buffers, pairs: list[tuple[int, int]]) -> C
     return copy
 
 
+#: A bound fmi2Set* of connected inputs: (function, vrs, n, values, gather, call name).
+_BoundSet = tuple[Callable[..., int], ctypes.Array, ctypes.c_size_t, ctypes.Array,
+                  Callable[[], None], str]
+#: A bound fmi2Get*: (function, vrs, n, values written in place in the buffer, call name).
+_BoundGet = tuple[Callable[..., int], ctypes.Array, ctypes.c_size_t, ctypes.Array, str]
+
+
 @dataclass
 class _Instance:
+    """An instance as loaded: its handle and its plan's calls bound to ctypes arguments."""
+
     name: str
     slave: FMU2Slave
     handle: ctypes.c_void_p
     fn: dict[str, Callable[..., int]]
-    sets: tuple = ()        # (fn, vr, n, values, gather, call) for connected inputs
-    init_sets: tuple = ()   # the same for Gauss-Seidel inputs only
-    gets: tuple = ()        # (fn, vr, n, values, call)
-    feeds_gauss_seidel: bool = False
+    sets: tuple[_BoundSet, ...] = ()
+    init_sets: tuple[_BoundSet, ...] = ()
+    gets: tuple[_BoundGet, ...] = ()
+    gets_in_init: bool = False
     instantiated: bool = False
 
 
@@ -197,117 +214,95 @@ def _check(inst: str, call: str, t: float, status: int) -> None:
         raise _Failed(inst, call, t, status)
 
 
-def _set_start_values(rs: ResolvedSystem, inst: _Instance, t0: float) -> None:
-    component = rs.system.component(inst.name)
-    by_kind: dict[str, list[tuple[int, object]]] = {}
-    for name, value in component.start_values.items():
-        v = rs.variables[inst.name][name]
-        by_kind.setdefault(variable_type(v), []).append((v.valueReference, value))
-    for kind, items in by_kind.items():
-        n = len(items)
-        vr = (ctypes.c_uint * n)(*(r for r, _ in items))
-        if kind == "String":
-            values = (ctypes.c_char_p * n)(*(str(x).encode("utf-8") for _, x in items))
-        else:
-            values = (_C[kind] * n)(*(int(x) if kind != "Real" else float(x) for _, x in items))
-        _check(inst.name, _SET[kind], t0, inst.fn[_SET[kind]](inst.handle, vr, ctypes.c_size_t(n),
-                                                            values))
+def _vrs(vrs: tuple[int, ...]) -> ctypes.Array:
+    return (ctypes.c_uint * len(vrs))(*vrs)
+
+
+def _set_start_values(inst: _Instance, batch: StartValues, t0: float) -> None:
+    n = len(batch.vrs)
+    if batch.kind == "String":
+        values = (ctypes.c_char_p * n)(*(str(x).encode("utf-8") for x in batch.values))
+    else:
+        values = (_C[batch.kind] * n)(*batch.values)
+    _check(inst.name, batch.function, t0,
+           inst.fn[batch.function](inst.handle, _vrs(batch.vrs), ctypes.c_size_t(n), values))
 
 
 class _Run:
-    """One simulation: set-up, loop, tear-down."""
+    """One run of a Plan: load, initialise, step, free."""
 
-    def __init__(self, system: System, debug_logging: bool, log_limit: int,
-                 coupling: Coupling = "gauss-seidel") -> None:
-        if coupling not in COUPLINGS:
-            raise ValueError(f"coupling {coupling!r} is not one of {', '.join(COUPLINGS)}")
-        self.rs = resolve(system)
-        self.coupling = coupling
-        self.schedule: Schedule = plan_system(system, coupling)
-        self.layout: OutputLayout = layout_outputs(self.rs)
+    def __init__(self, plan: Plan, debug_logging: bool, log_limit: int) -> None:
+        self.plan = plan
         self.book = _LogBook(log_limit)
         self.callbacks = _callbacks(self.book)
         self.debug_logging = debug_logging
-        self.real = _Buffers(self.layout.n_real, ctypes.c_double, np.float64)
-        self.ints = _Buffers(self.layout.n_int, ctypes.c_int, np.int32)
-        n = self.rs.n_steps
-        self.time = system.start_time + np.arange(n + 1) * system.step_size
-        self.res_real = np.zeros((n + 1, self.layout.n_real))
-        self.res_int = np.zeros((n + 1, self.layout.n_int), dtype=np.int32)
+        self.real = _Buffers(plan.layout.n_real, ctypes.c_double, np.float64)
+        self.ints = _Buffers(plan.layout.n_int, ctypes.c_int, np.int32)
+        n = plan.n_steps
+        self.time = plan.start_time + np.arange(n + 1) * plan.step_size
+        self.res_real = np.zeros((n + 1, plan.layout.n_real))
+        self.res_int = np.zeros((n + 1, plan.layout.n_int), dtype=np.int32)
         self.rows = 0
         self.instances: dict[str, _Instance] = {}
+        self.stepped: tuple[_Instance, ...] = ()
+        #: per instance in step order: (name, fmi2DoStep, handle, sets, gets)
+        self.table: tuple = ()
+        delayed = plan.delayed_buffers()
+        #: whether the buffers are copied after each step (a delayed input reads them)
+        self.snapshots = (self.real.n > 0 and "real" in delayed,
+                          self.ints.n > 0 and "int" in delayed)
         self.workdir = Path(tempfile.mkdtemp(prefix="vsensor-cosim-"))
 
     # -- set-up ---------------------------------------------------------------------------
-    def _load(self, name: str) -> _Instance:
-        component = self.rs.system.component(name)
-        md = self.rs.models[name]
-        unzipdir = safe_extract(component.fmu, self.workdir / name)
-        slave = FMU2Slave(guid=md.guid, unzipDirectory=str(unzipdir),
-                          modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
-        names = ["fmi2SetupExperiment", "fmi2EnterInitializationMode",
-                 "fmi2ExitInitializationMode", "fmi2DoStep", "fmi2Terminate", "fmi2FreeInstance",
-                 *_SET.values(), *_GET.values()]
-        inst = _Instance(name, slave, ctypes.c_void_p(), {n: _raw(slave, n) for n in names})
-        self.instances[name] = inst
-        t0 = self.rs.system.start_time
+    def _load(self, ip: InstancePlan) -> _Instance:
+        unzipdir = safe_extract(ip.fmu, self.workdir / ip.name)
+        slave = FMU2Slave(guid=ip.guid, unzipDirectory=str(unzipdir),
+                          modelIdentifier=ip.model_identifier, instanceName=ip.name)
+        inst = _Instance(ip.name, slave, ctypes.c_void_p(), {n: _raw(slave, n) for n in _FUNCTIONS})
+        self.instances[ip.name] = inst
         try:
             slave.instantiate(callbacks=self.callbacks, loggingOn=self.debug_logging)
         except Exception:
-            raise _Failed(name, "fmi2Instantiate", t0, 3) from None
+            raise _Failed(ip.name, "fmi2Instantiate", self.plan.start_time, 3) from None
         inst.instantiated = True
         inst.handle = ctypes.c_void_p(slave.component)
         return inst
 
-    def _wire(self) -> None:
-        """Build the per-instance call tables from the connections and the layout."""
-        delayed = set(self.schedule.delayed)
-        inputs: dict[str, dict[str, list[tuple[int, Connection]]]] = {}
-        for conn in self.rs.system.connections:
-            v = self.rs.variable(conn.target)
-            inputs.setdefault(conn.target.instance, {}).setdefault(variable_type(v), []).append(
-                (v.valueReference, conn))
-        for name, inst in self.instances.items():
-            sets, init_sets = [], []
-            for kind, items in inputs.get(name, {}).items():
-                sets.append(self._set_call(inst, kind, items, delayed, use_prev=True))
-                gs = [(vr, c) for vr, c in items if c not in delayed]
-                if gs:
-                    init_sets.append(self._set_call(inst, kind, gs, delayed, use_prev=False))
-            inst.sets, inst.init_sets = tuple(sets), tuple(init_sets)
-            gets = []
-            for block in self.layout.blocks[name]:
-                buf = self.real if block.kind == "Real" else self.ints
-                n = len(block.vrs)
-                gets.append((inst.fn[_GET[block.kind]], (ctypes.c_uint * n)(*block.vrs),
-                             ctypes.c_size_t(n), buf.window(block.start, n, _C[block.kind]),
-                             _GET[block.kind]))
-            inst.gets = tuple(gets)
-        for conn in self.schedule.gauss_seidel:
-            self.instances[conn.source.instance].feeds_gauss_seidel = True
+    def _buffer(self, kind: str) -> _Buffers:
+        return self.real if kind == "Real" else self.ints
 
-    def _set_call(self, inst: _Instance, kind: str, items: list[tuple[int, Connection]],
-                  delayed: set[Connection], use_prev: bool) -> tuple:
-        buf = self.real if kind == "Real" else self.ints
-        n = len(items)
-        values = (_C[kind] * n)()
-        pairs = []
-        for i, (_, conn) in enumerate(items):
-            _, slot = self.layout.slot(conn.source.instance, conn.source.variable)
-            pairs.append((i, slot + buf.n if use_prev and conn in delayed else slot))
-        return (inst.fn[_SET[kind]], (ctypes.c_uint * n)(*(vr for vr, _ in items)),
-                ctypes.c_size_t(n), values, _gather(values, buf, pairs), _SET[kind])
+    def _bind_set(self, inst: _Instance, call: SetCall) -> _BoundSet:
+        buf = self._buffer(call.kind)
+        n = len(call.inputs)
+        values = (_C[call.kind] * n)()
+        slots = [i.slot + buf.n if i.delayed else i.slot for i in call.inputs]
+        return (inst.fn[call.function], _vrs(call.vrs), ctypes.c_size_t(n), values,
+                _gather(values, buf, slots), call.function)
+
+    def _bind_get(self, inst: _Instance, block: Block) -> _BoundGet:
+        n = len(block.vrs)
+        window = self._buffer(block.kind).window(block.start, n, _C[block.kind])
+        return (inst.fn[block.function], _vrs(block.vrs), ctypes.c_size_t(n), window,
+                block.function)
+
+    def _bind(self, inst: _Instance, ip: InstancePlan) -> None:
+        inst.sets = tuple(self._bind_set(inst, c) for c in ip.sets)
+        inst.init_sets = tuple(self._bind_set(inst, c) for c in ip.init_sets)
+        inst.gets = tuple(self._bind_get(inst, b) for b in ip.gets)
+        inst.gets_in_init = ip.gets_in_init
 
     def initialise(self) -> None:
-        system = self.rs.system
-        t0, t1 = system.start_time, system.stop_time
-        for c in system.components:
-            inst = self._load(c.name)
-            _check(c.name, "fmi2SetupExperiment", t0, inst.fn["fmi2SetupExperiment"](
+        plan = self.plan
+        t0, t1 = plan.start_time, plan.stop_time
+        for ip in plan.instances:
+            inst = self._load(ip)
+            _check(ip.name, "fmi2SetupExperiment", t0, inst.fn["fmi2SetupExperiment"](
                 inst.handle, 0, ctypes.c_double(0.0), ctypes.c_double(t0), 1, ctypes.c_double(t1)))
-            _set_start_values(self.rs, inst, t0)
-        self._wire()
-        order = [self.instances[n] for n in self.schedule.order]
+            for batch in ip.start_values:
+                _set_start_values(inst, batch, t0)
+            self._bind(inst, ip)
+        self.stepped = order = tuple(self.instances[n] for n in plan.order)
+        self.table = tuple((i.name, i.fn["fmi2DoStep"], i.handle, i.sets, i.gets) for i in order)
         for inst in order:
             _check(inst.name, "fmi2EnterInitializationMode", t0,
                    inst.fn["fmi2EnterInitializationMode"](inst.handle))
@@ -315,7 +310,7 @@ class _Run:
             for fn, vr, n, values, gather, call in inst.init_sets:
                 gather()
                 _check(inst.name, f"{call} (initialization mode)", t0, fn(inst.handle, vr, n, values))
-            if inst.feeds_gauss_seidel:
+            if inst.gets_in_init:
                 for fn, vr, n, values, call in inst.gets:
                     _check(inst.name, f"{call} (initialization mode)", t0,
                            fn(inst.handle, vr, n, values))
@@ -330,19 +325,15 @@ class _Run:
         self.rows = 1
         # The delayed inputs of the first step: the initial outputs, or 0 in Jacobi mode
         # (the buffers start zeroed).  steps() takes this copy at the end of each step.
-        if self.coupling == "gauss-seidel":
+        if plan.delayed_start_from_outputs:
             self.real.prev[:] = self.real.now
             self.ints.prev[:] = self.ints.now
 
     # -- the loop -------------------------------------------------------------------------
     def steps(self, k0: int, k1: int) -> None:
         """Macro steps k0 .. k1-1 (from t_k to t_k+1); rows k0+1 .. k1 are recorded."""
-        t0, h = self.rs.system.start_time, self.rs.system.step_size
-        plan_ = tuple((i.name, i.fn["fmi2DoStep"], i.handle, i.sets, i.gets)
-                      for i in (self.instances[n] for n in self.schedule.order))
-        kinds = {self.rs.variable(c.source).type for c in self.schedule.delayed}
-        snap_real = self.layout.n_real > 0 and "Real" in kinds
-        snap_int = self.layout.n_int > 0 and bool(kinds - {"Real"})
+        t0, h = self.plan.start_time, self.plan.step_size
+        table, (snap_real, snap_int) = self.table, self.snapshots
         real_now, real_prev = self.real.now, self.real.prev
         int_now, int_prev = self.ints.now, self.ints.prev
         res_real, res_int = self.res_real, self.res_int
@@ -350,7 +341,7 @@ class _Run:
         for k in range(k0, k1):
             t = t0 + k * h
             tc.value = t
-            for name, do_step, handle, sets, gets in plan_:
+            for name, do_step, handle, sets, gets in table:
                 for fn, vr, n, values, gather, call in sets:
                     gather()
                     s = fn(handle, vr, n, values)
@@ -380,19 +371,16 @@ class _Run:
                 inst.fn["fmi2FreeInstance"](inst.handle)
             inst.slave.freeLibrary()
         self.instances.clear()
+        self.stepped, self.table = (), ()
         shutil.rmtree(self.workdir, ignore_errors=True)
 
     def frame(self) -> pd.DataFrame:
-        df = make_frame(self.layout, self.time, self.res_real, self.res_int, self.rows)
-        df.attrs["coupling"] = self.coupling
-        df.attrs["order"] = list(self.schedule.order)
-        df.attrs["delayed"] = [str(c) for c in self.schedule.delayed]
+        df = make_frame(self.plan.layout, self.time, self.res_real, self.res_int, self.rows)
+        df.attrs["coupling"] = self.plan.coupling
+        df.attrs["order"] = list(self.plan.order)
+        df.attrs["delayed"] = [str(c) for c in self.plan.delayed]
         df.attrs["log"] = [str(r) for r in self.book.records]
         return df
-
-    @property
-    def calls_per_step(self) -> int:
-        return sum(len(i.sets) + 1 + len(i.gets) for i in self.instances.values())
 
 
 def _use_progress(progress: bool | None) -> bool:
@@ -412,7 +400,8 @@ def simulate(system: System, *, progress: bool | None = None, debug_logging: boo
     connections, the last ``log`` messages and ``timing`` (seconds, FMI calls per macro step).
     """
     stamp = _time.perf_counter()
-    run = _Run(system, debug_logging, log_limit, coupling)
+    check_coupling(coupling)
+    run = _Run(make_plan(resolve(system), coupling), debug_logging, log_limit)
     timing = {"setup_s": 0.0, "loop_s": 0.0, "teardown_s": 0.0}
     terminate = False
     try:
@@ -420,7 +409,7 @@ def simulate(system: System, *, progress: bool | None = None, debug_logging: boo
             run.initialise()
             timing["setup_s"] = _time.perf_counter() - stamp
             stamp = _time.perf_counter()
-            n = run.rs.n_steps
+            n = run.plan.n_steps
             chunk = max(1, min(5000, n // 200))
             with tqdm(total=n, unit="step", disable=not _use_progress(progress), delay=2.0,
                       desc=system.name, leave=False) as bar:
@@ -433,7 +422,7 @@ def simulate(system: System, *, progress: bool | None = None, debug_logging: boo
         except _Failed as failure:
             raise FMUError(failure.instance, failure.call, failure.t, failure.status,
                            tuple(run.book.records), run.frame()) from None
-        timing["calls_per_step"] = run.calls_per_step
+        timing["calls_per_step"] = run.plan.calls_per_step
     finally:
         stamp = _time.perf_counter()
         run.close(terminate)

@@ -211,13 +211,18 @@ def plan(components: Sequence[str], connections: Sequence[Connection],
     return Schedule(tuple(_topological(components, gauss_seidel)), gauss_seidel, delayed)
 
 
+def check_coupling(coupling: str) -> None:
+    """Raise ValueError unless coupling is one of COUPLINGS."""
+    if coupling not in COUPLINGS:
+        raise ValueError(f"coupling {coupling!r} is not one of {', '.join(COUPLINGS)}")
+
+
 def plan_system(system: System, coupling: Coupling = "gauss-seidel") -> Schedule:
     """The schedule the master will use for this System (no FMU is loaded).
 
     coupling "jacobi": declaration order, every connection delayed."""
+    check_coupling(coupling)
     names = [c.name for c in system.components]
     if coupling == "jacobi":
         return Schedule(tuple(names), (), tuple(system.connections))
-    if coupling != "gauss-seidel":
-        raise ValueError(f"coupling {coupling!r} is not one of {', '.join(COUPLINGS)}")
     return plan(names, system.connections, system.preferred_cuts)

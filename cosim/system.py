@@ -26,6 +26,7 @@ import difflib
 import math
 import os
 import re
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -260,24 +261,32 @@ def _check_connections(system: System, variables: dict[str, dict[str, ScalarVari
             raise SystemSpecError(f'preferred cut "{cut}" is not one of the connections')
 
 
-def resolve(system: System) -> ResolvedSystem:
-    """Check the System against its FMUs (refusing unsafe ones); raise SystemSpecError."""
+def resolve(system: System, models: Mapping[str, ModelDescription] | None = None) -> ResolvedSystem:
+    """Check the System against its FMUs (refusing unsafe ones); raise SystemSpecError.
+
+    models: the components' model descriptions by instance name, already read; then no FMU
+    file is opened (a run can be planned, and its plan checked, without the FMUs)."""
     n_steps = _check_times(system)
     if not system.components:
         raise SystemSpecError("the system has no components")
-    models: dict[str, ModelDescription] = {}
+    found: dict[str, ModelDescription] = {}
     variables: dict[str, dict[str, ScalarVariable]] = {}
     for c in system.components:
         if not _IDENT.match(c.name):
             raise SystemSpecError(f'component name "{c.name}" must be an identifier '
                                   "(letters, digits, _; no dots)")
-        if c.name in models:
+        if c.name in found:
             raise SystemSpecError(f'two components are named "{c.name}"')
-        if not c.fmu.is_file():
+        if models is not None:
+            if c.name not in models:
+                raise SystemSpecError(f'component "{c.name}": no model description given')
+            md = models[c.name]
+        elif not c.fmu.is_file():
             raise SystemSpecError(f'component "{c.name}": FMU {c.fmu} does not exist')
-        md = check_fmu(c.fmu)
-        models[c.name] = md
+        else:
+            md = check_fmu(c.fmu)
+        found[c.name] = md
         variables[c.name] = {v.name: v for v in md.modelVariables}
         _check_start_values(c, variables[c.name])
     _check_connections(system, variables, {c.name: c.fmu.name for c in system.components})
-    return ResolvedSystem(system, models, variables, n_steps)
+    return ResolvedSystem(system, found, variables, n_steps)

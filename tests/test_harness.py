@@ -21,6 +21,7 @@ from vsensor.cosim.build import build_fmu
 from vsensor.cosim.fmu_check import UntrustedInputError, check_fmu, safe_extract
 from vsensor.cosim import master
 from vsensor.cosim.master import FMUError, simulate
+from vsensor.cosim.plan import make_plan
 from vsensor.cosim.schedule import plan, plan_system
 from vsensor.cosim.system import Connection, System, SystemSpecError, resolve
 
@@ -158,6 +159,24 @@ def test_jacobi_delays_every_connection_and_starts_connected_inputs_at_zero(fi: 
     assert gs.attrs["delayed"] == ["A.signal_out -> B.signal_in"]
     with pytest.raises(ValueError, match="coupling 'seidel' is not one of gauss-seidel, jacobi"):
         simulate(s, progress=False, coupling="seidel")  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("coupling", ["gauss-seidel", "jacobi"])
+def test_the_run_follows_its_plan(fi: Path, coupling: str) -> None:
+    """The plan made from the resolved System (no FMU loaded) is what the run reports:
+    the step order, the delayed connections, the calls per step and the columns."""
+    s = System(step_size=H, stop_time=0.1)
+    for name in "CAB":
+        s.add(name, fi, fault_type=OFFSET, magnitude=1.0)
+    for a, b in (("A", "B"), ("B", "C"), ("C", "A")):
+        s.connect(f"{a}.signal_out", f"{b}.signal_in")
+    p = make_plan(resolve(s), coupling)  # type: ignore[arg-type]
+    df = simulate(s, progress=False, coupling=coupling)  # type: ignore[arg-type]
+    assert df.attrs["order"] == list(p.order)
+    assert df.attrs["delayed"] == [str(x) for x in p.delayed]
+    assert df.attrs["timing"]["calls_per_step"] == p.calls_per_step == 3 * (1 + 1 + 2)
+    assert list(df.columns) == ["time", *(col.name for col in p.layout.columns)]
+    assert df.attrs["units"] == {"time": "s", **{col.name: col.unit for col in p.layout.columns}}
 
 
 def c(text: str) -> Connection:
