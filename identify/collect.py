@@ -58,9 +58,14 @@ def plant_defaults(fmu_dir: Path) -> dict[str, float]:
             if v.causality == "parameter" and v.type == "Real" and v.start is not None}
 
 
-def experiment_setup(spec: ExperimentSpec, defaults: dict[str, float], fmu_dir: Path) -> VehicleSetup:
-    """The closed loop of one experiment: ESP on its sensor, the plant variant, the damper excitation."""
+def experiment_setup(spec: ExperimentSpec, defaults: dict[str, float], fmu_dir: Path,
+                     scenario_meta: dict | None = None) -> VehicleSetup:
+    """The closed loop of one experiment: ESP on its sensor, the plant variant, the damper excitation
+    (and, for a 4-post-rig scenario, the Driver playing the road table by time)."""
     d = spec.dampers
+    meta = scenario_meta or {}
+    driver = ({"road_by_time": True, "rig_rear_delay": float(meta.get("rig_rear_delay", 0.0))}
+              if meta.get("road_by_time") else {})
     plant = spec.variant.plant_parameters(defaults)
     if d.mode == "random":
         # four FaultInjectors add white noise (through the valve's lag) to a constant current
@@ -69,10 +74,10 @@ def experiment_setup(spec: ExperimentSpec, defaults: dict[str, float], fmu_dir: 
                                          "seed": d.seed * 10 + i})
                  for i, c in enumerate(CORNERS)}
         conns = tuple((f"{CURRENT_NOISE}{c}.signal_out", f"{PLANT}.damper_current_{c}") for c in CORNERS)
-        return VehicleSetup(esp_enabled=spec.esp, with_skyhook=False, plant=plant, extra=extra,
+        return VehicleSetup(esp_enabled=spec.esp, with_skyhook=False, plant=plant, driver=driver, extra=extra,
                             extra_connections=conns)
     mode = SkyhookMode.ACCELEROMETERS if d.mode == "skyhook" else SkyhookMode.PASSIVE
-    return VehicleSetup(esp_enabled=spec.esp, skyhook_mode=mode, plant=plant,
+    return VehicleSetup(esp_enabled=spec.esp, skyhook_mode=mode, plant=plant, driver=driver,
                         skyhook={"passive_current": d.current} if d.mode == "passive" else {})
 
 
@@ -145,8 +150,9 @@ def collect(out: str | Path, fmu_dir: str | Path, design: Sequence[ExperimentSpe
                 reused.append(spec.name)
                 done.append(spec.name)
                 continue
-            setup = experiment_setup(spec, defaults, fmu_dir)
-            system = vehicle_system(spec.scenario(), fmu_dir, Path(tmp) / spec.name, setup)
+            scenario = spec.scenario()
+            setup = experiment_setup(spec, defaults, fmu_dir, scenario.metadata)
+            system = vehicle_system(scenario, fmu_dir, Path(tmp) / spec.name, setup)
             try:
                 df = simulate(system, progress=False)
             except FMUError as exc:

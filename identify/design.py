@@ -36,6 +36,7 @@ BUILDERS: Mapping[str, Callable[..., Scenario]] = {
     "bump": lib.bump,
     "one_sided_bump": ex.one_sided_bump,
     "rough_turn": ex.rough_turn,
+    "rig_sweep": ex.rig_sweep,
 }
 
 
@@ -93,6 +94,8 @@ class ExperimentSpec:
     variant: Variant = Variant()
     dampers: Dampers = Dampers()
     esp: bool = True
+    #: cross-slope of the road (0.04 = 4 %, left edge higher), ramped in over 20 m from 30 m
+    bank: float = 0.0
 
     def __post_init__(self) -> None:
         if self.manoeuvre not in BUILDERS:
@@ -101,7 +104,8 @@ class ExperimentSpec:
             raise ValueError(f"experiment {self.name!r}: split {self.split!r} is not train, validation or test")
 
     def scenario(self) -> Scenario:
-        return BUILDERS[self.manoeuvre](**dict(self.args))
+        scenario = BUILDERS[self.manoeuvre](**dict(self.args))
+        return lib.on_bank(scenario, lib.cross_slope_ramp(self.bank)) if self.bank else scenario
 
     def digest(self) -> str:
         """A hash of everything that defines the experiment (reruns reuse files with the same digest)."""
@@ -117,8 +121,10 @@ class _Builder:
     specs: list[ExperimentSpec] = field(default_factory=list)
 
     def add(self, name: str, manoeuvre: str, split: str, sensors: tuple[str, ...], tags: tuple[str, ...] = (),
-            variant: Variant = Variant(), dampers: Dampers = Dampers(), **args: float | int | str | tuple) -> None:
-        self.specs.append(ExperimentSpec(name, manoeuvre, _args(**args), split, sensors, tags, variant, dampers))
+            variant: Variant = Variant(), dampers: Dampers = Dampers(), bank: float = 0.0,
+            **args: float | int | str | tuple) -> None:
+        self.specs.append(ExperimentSpec(name, manoeuvre, _args(**args), split, sensors, tags, variant, dampers,
+                                         bank=bank))
 
 
 def _variant(i: int) -> Variant:
@@ -179,6 +185,13 @@ def default_design(quick: bool = False) -> list[ExperimentSpec]:
         b.add(f"straight_{v}", "straight", "train" if i != 1 else "validation", YAW, ("straight",),
               _variant(k), speed=v * KMH, duration=8.0); k += 1
 
+    # banked roads: the lateral accelerometer reads g sin(bank) with no turn
+    for i, (v, slope) in enumerate(((60, 0.04), (100, -0.05), (130, 0.03))):
+        b.add(f"bank_straight_{v}_{slope:+g}", "straight", "train" if i != 1 else "validation", YAW,
+              ("straight", "bank"), _variant(k), bank=slope, speed=v * KMH, duration=8.0, hold_lane=True); k += 1
+        b.add(f"bank_rs_{v}_{slope:+g}", "random_steer", "train", YAW, ("random", "bank"), _variant(k), bank=slope,
+              speed=v * KMH, ay_rms=1.0, duration=15.0, seed=k, friction=1.0); k += 1
+
     # ---- held-out test experiments for the yaw-rate sensor ----
     base = Variant()
     b.add("test_step_80_4", "step_steer", "test", YAW, ("impulsive", "step"), base,
@@ -195,6 +208,11 @@ def default_design(quick: bool = False) -> list[ExperimentSpec]:
           speed=120 * KMH, duration=10.0)
     b.add("test_straight_120_rr+0.2%", "straight", "test", YAW, ("straight", "straight_120", "radius_mismatch"),
           Variant(radius_factor=(1.0, 1.0, 1.0, 1.002)), speed=120 * KMH, duration=10.0)
+
+    b.add("test_bank_straight_120_+5%", "straight", "test", YAW, ("straight", "straight_120", "bank"), base,
+          bank=0.05, speed=120 * KMH, duration=10.0, hold_lane=True)
+    b.add("test_bank_rs_80_-4%", "random_steer", "test", YAW, ("random", "bank"), _variant(904), bank=-0.04,
+          speed=80 * KMH, ay_rms=1.2, duration=15.0, seed=905, friction=1.0)
 
     # ---- modal sensor: roads, bumps, potholes, currents ----
     dampers = [Dampers("random", 0.9, 0.4, 11), Dampers("skyhook"), Dampers("passive", 0.5),
@@ -219,6 +237,14 @@ def default_design(quick: bool = False) -> list[ExperimentSpec]:
           road_class="C", speed=60 * KMH, ay=3.0, duration=12.0, seed=300)
     b.add("rough_turn_B_90", "rough_turn", "validation", MODAL, ("road", "turn"), _variant(96), dampers[1],
           road_class="B", speed=90 * KMH, ay=2.5, duration=12.0, seed=301)
+    # 4-post rig sweeps at standstill
+    b.add("rig_heave", "rig_sweep", "train", MODAL, ("rig",), base, Dampers("random", 0.9, 0.4, 31), mode="heave")
+    b.add("rig_roll", "rig_sweep", "train", MODAL, ("rig",), base, Dampers("passive", 0.6), mode="roll",
+          rear_delay=0.7)
+    b.add("rig_heave_pitch", "rig_sweep", "validation", MODAL, ("rig",), _variant(97), Dampers("skyhook"),
+          mode="heave", rear_delay=0.35)
+    b.add("ride_C_50_bank", "ride", "train", MODAL, ("road", "bank"), _variant(98), dampers[3], bank=0.04,
+          road_class="C", speed=50 * KMH, duration=12.0, seed=302)
     # held-out modal tests: new roads (seeds), speeds, one-sided pothole, rough road in a turn
     b.add("test_ride_B_80", "ride", "test", MODAL, ("road",), base, Dampers("skyhook"),
           road_class="B", speed=80 * KMH, duration=12.0, seed=901)
@@ -236,7 +262,8 @@ def default_design(quick: bool = False) -> list[ExperimentSpec]:
         keep = {"rs_30_1", "rs_70_0.5", "rs_110_1", "rs_150_0.7", "ms_50_1", "ms_90_0.7", "ms_130_0.5",
                 "rs_90_1", "step_60_3", "reversal_100_5", "swd_1.5A_70", "swd_3A_70", "brake_turn_80_1",
                 "straight_60", "straight_100", "ride_B_70", "ride_C_100", "ride_A_130", "bump_40", "bump_70",
-                "pothole_right_100", "bump_left_40", "rough_turn_C_60", "rough_turn_B_90"}
+                "pothole_right_100", "bump_left_40", "rough_turn_C_60", "rough_turn_B_90", "bank_straight_60_+0.04",
+                "bank_rs_100_-0.05", "rig_heave", "rig_heave_pitch"}
         specs = [s for s in specs if s.name in keep or s.split == "test"]
     names = [s.name for s in specs]
     assert len(set(names)) == len(names), "experiment names must be unique"

@@ -128,3 +128,30 @@ def rough_turn(road_class: str, speed: float, ay: float, duration: float, seed: 
                      f"Steady {ay:g} m/s2 turn on an ISO 8608 class {road_class} road at {speed / KMH:.0f} km/h",
                      speed, t, steer, speed, road=profile.to_table(),
                      metadata={"manoeuvre": "rough_turn", "road_class": road_class, "ay": ay, "seed": seed})
+
+
+def rig_sweep(mode: str, f_start: float = 0.5, f_end: float = 20.0, duration: float = 30.0,
+              velocity: float = 0.05, lead: float = 1.0, rear_delay: float = 0.0) -> Scenario:
+    """A 4-post-rig sine sweep at standstill: the actuators follow a logarithmic sweep from ``f_start``
+    to ``f_end`` [Hz] of constant velocity amplitude ``velocity`` [m/s] (so the displacement falls as
+    1/f), ``mode`` ``heave`` (all four in phase) or ``roll`` (left against right); the rear actuators
+    play it ``rear_delay`` [s] later (pitch content). The Driver reads the road table by time."""
+    if mode not in ("heave", "roll"):
+        raise ValueError(f"rig mode {mode!r}: must be 'heave' or 'roll'")
+    t = np.arange(0.0, duration + lead + 1.0, 0.002)
+    tau = np.clip(t - lead, 0.0, duration)
+    k = np.log(f_end / f_start) / duration
+    f = f_start * np.exp(k * tau)
+    phase = 2 * np.pi * f_start * (np.exp(k * tau) - 1.0) / k
+    env = np.clip(tau / 0.5, 0, 1) * np.clip((duration - tau) / 0.5, 0, 1)
+    z = env * velocity / (2 * np.pi * f) * np.sin(phase)
+    left, right = z, (z if mode == "heave" else -z)
+    road = RoadProfile(t, left, right).to_table()
+    stop = float(t[-1]) - 0.5
+    ctl = np.array([0.0, stop])
+    return Scenario(name=f"rig_{mode}_{f_start:g}-{f_end:g}Hz", description=(
+        f"4-post rig {mode} sine sweep {f_start:g}-{f_end:g} Hz at {velocity:g} m/s velocity amplitude, standstill"),
+        stop_time=stop, initial_speed=0.0, steering_mode="open_loop",
+        controls=controls_table(ctl, 0.0, 0.0, 1.0, 0.0), road=road, path=None,
+        metadata={"manoeuvre": "rig_sweep", "mode": mode, "speed": 0.0, "road_by_time": 1,
+                  "rig_rear_delay": rear_delay})

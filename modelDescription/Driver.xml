@@ -44,6 +44,8 @@
     <ScalarVariable name="drive_torque_max" causality="parameter" variability="fixed" description="Speed controller: largest drive torque (front axle total)"><Real unit="N.m" start="2000"/></ScalarVariable>
     <ScalarVariable name="speed_control_brakes" causality="parameter" variability="fixed" description="Speed controller: true, a negative torque demand becomes brake torque added to the scenario's brake_demand (up to speed_brake_max); false, the demand is clipped at zero drive torque and the scenario alone brakes"><Boolean start="true"/></ScalarVariable>
     <ScalarVariable name="speed_brake_max" causality="parameter" variability="fixed" description="Speed controller: largest brake torque it may demand (total)"><Real unit="N.m" start="3000"/></ScalarVariable>
+    <ScalarVariable name="road_by_time" causality="parameter" variability="fixed" description="4-post rig: true, the road table's distance column is read as time [s] (the actuators play the table whatever the car's speed), the front wheels at time t and the rear wheels at t - rig_rear_delay; false, the table is read by distance travelled"><Boolean start="false"/></ScalarVariable>
+    <ScalarVariable name="rig_rear_delay" causality="parameter" variability="fixed" description="4-post rig (road_by_time): how much later the rear actuators play the table than the front ones"><Real unit="s" start="0"/></ScalarVariable>
     <ScalarVariable name="initial_distance" causality="parameter" variability="fixed" description="Distance travelled at the start time (where the front wheels stand on the road table)"><Real unit="m" start="0"/></ScalarVariable>
   </ModelVariables>
 </fmiModelDescription>

@@ -79,3 +79,37 @@ def test_cli_collect_refuses_a_file(tmp_path):
     r = subprocess.run([sys.executable, "-m", "vsensor", "collect", "--out", str(f), "--quick"],
                        capture_output=True, text=True)
     assert r.returncode == 2 and "is a file, not a folder" in r.stderr
+
+
+def test_driver_plays_the_road_by_time_on_a_rig(fmu_dir, tmp_path):
+    """road_by_time: the front wheels see the road table at time t, the rear ones rig_rear_delay later,
+    whatever the car's speed (here standing still)."""
+    from fmpy import simulate_fmu
+    t = np.linspace(0.0, 4.0, 401)
+    import pandas as pd
+    pd.DataFrame({"distance": t, "height_left": 0.01 * np.sin(2 * np.pi * t), "height_right": -0.01 * t,
+                  "friction_left": 1.0, "friction_right": 1.0}).to_csv(tmp_path / "road.csv", index=False)
+    res = simulate_fmu(str(fmu_dir / "Driver.fmu"), stop_time=3.0, step_size=0.005, output_interval=0.005,
+                       start_values={"road_file": str(tmp_path / "road.csv"), "road_by_time": True,
+                                     "rig_rear_delay": 0.25},
+                       output=["road_height_fl", "road_height_fr", "road_height_rl"])
+    time = res["time"]
+    np.testing.assert_allclose(res["road_height_fl"], 0.01 * np.sin(2 * np.pi * time), atol=2e-5)
+    np.testing.assert_allclose(res["road_height_fr"], -0.01 * time, atol=1e-9)
+    late = time >= 0.25
+    np.testing.assert_allclose(res["road_height_rl"][late], 0.01 * np.sin(2 * np.pi * (time[late] - 0.25)), atol=2e-5)
+
+
+def test_rig_and_bank_experiments(fmu_dir, tmp_path):
+    design = [s for s in default_design() if s.name in ("rig_roll", "test_bank_straight_120_+5%")]
+    design = [ExperimentSpec(**{**s.__dict__, "args": tuple((k, 4.0 if k == "duration" else v) for k, v in s.args)})
+              for s in design]
+    ds = collect(tmp_path, fmu_dir, design, progress=False).dataset
+    rig = ds["rig_roll"]
+    assert np.max(np.abs(rig.column("vx"))) < 0.05                       # standing on the rig
+    assert np.std(rig.column("roll_rate")) > 5 * np.std(rig.column("heave_velocity")) / 1.5   # roll mode excited
+    bank = ds["test_bank_straight_120_+5%"].data
+    on = bank["time"] > 3.0
+    # on a left-high 5 % cross-slope the accelerometer reads about g sin(bank) while the car goes straight
+    assert bank.loc[on, "ay_sensor"].mean() == pytest.approx(9.80665 * np.sin(np.arctan(0.05)), rel=0.15)
+    assert abs(bank.loc[on, "ay"].mean()) < 0.05

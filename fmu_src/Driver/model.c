@@ -126,6 +126,8 @@ static fmi2Status check_parameters(VsInstance *c)
         return vs_error(c, "parameter preview_distance = %g must be > 0 m", R(preview_distance));
     if (R(preview_time) < 0.0)
         return vs_error(c, "parameter preview_time = %g must be >= 0 s", R(preview_time));
+    if (!(R(rig_rear_delay) >= 0.0))
+        return vs_error(c, "parameter rig_rear_delay = %g must be >= 0 s", R(rig_rear_delay));
     if (!(R(max_steering_wheel_angle) > 0.0))
         return vs_error(c, "parameter max_steering_wheel_angle = %g must be > 0 rad",
                         R(max_steering_wheel_angle));
@@ -204,8 +206,13 @@ static void update(VsInstance *c, double t, double h)
         R(path_lateral_error) = 0.0;
     }
 
-    s_front = M.distance;
-    s_rear = M.distance - R(wheelbase);
+    if (B(road_by_time)) {          /* 4-post rig: the road table is played by time */
+        s_front = t;
+        s_rear = t - R(rig_rear_delay);
+    } else {
+        s_front = M.distance;
+        s_rear = M.distance - R(wheelbase);
+    }
     R(distance) = s_front;
     if (r->road.nrows > 0) {
         R(road_height_fl) = table_at(&r->road, RD_HEIGHT_L, s_front, &M.hint_front);
