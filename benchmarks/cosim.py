@@ -211,7 +211,8 @@ def main() -> None:
     parser.add_argument("--step-size", type=float, default=5e-3)
     parser.add_argument("--repeat", type=int, default=5)
     parser.add_argument("--chunk", type=int, default=20,
-                        help="macro steps each loop runs before the next takes its turn")
+                        help="macro steps each loop runs before the next takes its turn (short turns "
+                             "keep the noise of a loaded machine out of the figures)")
     parser.add_argument("--previous", default=PREVIOUS,
                         help="git revision of the previous master to compare with")
     parser.add_argument("--skip-previous", action="store_true",
