@@ -5,7 +5,11 @@ outside its extraction folder (an absolute path, a drive letter, a backslash,
 a ``..`` component), when a member is a symbolic link, when two members share
 a name, or when it unpacks to more than ``max_bytes``.  An FMU is also refused
 when its model description does not pass :func:`fmpy.validation.validate_fmu`,
-is not FMI 2.0 co-simulation, or when it ships no binary for this platform.
+is not FMI 2.0 co-simulation, when it ships no binary for this platform, or
+when that binary is not fit to load here (:mod:`vsensor.cosim.elf_check`: a
+truncated or empty file, segments past its end, another architecture, a
+missing FMI 2.0 co-simulation function), so a damaged FMU is refused with its
+name instead of crashing the process inside the library load.
 :func:`safe_extract` re-checks every member while it writes, so a checked
 archive is the only kind it ever unpacks.
 """
@@ -15,12 +19,16 @@ from __future__ import annotations
 import functools
 import os
 import stat
+import sys
 import zipfile
+import zlib
 from pathlib import Path, PurePosixPath
 
 import fmpy
 from fmpy.model_description import ModelDescription
 from fmpy.validation import validate_fmu
+
+from .elf_check import check_shared_object
 
 #: Largest total size an archive may unpack to (a guard against zip bombs).
 DEFAULT_MAX_BYTES = 2 * 1024**3
@@ -120,6 +128,23 @@ def _check_fmu_cached(path_str: str, _mtime_ns: int, _size: int) -> ModelDescrip
     with _open_zip(path) as zf:
         check_members(path, zf)
         names = set(zf.namelist())
+        _check_crcs(path, zf)
+        md = _check_model_description(path, names)
+        _check_binary(path, zf, binary_member(md), names)
+    return md
+
+
+def _check_crcs(path: Path, zf: zipfile.ZipFile) -> None:
+    """Every member decompresses and matches its checksum (a damaged archive is refused here)."""
+    try:
+        bad = zf.testzip()
+    except (zipfile.BadZipFile, zlib.error, OSError, EOFError, NotImplementedError) as exc:
+        raise UntrustedInputError(f"{path}: refused: the archive is damaged: {exc}") from None
+    if bad is not None:
+        raise UntrustedInputError(f'{path}: refused: the archive is damaged: member "{bad}" fails its checksum')
+
+
+def _check_model_description(path: Path, names: set[str]) -> ModelDescription:
     if "modelDescription.xml" not in names:
         raise UntrustedInputError(f"{path}: refused: no modelDescription.xml")
     problems = validate_fmu(str(path))
@@ -133,12 +158,19 @@ def _check_fmu_cached(path_str: str, _mtime_ns: int, _size: int) -> ModelDescrip
         raise UntrustedInputError(f"{path}: refused: FMI {md.fmiVersion}, only FMI 2.0 is supported")
     if md.coSimulation is None:
         raise UntrustedInputError(f"{path}: refused: the FMU does not support co-simulation")
-    binary = binary_member(md)
+    return md
+
+
+def _check_binary(path: Path, zf: zipfile.ZipFile, binary: str, names: set[str]) -> None:
     if binary not in names:
         shipped = sorted({n.split("/")[1] for n in names
                           if n.startswith("binaries/") and n.count("/") >= 2 and n.split("/")[1]})
         raise UntrustedInputError(
             f"{path}: refused: no binary for this platform ({binary} is missing; "
             f"binaries shipped: {', '.join(shipped) or 'none'})")
-    return md
+    if sys.platform.startswith("linux"):
+        data = zf.read(binary)              # readable: _check_crcs read it
+        problems = check_shared_object(data)
+        if problems:
+            raise UntrustedInputError(f"{path}: refused: {binary} cannot be loaded: {'; '.join(problems)}")
 
