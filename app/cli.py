@@ -1,14 +1,18 @@
 """The `vsensor` command line: build the FMUs, run closed-loop scenarios,
-export a scenario's system to SSP, and the demo."""
+export a scenario's system to SSP, and the demo.  Built FMUs are reused while
+their sources are unchanged."""
 
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
-from vsensor.cosim.build import FMU_NAMES, BuildError, build_all
+from vsensor import __version__
+from vsensor.cosim.build import FMU_NAMES, BuildError, BuildResult, build_or_reuse
 
 YAW_SOURCES = {"sensor": 0, "virtual": 1, "auto": 2}
 SKYHOOK_MODES = {"passive": 0, "accelerometers": 1, "external": 2}
@@ -20,12 +24,36 @@ class UsageError(ValueError):
     """A bad option or file; the message names it."""
 
 
+def _folder(option: str, path: str) -> Path:
+    """An output folder given on the command line (created later); refuse a file in its place."""
+    p = Path(path)
+    if p.exists() and not p.is_dir():
+        raise UsageError(f"{option} {p} is a file, not a folder")
+    return p
+
+
+def _build(out: Path, names: list[str] | None = None, cc: str | None = None,
+           rebuild: bool = False) -> list[BuildResult]:
+    """Build the FMUs into out, reusing those whose sources are unchanged; say which were which."""
+    if rebuild:
+        for name in names or FMU_NAMES:
+            (out / f"{name}.fmu.build.json").unlink(missing_ok=True)
+    done = build_or_reuse(out, names, cc)
+    reused = [r.name for r, again in done if again]
+    built = [r.name for r, again in done if not again]
+    if built:
+        print(f"built {', '.join(built)} into {out}")
+    if reused:
+        print(f"reused {', '.join(reused)} in {out} (sources unchanged)")
+    return [r for r, _ in done]
+
+
 def _cmd_build(args: argparse.Namespace) -> int:
     names = args.fmu or None
     for name in names or []:
         if name not in FMU_NAMES:
             raise UsageError(f"--fmu {name!r} is not one of {', '.join(FMU_NAMES)}")
-    for r in build_all(Path(args.out), names, cc=args.cc):
+    for r in _build(_folder("--out", args.out), names, cc=args.cc, rebuild=args.rebuild):
         print(f"{r.name:<20} {r.guid}  {r.path}")
     return 0
 
@@ -72,16 +100,34 @@ def _setup(args: argparse.Namespace):  # -> VehicleSetup
             raise UsageError(f"--set {item!r}: expected INSTANCE.VARIABLE=VALUE with INSTANCE one of "
                              f"{', '.join(overrides)}")
         overrides[inst][var] = _parse_value(value)
-    if not args.step > 0:
-        raise UsageError(f"--step {args.step}: must be > 0")
     return VehicleSetup(esp_enabled=args.esp == "on", yaw_rate_source=YawRateSource(YAW_SOURCES[args.yaw_source]),
                         skyhook_mode=SkyhookMode(SKYHOOK_MODES[args.skyhook]), step_size=args.step,
                         faults=tuple(_parse_fault(f) for f in args.fault or []),
                         virtual_sensors=args.virtual_sensors, **overrides)
 
 
+#: Numeric options, checked in the user's terms: attribute -> (option, rule, test).
+_RANGES: dict[str, tuple[str, str, Callable[[float], bool]]] = {
+    "speed": ("--speed", "in (0, 250] km/h", lambda v: 0 < v <= 250),
+    "amplitude": ("--amplitude", "> 0 (a multiple of A)", lambda v: v > 0),
+    "A": ("--A", "in (0, 300) deg", lambda v: 0 < v < 300),
+    "duration": ("--duration", "> 0 s", lambda v: v > 0),
+    "friction": ("--friction", "in (0, 1.5]", lambda v: 0 < v <= 1.5),
+    "step": ("--step", "> 0 s", lambda v: v > 0),
+    "seed": ("--seed", ">= 0", lambda v: v >= 0),
+}
+
+
+def _check_ranges(args: argparse.Namespace) -> None:
+    for attr, (option, rule, ok) in _RANGES.items():
+        value = getattr(args, attr, None)
+        if value is not None and not ok(value):          # NaN fails every rule
+            raise UsageError(f"{option} must be {rule} (got {value:g})")
+
+
 def _options(args: argparse.Namespace):  # -> RunOptions
     from vsensor.cosim.catalog import RunOptions
+    _check_ranges(args)
     try:
         return RunOptions(speed_kmh=args.speed, amplitude=args.amplitude, A_deg=args.A,
                           direction=args.direction, road_class=args.road_class.upper(),
@@ -97,7 +143,7 @@ def _fmus(args: argparse.Namespace, out: Path) -> Path:
         if missing:
             raise UsageError(f"--fmus {d}: missing {', '.join(m + '.fmu' for m in missing)}")
         return d
-    build_all(out / "fmus")
+    _build(out / "fmus")
     return out / "fmus"
 
 
@@ -105,13 +151,59 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from vsensor.cosim.catalog import entry
     from vsensor.cosim.run import run_scenario
     entry(args.scenario)              # an unknown name is refused before anything is built
-    out = Path(args.out)
-    setup, options = _setup(args), _options(args)
+    out = _folder("--out", args.out)
+    options, setup = _options(args), _setup(args)
     result = run_scenario(args.scenario, options, setup, _fmus(args, out), out, fmt=args.format,
                           plots=not args.no_plots)
+    for line in headline(args.scenario, result.metrics["result"]):
+        print(line)
     for role, path in result.files.items():
         print(f"{role:<8} {path}")
     return 0
+
+
+#: The figures `vsensor run` prints first, by scenario (others: every scalar of the result).
+HEADLINES = {
+    "sine-with-dwell": ("ratio_1000", "ratio_1750", "lateral_displacement", "spin", "max_heading_change"),
+    "lane-change": ("hit", "max_violation", "completed", "hits"),
+}
+
+
+def _verdict(result: dict) -> bool | None:
+    if "passed" in result:
+        return bool(result["passed"])
+    if "hit" in result and "completed" in result:         # ISO 3888-2: through every gate, no cone
+        return bool(result["completed"]) and not result["hit"]
+    return None
+
+
+def _figure(value: object, unit: str) -> str:
+    if isinstance(value, bool) or value is None:
+        return str(value)
+    if isinstance(value, (int, float)):
+        if unit == "rad":
+            return f"{value:.4g} rad ({math.degrees(value):.1f} deg)"
+        return f"{value:.4g}{' ' + unit if unit not in ('', '1') else ''}"
+    if isinstance(value, dict):
+        return ", ".join(f"{k} {_figure(v, unit)}" for k, v in value.items())
+    return str(value)
+
+
+def headline(scenario: str, result: dict) -> list[str]:
+    """The verdict (where the scenario has one), then its headline figures with units."""
+    verdict = _verdict(result)
+    failing = [k for k, v in result.items() if k.endswith("_ok") and v is False]
+    failing += ["spin"] if result.get("spin") else []
+    why = f" ({', '.join(failing)})" if failing and verdict is False else ""
+    lines = [f"{scenario}: " + ("no pass/fail criterion" if verdict is None else
+                                "PASSED" if verdict else "FAILED" + why)]
+    units = result.get("units", {})
+    keys = HEADLINES.get(scenario) or [k for k, v in result.items() if k not in ("units", "passed")
+                                       and isinstance(v, (bool, int, float, dict))]
+    for key in keys:
+        if key in result:
+            lines.append(f"  {key:<24} {_figure(result[key], units.get(key, ''))}")
+    return lines
 
 
 def _cmd_export_ssp(args: argparse.Namespace) -> int:
@@ -120,6 +212,8 @@ def _cmd_export_ssp(args: argparse.Namespace) -> int:
     from vsensor.cosim.ssp import save_ssp
     entry(args.scenario)              # an unknown name is refused before anything is built
     target = Path(args.out)
+    if target.is_dir():
+        raise UsageError(f"--out {target} is a folder, not a .ssp file")
     if target.suffix != ".ssp":
         raise UsageError(f"--out {target}: the file name must end in .ssp")
     with tempfile.TemporaryDirectory(prefix="vsensor-export-") as tmp:   # the .ssp carries everything
@@ -131,59 +225,80 @@ def _cmd_export_ssp(args: argparse.Namespace) -> int:
 
 def _cmd_demo(args: argparse.Namespace) -> int:
     from vsensor.demo import run_demo
-    run_demo(Path(args.out))
+    run_demo(_folder("--out", args.out))
     return 0
 
 
 def _scenario_options(p: argparse.ArgumentParser) -> None:
     from vsensor.cosim.catalog import CATALOG
-    p.add_argument("scenario", help="one of: " + ", ".join(CATALOG))
-    p.add_argument("--speed", type=float, help="speed in km/h (default: the scenario's)")
-    p.add_argument("--amplitude", type=float, default=6.5, help="sine with dwell: amplitude as a multiple of A")
+    p.add_argument("scenario", metavar="SCENARIO", help="one of: " + ", ".join(CATALOG))
+    p.add_argument("--speed", type=float, help="speed in km/h, in (0, 250] (default: the scenario's)")
+    p.add_argument("--amplitude", type=float, default=6.5,
+                   help="sine with dwell: steering amplitude as a multiple of A (default: %(default)s)")
     p.add_argument("--A", type=float, help="characteristic amplitude A in deg (default: found by "
                    "slowly increasing steer on the same setup)")
-    p.add_argument("--direction", type=int, choices=(-1, 1), default=1, help="+1 left first, -1 right")
-    p.add_argument("--road-class", default="C", help="ISO 8608 road class A..H (ride)")
-    p.add_argument("--duration", type=float, help="run length in s where the scenario has one")
-    p.add_argument("--seed", type=int, default=0, help="random road seed")
-    p.add_argument("--friction", type=float, default=1.0, help="road friction coefficient")
-    p.add_argument("--esp", choices=("on", "off"), default="on")
-    p.add_argument("--yaw-source", choices=tuple(YAW_SOURCES), default="sensor")
-    p.add_argument("--skyhook", choices=tuple(SKYHOOK_MODES), default="passive")
+    p.add_argument("--direction", type=int, choices=(-1, 1), default=1,
+                   help="steer first to the left (1) or to the right (-1); one of %(choices)s (default: %(default)s)")
+    p.add_argument("--road-class", default="C", metavar="CLASS",
+                   help="ISO 8608 road class for ride, one of A, B, C, D, E, F, G, H (default: %(default)s)")
+    p.add_argument("--duration", type=float, help="run length in s, > 0, for straight, circle and ride "
+                   "(default: the scenario's)")
+    p.add_argument("--seed", type=int, default=0, help="random road seed, >= 0 (default: %(default)s)")
+    p.add_argument("--friction", type=float, default=1.0,
+                   help="road friction coefficient, in (0, 1.5] (default: %(default)s)")
+    p.add_argument("--esp", choices=("on", "off"), default="on",
+                   help="the ESP controller acting on the brakes: %(choices)s (default: %(default)s)")
+    p.add_argument("--yaw-source", choices=tuple(YAW_SOURCES), default="sensor",
+                   help="the ESP's yaw rate: the physical sensor, the virtual sensor, or auto (the sensor "
+                        "until its monitor latches limp-home, then the virtual one); one of %(choices)s "
+                        "(default: %(default)s)")
+    p.add_argument("--skyhook", choices=tuple(SKYHOOK_MODES), default="passive",
+                   help="dampers: passive, skyhook on its five accelerometers, or skyhook on external modal "
+                        "velocities; one of %(choices)s (default: %(default)s)")
     p.add_argument("--virtual-sensors", choices=("none", "truth"), default="none",
                    help="what feeds esp.yaw_rate_virtual and the skyhook's external modal velocities: "
                         "nothing, or the plant's truth (an ideal virtual sensor); --yaw-source virtual/auto "
-                        "and --skyhook external need one")
-    p.add_argument("--step", type=float, default=0.005, help="communication step in s")
+                        "and --skyhook external need one; one of %(choices)s (default: %(default)s)")
+    p.add_argument("--step", type=float, default=0.005,
+                   help="communication step in s, > 0 (default: %(default)s)")
     p.add_argument("--fault", action="append", metavar="TARGET:TYPE[:START[:DURATION[:MAGNITUDE]]]",
                    help=f"insert a FaultInjector before TARGET (e.g. esp.yaw_rate_sensor); TYPE one of "
                         f"{', '.join(FAULT_TYPES)}; repeatable")
     p.add_argument("--set", action="append", metavar="INSTANCE.VARIABLE=VALUE",
                    help="a start value / parameter of plant, driver, esp or skyhook; repeatable")
-    p.add_argument("--fmus", help="folder with the built FMUs (default: build them into OUT)")
+    p.add_argument("--fmus", metavar="FOLDER",
+                   help="folder with the built FMUs (default: build them into OUT/fmus, reusing those "
+                        "whose sources are unchanged)")
 
 
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="vsensor", description=__doc__)
-    sub = p.add_subparsers(dest="command", required=True)
+    p.add_argument("--version", action="version", version=f"vsensor {__version__}",
+                   help="print the version and exit")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                           help="one of: build, run, export-ssp, demo")
     b = sub.add_parser("build", help="build the FMUs (FMI 2.0 co-simulation, binary + sources)")
-    b.add_argument("--out", required=True, help="folder the .fmu files are written to")
+    b.add_argument("--out", required=True, metavar="FOLDER", help="folder the .fmu files are written to")
     b.add_argument("--fmu", action="append", metavar="NAME",
                    help=f"build only this FMU (repeatable; one of {', '.join(FMU_NAMES)})")
     b.add_argument("--cc", help="C compiler (default: $CC or cc)")
+    b.add_argument("--rebuild", action="store_true",
+                   help="build even the FMUs whose sources are unchanged since they were built")
     b.set_defaults(func=_cmd_build)
     r = sub.add_parser("run", help="run a scenario in the closed vehicle loop")
     _scenario_options(r)
-    r.add_argument("--out", required=True, help="output folder: results, metrics.json, plots")
-    r.add_argument("--format", choices=("parquet", "csv"), default="parquet")
-    r.add_argument("--no-plots", action="store_true")
+    r.add_argument("--out", required=True, metavar="FOLDER",
+                   help="output folder: results, units.json, metrics.json, the plot (and error.txt on failure)")
+    r.add_argument("--format", choices=("parquet", "csv"), default="parquet",
+                   help="results table format, one of %(choices)s (default: %(default)s)")
+    r.add_argument("--no-plots", action="store_true", help="write no plot")
     r.set_defaults(func=_cmd_run)
     e = sub.add_parser("export-ssp", help="export a scenario's system as an SSP 1.0 archive")
     _scenario_options(e)
-    e.add_argument("--out", required=True, help="the .ssp file to write")
+    e.add_argument("--out", required=True, metavar="FILE.ssp", help="the .ssp file to write")
     e.set_defaults(func=_cmd_export_ssp)
     d = sub.add_parser("demo", help="the main job on the built-in defaults")
-    d.add_argument("--out", default="out", help="output folder (default: out)")
+    d.add_argument("--out", default="out", metavar="FOLDER", help="output folder (default: %(default)s)")
     d.set_defaults(func=_cmd_demo)
     from vsensor.identify_cli import add_commands
     add_commands(sub)

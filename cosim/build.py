@@ -4,13 +4,15 @@ let any other platform compile its own (a source FMU)."""
 
 from __future__ import annotations
 
+import hashlib
+import json
 import os
 import shutil
 import subprocess
 import tempfile
 import zipfile
 from dataclasses import dataclass
-from importlib import resources
+from importlib import metadata, resources
 from pathlib import Path
 
 import fmpy
@@ -133,3 +135,59 @@ def build_all(out_dir: str | os.PathLike[str], names: list[str] | None = None,
 def read_guid(fmu: Path) -> str:
     return fmpy.read_model_description(str(fmu)).guid
 
+
+
+# -- reuse: an FMU is rebuilt only when what it is built from changed -----------------------------
+
+def _compiler_identity(cc: str | None) -> str:
+    compiler = cc or os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc") or ""
+    try:
+        version = subprocess.run([compiler, "--version"], capture_output=True, text=True, timeout=30).stdout
+    except (OSError, subprocess.SubprocessError):
+        version = ""
+    return f"{compiler}\n{version}"
+
+
+def build_inputs_hash(name: str, cc: str | None = None) -> str:
+    """SHA-256 of everything the FMU is built from: its model code, the common code, its source
+    model description, the generator and build code, the FMI headers' fmpy and the compiler."""
+    from . import model_description
+    h = hashlib.sha256()
+    files = [p for d in (fmu_source_dir() / "common", fmu_source_dir() / name) for p in sorted(d.rglob("*"))
+             if p.is_file() and "__pycache__" not in p.parts]
+    files += [model_description.source_dir() / f"{name}.xml", Path(__file__), Path(model_description.__file__)]
+    for p in files:
+        h.update(f"{p.parent.name}/{p.name}\0".encode())
+        h.update(p.read_bytes() if p.is_file() else b"<missing>")
+    try:
+        package = metadata.version("vsensor")
+    except metadata.PackageNotFoundError:
+        package = "unknown"
+    h.update(f"vsensor {package}\0fmpy {fmpy.__version__}\0{_compiler_identity(cc)}".encode())
+    return h.hexdigest()
+
+
+def _file_hash(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def build_or_reuse(out_dir: str | os.PathLike[str], names: list[str] | None = None,
+                   cc: str | None = None) -> list[tuple[BuildResult, bool]]:
+    """Like build_all, but an FMU already in out_dir is reused (True beside it) when the hash of
+    its inputs recorded in <name>.fmu.build.json matches and the FMU is the one recorded."""
+    out_dir = Path(out_dir)
+    done = []
+    for name in names or available_models():
+        target, record = out_dir / f"{name}.fmu", out_dir / f"{name}.fmu.build.json"
+        inputs = build_inputs_hash(name, cc)
+        try:
+            recorded = json.loads(record.read_text())
+            reuse = recorded == {"inputs": inputs, "fmu": _file_hash(target)}
+        except (OSError, ValueError):
+            reuse = False
+        if not reuse:
+            record.unlink(missing_ok=True)
+            build_fmu(name, out_dir, cc)
+            record.write_text(json.dumps({"inputs": inputs, "fmu": _file_hash(target)}, indent=1))
+        done.append((BuildResult(name, target, read_guid(target)), reuse))
+    return done

@@ -1,7 +1,9 @@
 """One named scenario in the closed vehicle loop: build the System, simulate
 it, evaluate the metrics and write results (Parquet or CSV, with units),
 metrics (JSON) and plots (PNG) to a folder.  A run that fails keeps what it
-produced: the rows computed so far and the error go to the folder too."""
+produced: the rows computed so far and the error go to the folder too, and
+error.txt says which files are there and that they are incomplete.  A run
+replaces the outputs of an earlier run in the same folder."""
 
 from __future__ import annotations
 
@@ -50,25 +52,41 @@ def _json_safe(value: Any) -> Any:
     return value
 
 
+def _replace_atomically(target: Path, write: Any) -> Path:
+    """write(tmp) then rename onto target: an interrupted write leaves no half-written file."""
+    partial = target.with_name(f".{target.name}.part")
+    try:
+        write(partial)
+        partial.replace(target)
+    finally:
+        partial.unlink(missing_ok=True)
+    return target
+
+
 def write_results(df: pd.DataFrame, out: Path, fmt: Format) -> dict[str, Path]:
     """The results table and its units (units.json beside it; Parquet also keeps them in attrs)."""
-    files = {}
     if fmt == "parquet":
-        files["results"] = out / "results.parquet"
-        df.to_parquet(files["results"], index=False)
+        results = _replace_atomically(out / "results.parquet", lambda p: df.to_parquet(p, index=False))
     elif fmt == "csv":
-        files["results"] = out / "results.csv"
-        df.to_csv(files["results"], index=False)
+        results = _replace_atomically(out / "results.csv", lambda p: df.to_csv(p, index=False))
     else:
         raise ValueError(f"format {fmt!r} is not parquet or csv")
-    files["units"] = out / "units.json"
-    files["units"].write_text(json.dumps(df.attrs.get("units", {}), indent=1))
-    return files
+    units = json.dumps(df.attrs.get("units", {}), indent=1)
+    return {"results": results, "units": _replace_atomically(out / "units.json", lambda p: p.write_text(units))}
 
 
 class RunError(RuntimeError):
     """A run failed after it started; the message says in which stage, and the
     output folder keeps what was produced (error.txt says what happened)."""
+
+
+class RunRefused(ValueError):
+    """A run was refused before its first step (an unusable FMU, parameter or
+    connection); error.txt in the output folder says why."""
+
+
+#: What a run writes into its folder besides the plot (removed when a new run starts there).
+RUN_OUTPUTS = ("error.txt", "results.parquet", "results.csv", "units.json", "metrics.json")
 
 
 def characteristic_amplitude(setup: VehicleSetup, options: RunOptions, fmu_dir: Path, work: Path) -> float:
@@ -85,10 +103,48 @@ def characteristic_amplitude(setup: VehicleSetup, options: RunOptions, fmu_dir: 
     return fmvss126.characteristic_amplitude(logs).A
 
 
-def _fail(out: Path, files: dict[str, Path], message: str) -> RunError:
+def _contents(out: Path, files: dict[str, Path], rows: pd.DataFrame | None) -> str:
+    """What a failed run leaves in its folder, in words."""
+    held = []
+    if "results" in files:
+        if rows is not None:
+            held.append(f"{files['results'].name}: the {len(rows)} rows computed, up to "
+                        f"t = {rows['time'].iloc[-1]:.3f} s: not a complete run")
+        else:
+            held.append(f"{files['results'].name}: the results of the complete simulation")
+        held.append(f"{files['units'].name}: the units of those columns")
+    if "metrics" in files:
+        held.append(f"{files['metrics'].name}: the metrics of the complete run")
+    tables = out / "tables"
+    if tables.is_dir() and any(tables.iterdir()):
+        held.append("tables/: the Driver's input tables for this scenario")
+    head = ("The run did not complete." if "results" in files
+            else "The run stopped before writing any results.")
+    return head + "".join(f"\n- {h}" for h in held)
+
+
+def _write_error(out: Path, files: dict[str, Path], message: str, rows: pd.DataFrame | None) -> None:
     files["error"] = out / "error.txt"
-    files["error"].write_text(message + "\n")
-    return RunError(f"{message} (what the run produced is in {out})")
+    files["error"].write_text(f"{message}\n\n{_contents(out, files, rows)}\n")
+
+
+def _fail(out: Path, files: dict[str, Path], message: str, rows: pd.DataFrame | None = None) -> RunError:
+    _write_error(out, files, message, rows)
+    return RunError(f"{message} (what the run produced is in {out}; error.txt lists it)")
+
+
+def _refuse(out: Path, files: dict[str, Path], message: str) -> RunRefused:
+    _write_error(out, files, message, None)
+    return RunRefused(f"{message} (the run was refused before its first step; see {files['error']})")
+
+
+def prepare_folder(out: Path, name: str) -> None:
+    """Create the run folder, refusing a file in its place, and remove an earlier run's outputs."""
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"{out} is a file, not a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    for f in (*RUN_OUTPUTS, f"{name}.png"):
+        (out / f).unlink(missing_ok=True)
 
 
 def run_scenario(name: str, options: RunOptions, setup: VehicleSetup, fmu_dir: Path, out: Path,
@@ -97,9 +153,10 @@ def run_scenario(name: str, options: RunOptions, setup: VehicleSetup, fmu_dir: P
 
     Raises RunError when a stage fails after the run started (finding A, the
     simulation, the evaluation or the plot), after writing error.txt and the
-    rows computed so far."""
+    rows computed so far; RunRefused (a ValueError) when the scenario, the
+    system or an FMU is refused before the first step, after writing error.txt."""
     spec = entry(name)
-    out.mkdir(parents=True, exist_ok=True)
+    prepare_folder(out, name)
     work = out / "tables"
     files: dict[str, Path] = {}
 
@@ -112,13 +169,17 @@ def run_scenario(name: str, options: RunOptions, setup: VehicleSetup, fmu_dir: P
         scenario = spec.build(options, A)
     except RunError as exc:
         raise _fail(out, files, str(exc)) from exc
-    system = vehicle_system(scenario, fmu_dir, work, setup)
+    except ValueError as exc:
+        raise _refuse(out, files, f"the {name} scenario cannot be built: {exc}") from exc
     try:
-        df = simulate(system, progress=None)
+        df = simulate(vehicle_system(scenario, fmu_dir, work, setup), progress=None)
     except FMUError as exc:
-        if exc.results is not None and len(exc.results):
-            files.update(write_results(exc.results, out, fmt))
-        raise _fail(out, files, f"the simulation failed: {exc}") from exc
+        rows = exc.results if exc.results is not None and len(exc.results) else None
+        if rows is not None:
+            files.update(write_results(rows, out, fmt))
+        raise _fail(out, files, f"the simulation failed: {exc}", rows) from exc
+    except ValueError as exc:      # the system or one of its FMUs refused before the first step
+        raise _refuse(out, files, str(exc)) from exc
     files.update(write_results(df, out, fmt))
     metrics: dict[str, Any] = {
         "scenario": scenario.name, "description": scenario.description, "metadata": dict(scenario.metadata),

@@ -48,7 +48,56 @@ def test_a_failed_run_keeps_its_rows(fmu_dir, fmu_path, tmp_path, capsys):
                  "--set", "plant.mass=-5"]) == 1
     err = capsys.readouterr().err
     assert "plant" in err and "mass" in err
-    assert (out / "error.txt").is_file()
+    error = (out / "error.txt").read_text()
+    assert "mass" in error and "stopped before writing any results" in error
+    assert not (out / "results.parquet").exists()
+
+
+def test_run_prints_the_verdict_first_then_the_headline(fmu_dir, fmu_path, tmp_path, capsys):
+    fmu_path("VehiclePlant")
+    assert main(["run", "sine-with-dwell", "--A", "22.7", "--esp", "off", "--fmus", str(fmu_dir),
+                 "--out", str(tmp_path), "--no-plots"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    metrics = json.loads((tmp_path / "metrics.json").read_text())["result"]
+    assert metrics["passed"] is False and metrics["spin"] is True       # no ESP at 6.5 A: it spins
+    assert lines[0].startswith("sine-with-dwell: FAILED (") and "spin" in lines[0]
+    figures = dict(line.split(None, 1) for line in lines[1:6])
+    assert figures["ratio_1750"].split()[0] == f"{metrics['ratio_1750']:.4g}"
+    assert figures["lateral_displacement"] == f"{metrics['lateral_displacement']:.4g} m"
+    assert figures["spin"] == "True"
+
+
+def test_run_reuses_fmus_whose_sources_are_unchanged(fmu_path, tmp_path, capsys):
+    """The first run builds into OUT/fmus; the second reuses them; an FMU that changed on disk,
+    or whose recorded sources differ, is built again."""
+    fmu_path("VehiclePlant")
+    out = tmp_path / "run"
+    argv = ["run", "straight", "--duration", "0.5", "--out", str(out), "--no-plots"]
+    assert main(argv) == 0
+    assert capsys.readouterr().out.startswith("built VehiclePlant, Driver, EspController, SkyhookController")
+    stamps = {f.name: f.stat().st_mtime_ns for f in (out / "fmus").glob("*.fmu")}
+    assert main(argv) == 0
+    assert capsys.readouterr().out.startswith("reused VehiclePlant, Driver, EspController, SkyhookController")
+    assert stamps == {f.name: f.stat().st_mtime_ns for f in (out / "fmus").glob("*.fmu")}
+    (out / "fmus" / "Driver.fmu").write_bytes(b"damaged")                     # the FMU changed
+    record = out / "fmus" / "EspController.fmu.build.json"                    # its sources changed
+    record.write_text(record.read_text().replace('"inputs": "', '"inputs": "0'))
+    assert main(argv) == 0
+    first = capsys.readouterr().out.splitlines()[0]
+    assert first == f"built Driver, EspController into {out / 'fmus'}"
+
+
+def test_a_refused_run_writes_error_txt_and_no_stale_outputs(fmu_dir, fmu_path, tmp_path, capsys):
+    """A good run, then a refused one in the same folder: error.txt says why, and the earlier
+    run's tables are gone instead of standing beside it; a good run again removes error.txt."""
+    fmu_path("VehiclePlant")
+    argv = ["run", "straight", "--duration", "0.5", "--fmus", str(fmu_dir), "--out", str(tmp_path), "--no-plots"]
+    assert main(argv) == 0 and (tmp_path / "results.parquet").is_file()
+    assert main([*argv, "--set", "plant.masss=1"]) == 2
+    assert "masss" in capsys.readouterr().err
+    assert "masss" in (tmp_path / "error.txt").read_text()
+    assert not (tmp_path / "results.parquet").exists() and not (tmp_path / "metrics.json").exists()
+    assert main(argv) == 0 and not (tmp_path / "error.txt").exists()
 
 
 def test_export_ssp(fmu_dir, fmu_path, tmp_path):
@@ -62,7 +111,17 @@ def test_export_ssp(fmu_dir, fmu_path, tmp_path):
 
 @pytest.mark.parametrize("argv,needle", [
     (["run", "nonsense", "--out", "X"], "scenario 'nonsense'"),
-    (["run", "straight", "--out", "X", "--speed", "-3"], "speed = -3"),
+    (["run", "straight", "--out", "X", "--speed", "-3"], "--speed must be in (0, 250] km/h (got -3)"),
+    (["run", "straight", "--out", "X", "--duration", "-5"], "--duration must be > 0 s (got -5)"),
+    (["run", "straight", "--out", "X", "--duration", "nan"], "--duration must be > 0 s (got nan)"),
+    (["run", "straight", "--out", "X", "--step", "0"], "--step must be > 0 s (got 0)"),
+    (["run", "straight", "--out", "X", "--friction", "2"], "--friction must be in (0, 1.5] (got 2)"),
+    (["run", "straight", "--out", "X", "--A", "0"], "--A must be in (0, 300) deg (got 0)"),
+    (["run", "straight", "--out", "X", "--seed", "-1"], "--seed must be >= 0 (got -1)"),
+    (["run", "straight", "--out", "AFILE"], "--out AFILE is a file, not a folder"),
+    (["demo", "--out", "AFILE"], "--out AFILE is a file, not a folder"),
+    (["build", "--out", "AFILE"], "--out AFILE is a file, not a folder"),
+    (["export-ssp", "straight", "--out", "."], "--out . is a folder, not a .ssp file"),
     (["run", "straight", "--out", "X", "--fault", "esp.yaw_rate_sensor:melted"], "type 'melted'"),
     (["run", "straight", "--out", "X", "--fault", "esp.yaw_rate_sensor:offset:abc"], "must be numbers"),
     (["run", "straight", "--out", "X", "--set", "plant.mass"], "--set 'plant.mass'"),
@@ -75,9 +134,35 @@ def test_export_ssp(fmu_dir, fmu_path, tmp_path):
 ])
 def test_bad_options_are_named(argv, needle, tmp_path, capsys, monkeypatch, fmu_dir):
     monkeypatch.chdir(tmp_path)
+    (tmp_path / "AFILE").write_text("not a folder")
     argv = [str(fmu_dir) if a == "FMUS" else a for a in argv]
     assert main(argv) == 2
     assert needle in capsys.readouterr().err
+    assert not (tmp_path / "X").exists()          # refused before anything was written
+
+
+def test_version(capsys):
+    from vsensor import __version__
+    with pytest.raises(SystemExit) as done:
+        main(["--version"])
+    assert done.value.code == 0 and capsys.readouterr().out.strip() == f"vsensor {__version__}"
+    from importlib.metadata import version
+    assert version("vsensor") == __version__       # one version: the package's
+
+
+def test_every_option_has_help_naming_its_choices():
+    import argparse
+    from vsensor.cli import build_parser
+    parser = build_parser()
+    sub = next(a for a in parser._actions if isinstance(a, argparse._SubParsersAction))
+    for name, p in [("vsensor", parser), *sub.choices.items()]:
+        for action in p._actions:
+            if isinstance(action, (argparse._HelpAction, argparse._SubParsersAction)):
+                continue
+            text = action.help and p._get_formatter()._expand_help(action)
+            assert text, f"{name} {action.option_strings or action.dest} has no help"
+            for choice in action.choices or ():
+                assert str(choice) in text, f"{name} {action.option_strings}: {choice} missing in {text!r}"
 
 
 def test_unknown_variable_in_set_is_named(fmu_dir, fmu_path, tmp_path, capsys):
@@ -105,7 +190,9 @@ def test_a_run_failing_midway_keeps_the_rows_it_computed(fmu_dir, fmu_path, tmp_
     assert "plant" in err and "fmi2DoStep" in err and "rolling over" in err
     df = pd.read_parquet(out / "results.parquet")
     assert 1.0 < df["time"].iloc[-1] < 3.0 and (df["time"].diff().dropna() > 0).all()
-    assert "rolling over" in (out / "error.txt").read_text()
+    error = (out / "error.txt").read_text()
+    assert "rolling over" in error
+    assert f"the {len(df)} rows computed, up to t = {df['time'].iloc[-1]:.3f} s: not a complete run" in error
 
 
 @pytest.mark.parametrize("argv,needle", [
