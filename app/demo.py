@@ -1,4 +1,5 @@
-"""The main job on the built-in defaults: build every FMU, then verify the
+"""The main job on the built-in defaults: build every FMU (reusing those whose
+sources are unchanged since an earlier demo), then verify the
 vehicle loop with its physical sensors: the FMVSS 126 sine with dwell at
 6.5 A with the ESP off and on, and a class C road at 80 km/h with passive
 dampers and with the skyhook on its five accelerometers.  Everything goes to
@@ -11,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from vsensor.cosim.build import build_all
+from vsensor.cosim.build import build_or_reuse
 from vsensor.cosim.catalog import DEG, RunOptions
 from vsensor.cosim.run import RunResult, characteristic_amplitude, run_scenario
 from vsensor.cosim.vehicle import SkyhookMode, VehicleSetup
@@ -23,9 +24,8 @@ def _mean_aw(r: RunResult) -> float:
 
 def run_demo(out: Path) -> Path:
     out.mkdir(parents=True, exist_ok=True)
-    built = build_all(out / "fmus")
-    for b in built:
-        print(f"built {b.name:<20} {b.guid}  {b.path}")
+    for b, reused in build_or_reuse(out / "fmus"):
+        print(f"{'reused' if reused else 'built'} {b.name:<20} {b.guid}  {b.path}")
     fmus = out / "fmus"
     A = characteristic_amplitude(VehicleSetup(), RunOptions(), fmus, out / "sis")
     print(f"characteristic amplitude A = {A / DEG:.1f} deg")
