@@ -275,8 +275,7 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="vsensor", description=__doc__)
     p.add_argument("--version", action="version", version=f"vsensor {__version__}",
                    help="print the version and exit")
-    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND",
-                           help="one of: build, run, export-ssp, demo")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
     b = sub.add_parser("build", help="build the FMUs (FMI 2.0 co-simulation, binary + sources)")
     b.add_argument("--out", required=True, metavar="FOLDER", help="folder the .fmu files are written to")
     b.add_argument("--fmu", action="append", metavar="NAME",
@@ -302,6 +301,7 @@ def build_parser() -> argparse.ArgumentParser:
     d.set_defaults(func=_cmd_demo)
     from vsensor.identify_cli import add_commands
     add_commands(sub)
+    sub.help = "one of: " + ", ".join(sub.choices)
     return p
 
 
