@@ -174,3 +174,18 @@ def _check_binary(path: Path, zf: zipfile.ZipFile, binary: str, names: set[str])
         if problems:
             raise UntrustedInputError(f"{path}: refused: {binary} cannot be loaded: {'; '.join(problems)}")
 
+
+
+def check_extracted_binary(fmu: str | os.PathLike[str], unzipdir: str | os.PathLike[str],
+                           model_identifier: str) -> None:
+    """Check the unpacked shared object right before it is loaded (the archive may have been
+    checked earlier, or not at all when the model description came from elsewhere)."""
+    if not sys.platform.startswith("linux"):
+        return
+    rel = f"binaries/{fmpy.platform}/{model_identifier}{fmpy.sharedLibraryExtension}"
+    so = Path(unzipdir) / rel
+    if not so.is_file():
+        raise UntrustedInputError(f"{fmu}: refused: no binary for this platform ({rel} is missing)")
+    problems = check_shared_object(so.read_bytes())
+    if problems:
+        raise UntrustedInputError(f"{fmu}: refused: {rel} cannot be loaded: {'; '.join(problems)}")

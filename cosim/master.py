@@ -72,7 +72,7 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2CallbackFunctions, fmi2CallbackLoggerTYPE)
 from tqdm import tqdm
 
-from .fmu_check import safe_extract
+from .fmu_check import check_extracted_binary, safe_extract
 from .plan import InstancePlan, Plan, SetCall, StartValues, make_plan
 from .results import Block, make_frame
 from .schedule import Coupling, check_coupling
@@ -256,6 +256,7 @@ class _Run:
     # -- set-up ---------------------------------------------------------------------------
     def _load(self, ip: InstancePlan) -> _Instance:
         unzipdir = safe_extract(ip.fmu, self.workdir / ip.name)
+        check_extracted_binary(ip.fmu, unzipdir, ip.model_identifier)
         slave = FMU2Slave(guid=ip.guid, unzipDirectory=str(unzipdir),
                           modelIdentifier=ip.model_identifier, instanceName=ip.name)
         inst = _Instance(ip.name, slave, ctypes.c_void_p(), {n: _raw(slave, n) for n in _FUNCTIONS})

@@ -173,3 +173,37 @@ def test_a_damaged_archive_member_is_refused(injector, tmp_path):
     bad.write_bytes(bytes(data))
     with pytest.raises(UntrustedInputError, match="damaged"):
         check_fmu(bad)
+
+
+def test_the_binary_is_checked_again_when_it_is_loaded(injector, tmp_path):
+    """The FMU replaced by a damaged one after its check, keeping size and time stamp (so the
+    cached check still holds): the master checks the unpacked binary before loading it."""
+    good = tmp_path / "FaultInjector.fmu"
+    shutil.copy2(injector, good)
+    bad = rewrite_binary(injector, tmp_path / "bad" / "FaultInjector.fmu", lambda d: d[: len(d) // 2])
+    pad = good.stat().st_size - bad.stat().st_size
+    assert 0 < pad < 65000
+    with zipfile.ZipFile(bad, "a") as zf:
+        zf.comment = b"x" * pad
+    assert bad.stat().st_size == good.stat().st_size
+    script = textwrap.dedent(f"""
+        import os, shutil
+        from vsensor.cosim.fmu_check import UntrustedInputError
+        from vsensor.cosim.master import simulate
+        from vsensor.cosim.system import System, resolve
+        s = System(step_size=0.01, stop_time=0.1)
+        s.add("fault", {str(good)!r})
+        resolve(s)                                       # checked (and the check cached)
+        stamp = os.stat({str(good)!r}).st_mtime_ns
+        shutil.copyfile({str(bad)!r}, {str(good)!r})
+        os.utime({str(good)!r}, ns=(stamp, stamp))
+        try:
+            simulate(s, progress=None)
+        except UntrustedInputError as exc:
+            assert "FaultInjector.so cannot be loaded" in str(exc), str(exc)
+            print("refused")
+    """)
+    proc = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=tmp_path,
+                          timeout=300)
+    assert proc.returncode == 0, f"return code {proc.returncode}:\n{proc.stderr[-3000:]}"
+    assert proc.stdout.split() == ["refused"]
