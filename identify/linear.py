@@ -1,0 +1,109 @@
+"""The linear direct virtual sensor: ``zhat_t = theta^T w_t + b`` on the standardised lagged
+regressor (:mod:`.frontend`), fitted by ridge regression (:mod:`.ridge`) with the regularisation
+chosen on the validation experiments.
+
+Structure (``type`` ``"linear"``): the front end (``inputs``, ``columns``, ``features``, ``lags``,
+``normalisation``), ``outputs`` (port names), ``coefficients`` (one list of ``width`` numbers per
+output, on the standardised regressor), ``intercept`` (one per output) and ``alpha``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from . import ridge
+from .dataset import Dataset, Experiment
+from .features import FeatureError, FeatureSet, raw_features, yaw_features
+from .frontend import Frontend, floats
+from .regressors import target
+from .signals import SensorKind
+from .structures import register
+
+
+def feature_set(kind: SensorKind, features: str | FeatureSet) -> FeatureSet:
+    """``"raw"`` (the ports), ``"yaw"`` (ports and turn kinematics) or a given :class:`FeatureSet`."""
+    if isinstance(features, FeatureSet):
+        return features
+    if features == "raw":
+        return raw_features(kind)
+    if features == "yaw":
+        return yaw_features(kind)
+    raise ValueError(f"features = {features!r}: 'raw', 'yaw' or a FeatureSet")
+
+
+def fit_split(dataset: Dataset) -> tuple[Dataset, Dataset | None]:
+    """Training experiments (the ``train`` split, or all when none is labelled so) and validation ones."""
+    train = dataset.split("train")
+    val = dataset.split("validation")
+    return (train if len(train) else dataset), (val if len(val) else None)
+
+
+def moments(front: Frontend, dataset: Dataset, kind: SensorKind) -> ridge.Moments:
+    return ridge.Moments.total((front.raw(e), target(e, kind)) for e in dataset)
+
+
+def check_outputs(d: Mapping[str, Any], where: str) -> tuple[str, ...]:
+    out = d.get("outputs")
+    if not isinstance(out, list) or not out or not all(isinstance(o, str) for o in out):
+        raise FeatureError(f"{where}.outputs: must be a non-empty list of port names")
+    return tuple(out)
+
+
+@register("linear")
+class LinearDVS:
+    """Linear DVS; ``nu``/``ny`` lags of the u/y features, ``alphas`` the ridge grid."""
+
+    def __init__(self, nu: int = 10, ny: int = 10, features: str | FeatureSet = "raw",
+                 alphas: Sequence[float] = ridge.ALPHAS) -> None:
+        self.nu = nu
+        self.ny = ny
+        self.features = features
+        self.alphas = tuple(alphas)
+
+    def fit(self, dataset: Dataset, kind: SensorKind) -> LinearDVS:
+        front = Frontend.for_kind(kind, feature_set(kind, self.features), self.nu, self.ny)
+        train, val = fit_split(dataset)
+        r = ridge.fit(moments(front, train, kind), moments(front, val, kind) if val else None, self.alphas)
+        self.frontend_ = front.with_normalisation(r.mean, r.scale)
+        self.coef_ = r.coef.T.copy()          # (nz, p)
+        self.intercept_ = np.asarray(r.intercept, float)
+        self.alpha_ = r.alpha
+        self.validation_rms_ = r.validation_rms
+        self.outputs_ = tuple(p.name for p in kind.z)
+        return self
+
+    def predict(self, experiment: Experiment | pd.DataFrame) -> np.ndarray:
+        return self.frontend_.matrix(experiment) @ self.coef_.T + self.intercept_
+
+    def feature_matrix(self, experiment: Experiment | pd.DataFrame) -> np.ndarray:
+        return self.frontend_.feature_matrix(experiment)
+
+    @property
+    def n_parameters(self) -> int:
+        return int(self.coef_.size + self.intercept_.size)
+
+    def to_structure(self) -> dict[str, Any]:
+        return {"type": "linear", "outputs": list(self.outputs_), **self.frontend_.to_dict(),
+                "coefficients": self.coef_.tolist(), "intercept": self.intercept_.tolist(),
+                "alpha": [float(a) for a in self.alpha_]}
+
+    @classmethod
+    def from_structure(cls, d: Mapping[str, Any]) -> LinearDVS:
+        where = "structure"
+        front = Frontend.from_dict(d, where)
+        outputs = check_outputs(d, where)
+        coef = d.get("coefficients")
+        if not isinstance(coef, list) or len(coef) != len(outputs):
+            raise FeatureError(f"{where}.coefficients: one list per output ({len(outputs)})")
+        est = cls(features=front.features)
+        est.frontend_ = front
+        est.coef_ = np.vstack([floats(c, front.width, f"{where}.coefficients[{i}]") for i, c in enumerate(coef)])
+        est.intercept_ = floats(d.get("intercept"), len(outputs), f"{where}.intercept")
+        est.alpha_ = floats(d.get("alpha", [0.0] * len(outputs)), len(outputs), f"{where}.alpha")
+        est.validation_rms_ = np.full(len(outputs), np.nan)
+        est.outputs_ = outputs
+        return est

@@ -1,0 +1,216 @@
+"""Identification of an observer spec: fit every candidate structure on the training experiments,
+score it on the validation experiments (never the test ones), keep the best, and describe it.
+
+``identify(kind, dataset)`` returns the :class:`.spec.ObserverSpec`; ``spec.selection["candidates"]``
+holds the table of every candidate (also :func:`candidate_table`).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from tqdm import tqdm
+
+from . import corrections as corr
+from .dataset import Dataset, Experiment
+from .linear import LinearDVS
+from .regressors import target
+from .frontend import port_matrix
+from .spec import Domain, ErrorBound, ObserverSpec, corrected_inputs, ports_of
+from .signals import MODAL, SensorKind
+from .structures import Estimator
+
+SETTLE = 0.5
+"""Seconds at the start of each experiment left out of the validation errors (estimators start at rest)."""
+
+
+@dataclass(frozen=True)
+class Candidate:
+    """One structure with its orders: ``factory()`` makes the unfitted estimator."""
+
+    label: str
+    structure: str
+    params: dict[str, Any]
+    factory: Callable[[], Estimator]
+
+
+@dataclass
+class Scored:
+    candidate: Candidate
+    estimator: Estimator | None
+    rms: np.ndarray
+    max: np.ndarray
+    score: float
+    seconds: float
+    error: str = ""
+    errors: list[np.ndarray] = field(default_factory=list)
+
+
+def linear_candidates(kind: SensorKind, orders: Sequence[int] = (5, 10, 20, 30)) -> list[Candidate]:
+    """Linear DVS over ``nu = ny`` in ``orders``, on the plain inputs and (yaw rate) with the turn kinematics."""
+    feats = ("raw",) if kind.name == MODAL.name else ("raw", "yaw")
+    return [Candidate(f"linear {f} nu={n} ny={n}", "linear", {"features": f, "nu": n, "ny": n},
+                      lambda f=f, n=n: LinearDVS(nu=n, ny=n, features=f))
+            for f in feats for n in orders]
+
+
+def default_candidates(kind: SensorKind) -> list[Candidate]:
+    return linear_candidates(kind)
+
+
+def default_corrections(kind: SensorKind) -> tuple[corr.WheelRadiusCorrection, ...]:
+    names = {p.name for p in kind.inputs}
+    return (corr.WheelRadiusCorrection(),) if set(corr.WHEELS) | {corr.STEER} <= names else ()
+
+
+def for_sensor(dataset: Dataset, kind: SensorKind) -> Dataset:
+    """The experiments made for this sensor (tagged with its name, ``yaw-rate`` for both yaw kinds);
+    every experiment when none is tagged."""
+    tag = "modal" if kind.name == MODAL.name else "yaw-rate"
+    sub = dataset.tagged(tag)
+    return sub if len(sub) else dataset
+
+
+def corrected_dataset(dataset: Dataset, spec: ObserverSpec) -> Dataset:
+    """Each experiment with its input columns replaced by the corrected inputs (the other columns kept)."""
+    if not spec.corrections:
+        return dataset
+    out = []
+    for e in dataset:
+        x = corrected_inputs(spec, e)
+        df = e.data.copy()
+        for i, p in enumerate(spec.inputs):
+            df[p.column] = x[:, i]
+        out.append(Experiment(e.name, df, e.split, e.sample_time, e.units, e.scenario, e.parameters, e.seed, e.tags))
+    return Dataset(tuple(out))
+
+
+def validation_errors(estimator: Estimator, validation: Dataset, kind: SensorKind) -> list[np.ndarray]:
+    """z - zhat on each validation experiment after its first ``SETTLE`` seconds."""
+    out = []
+    for e in validation:
+        k = int(round(SETTLE / e.sample_time))
+        out.append((target(e, kind) - np.asarray(estimator.predict(e), float).reshape(len(e.data), -1))[k:])
+    return out
+
+
+def score_candidate(c: Candidate, data: Dataset, kind: SensorKind, zscale: np.ndarray) -> Scored:
+    t0 = time.perf_counter()
+    val = data.split("validation")
+    try:
+        est = c.factory().fit(data, kind)
+        errs = validation_errors(est, val, kind)
+    except (ValueError, np.linalg.LinAlgError, FloatingPointError) as exc:
+        nz = len(kind.z)
+        return Scored(c, None, np.full(nz, np.nan), np.full(nz, np.nan), np.inf, time.perf_counter() - t0, str(exc))
+    e = np.vstack(errs)
+    rms = np.sqrt(np.mean(e ** 2, axis=0))
+    mx = np.max(np.abs(e), axis=0)
+    score = float(np.mean(rms / zscale))
+    if not np.isfinite(score):
+        score = np.inf
+    return Scored(c, est, rms, mx, score, time.perf_counter() - t0, errors=errs)
+
+
+def table(scored: Sequence[Scored], kind: SensorKind) -> list[dict[str, Any]]:
+    rows = []
+    for s in scored:
+        est = s.estimator
+        rows.append({"label": s.candidate.label, "structure": s.candidate.structure, **s.candidate.params,
+                     "score": s.score if np.isfinite(s.score) else None,
+                     "validation_rms": [float(v) if np.isfinite(v) else None for v in s.rms],
+                     "validation_max": [float(v) if np.isfinite(v) else None for v in s.max],
+                     "n_parameters": int(getattr(est, "n_parameters", 0) or 0),
+                     "fit_seconds": round(s.seconds, 3), "error": s.error})
+    return rows
+
+
+def candidate_table(spec: ObserverSpec) -> pd.DataFrame:
+    """The selection table of ``spec`` (one row per candidate, best first), errors in display units."""
+    rows = spec.selection.get("candidates", [])
+    df = pd.DataFrame(rows)
+    if df.empty:
+        return df
+    units = {}
+    for k, p in enumerate(spec.outputs):
+        f, unit = (180 / np.pi, "deg/s") if p.unit == "rad/s" else (1.0, p.unit)
+        short = p.name.replace("_virtual", "")
+        for stat in ("rms", "max"):
+            col = f"{stat}_{short}"
+            df[col] = [None if v[k] is None else v[k] * f for v in df[f"validation_{stat}"]]
+            units[col] = unit
+    df = df.drop(columns=["validation_rms", "validation_max"]).sort_values("score", na_position="last")
+    df.attrs["units"] = units
+    return df.reset_index(drop=True)
+
+
+def training_description(dataset: Dataset, kind: SensorKind) -> dict[str, Any]:
+    """Experiment names, splits, durations, manoeuvres and the speed range (from the rear wheels when
+    the sensor reads them, else from the scenario)."""
+    rows, speeds = [], []
+    for e in dataset:
+        if {"wheel_speed_rl", "wheel_speed_rr"} <= set(e.data.columns):
+            v = 0.15 * (e.column("wheel_speed_rl") + e.column("wheel_speed_rr"))
+            lo, hi = float(v.min()), float(v.max())
+        else:
+            s = float(e.scenario.get("args", {}).get("speed", np.nan)) if isinstance(e.scenario, dict) else np.nan
+            lo = hi = s
+        speeds += [lo, hi]
+        rows.append({"name": e.name, "split": e.split, "duration": round(e.duration, 3),
+                     "manoeuvre": str(e.scenario.get("manoeuvre", "")), "tags": list(e.tags),
+                     "speed_min": None if np.isnan(lo) else round(lo, 3),
+                     "speed_max": None if np.isnan(hi) else round(hi, 3)})
+    sp = [s for s in speeds if np.isfinite(s)]
+    return {"experiments": rows, "sensor": kind.name,
+            "duration": {s: round(sum(r["duration"] for r in rows if r["split"] == s), 3)
+                         for s in ("train", "validation")},
+            "speed_range": [round(min(sp), 3), round(max(sp), 3)] if sp else None,
+            "units": {"duration": "s", "speed_min": "m/s", "speed_max": "m/s", "speed_range": "m/s"}}
+
+
+def identify(kind: SensorKind, dataset: Dataset, candidates: Sequence[Candidate] | None = None,
+             corrections: Sequence[corr.WheelRadiusCorrection] | None = None, margin: float = 0.1,
+             progress: bool = True) -> ObserverSpec:
+    """Fit every candidate (default :func:`default_candidates`; pass any registered estimator's
+    factory as a :class:`Candidate`), select the least validation error (mean over outputs of the
+    RMS error divided by the validation RMS of z), and return its spec."""
+    data = for_sensor(dataset, kind).split("train", "validation")
+    if not len(data.split("train")) or not len(data.split("validation")):
+        raise ValueError(f"identify {kind.name}: needs train and validation experiments")
+    inputs, outputs = ports_of(kind)
+    corrections = default_corrections(kind) if corrections is None else tuple(corrections)
+    base = ObserverSpec(kind.name, kind.model_name, data.sample_time, inputs, outputs,
+                        structure={"type": "linear"}, corrections=corrections)
+    data = corrected_dataset(data, base)
+    zval = np.vstack([target(e, kind) for e in data.split("validation")])
+    zscale = np.sqrt(np.mean((zval - zval.mean(axis=0)) ** 2, axis=0))
+    zscale = np.where(zscale > 0, zscale, 1.0)
+    cands = list(candidates) if candidates is not None else default_candidates(kind)
+    scored = [score_candidate(c, data, kind, zscale)
+              for c in tqdm(cands, desc=f"identify {kind.name}", unit="candidate", disable=not progress)]
+    scored.sort(key=lambda s: s.score)
+    best = scored[0]
+    if best.estimator is None:
+        raise ValueError(f"identify {kind.name}: no candidate could be fitted ({best.error})")
+    est = best.estimator
+    structure = est.to_structure()
+    bound = ErrorBound("structure" if hasattr(est, "predict_bound") else "constant",
+                       tuple(float(v) for v in best.max), tuple(float(v) for v in best.rms), SETTLE)
+    train = data.split("train")
+    if hasattr(est, "feature_matrix"):
+        names = [f["name"] for f in structure["features"]]
+        values = np.vstack([est.feature_matrix(e) for e in train])  # type: ignore[attr-defined]
+        domain = Domain.of_values("features", names, values, margin)
+    else:
+        values = np.vstack([port_matrix(e, [p.name for p in inputs], [p.column for p in inputs]) for e in train])
+        domain = Domain.of_values("inputs", [p.name for p in inputs], values, margin)
+    selection = {"criterion": "mean over outputs of validation RMS(z - zhat) / RMS(z - mean z), "
+                              f"first {SETTLE} s of each experiment left out",
+                 "selected": best.candidate.label, "candidates": table(scored, kind)}
+    return ObserverSpec(kind.name, kind.model_name, data.sample_time, inputs, outputs, structure, corrections,
+                        domain, bound, training_description(data, kind), selection)

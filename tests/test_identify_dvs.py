@@ -1,0 +1,235 @@
+"""Direct virtual sensors: the linear, recursive and speed-scheduled structures, the on-line wheel-radius
+correction, the observer spec and its reference ``predict``, and the selection (on small synthetic data)."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import signal
+
+from vsensor.identify import corrections as corr
+from vsensor.identify import select
+from vsensor.identify.dataset import Dataset, Experiment
+from vsensor.identify.linear import LinearDVS
+from vsensor.identify.ridge import Moments, fit as ridge_fit
+from vsensor.identify.signals import YAW_RATE, YAW_RATE_NO_AY
+from vsensor.identify.spec import ObserverSpec, SpecError, predict
+from vsensor.identify.structures import from_structure
+
+H = 0.005
+COLUMNS = ["steering_wheel_angle_sensor", "wheel_speed_fl", "wheel_speed_fr", "wheel_speed_rl", "wheel_speed_rr",
+           "ay_sensor"]
+UNITS = {"time": "s", "steering_wheel_angle_sensor": "rad", "wheel_speed_fl": "rad/s", "wheel_speed_fr": "rad/s",
+         "wheel_speed_rl": "rad/s", "wheel_speed_rr": "rad/s", "ay_sensor": "m/s2", "yaw_rate_sensor": "rad/s",
+         "yaw_rate": "rad/s"}
+
+
+def _inputs(n: int, seed: int, speed: float = 25.0) -> pd.DataFrame:
+    """Band-limited random steering and the wheel speeds and ay of a car turning with it."""
+    rng = np.random.default_rng(seed)
+    b, a = signal.butter(2, 2.0, fs=1 / H)
+    steer = signal.lfilter(b, a, rng.normal(0, 1.0, n))
+    r = signal.lfilter(*signal.butter(1, 1.5, fs=1 / H), 0.3 * steer)
+    v = speed + signal.lfilter(b, a, rng.normal(0, 3.0, n))
+    w = v / 0.3
+    dw = 0.75 * r / 0.3
+    return pd.DataFrame({"time": H * np.arange(n), "steering_wheel_angle_sensor": steer,
+                         "wheel_speed_fl": w - 1.1 * dw + rng.normal(0, 0.02, n), "wheel_speed_fr": w + 1.1 * dw + rng.normal(0, 0.02, n),
+                         "wheel_speed_rl": w - dw + rng.normal(0, 0.02, n), "wheel_speed_rr": w + dw + rng.normal(0, 0.02, n), "ay_sensor": v * r + rng.normal(0, 0.05, n), "yaw_rate": r})
+
+
+def _experiment(name: str, split: str, data: pd.DataFrame) -> Experiment:
+    return Experiment(name, data, split, H, {c: UNITS[c] for c in data.columns}, {"manoeuvre": "synthetic"},
+                      tags=("yaw-rate",))
+
+
+def _known_linear(n: int = 1500, seed: int = 0) -> tuple[Dataset, np.ndarray]:
+    """Experiments whose yaw-rate sensor is an exact linear map of the inputs lagged 2 samples (in the
+    order of the sensor's inputs: steering, four wheel speeds, ay)."""
+    rng = np.random.default_rng(99)
+    theta = rng.normal(0, 0.02, 6 * 3)
+    exps = []
+    for i, split in enumerate(("train", "train", "validation")):
+        d = _inputs(n, seed + i)
+        lagged = np.hstack([np.column_stack([np.r_[np.repeat(x[:1], k), x[:len(x) - k]] for k in range(3)])
+                            for x in (d[c].to_numpy() for c in COLUMNS)])
+        d["yaw_rate_sensor"] = lagged @ theta + 0.01
+        exps.append(_experiment(f"e{i}", split, d))
+    return Dataset(tuple(exps)), theta
+
+
+def test_linear_recovers_known_coefficients():
+    ds, theta = _known_linear()
+    m = LinearDVS(nu=2, ny=2, alphas=(1e-12,)).fit(ds, YAW_RATE)
+    assert m.frontend_.width == theta.size
+    beta = (m.coef_ / m.frontend_.scale)[0]
+    np.testing.assert_allclose(beta, theta, rtol=1e-5, atol=1e-7)
+    assert m.intercept_[0] - m.frontend_.mean @ beta == pytest.approx(0.01, abs=1e-6)
+    assert m.validation_rms_[0] < 1e-5     # from the moments: rounding of sums of squares
+
+
+def test_ridge_picks_regularisation_on_validation():
+    """Noisy target, many useless regressors: validation chooses a non-trivial alpha."""
+    rng = np.random.default_rng(3)
+    x, xv = rng.normal(size=(60, 40)), rng.normal(size=(2000, 40))
+    beta = np.r_[1.0, np.zeros(39)]
+    z, zv = x @ beta + rng.normal(0, 1, 60), xv @ beta + rng.normal(0, 1, 2000)
+    r = ridge_fit(Moments.of(x, z[:, None]), Moments.of(xv, zv[:, None]), alphas=(1e-8, 1e-2, 1e-1, 1.0, 10.0))
+    assert r.alpha[0] > 1e-8
+    free = ridge_fit(Moments.of(x, z[:, None]), alphas=(1e-8,))
+    assert Moments.of(xv, zv[:, None]).sse(r.augmented())[0] < Moments.of(xv, zv[:, None]).sse(free.augmented())[0]
+
+
+@pytest.mark.parametrize("features", ["raw", "yaw"])
+def test_structure_round_trip_predicts_identically(features):
+    ds, _ = _known_linear(n=600)
+    m = LinearDVS(nu=3, ny=1, features=features).fit(ds, YAW_RATE_NO_AY)
+    back = from_structure(json.loads(json.dumps(m.to_structure())))
+    e = ds["e2"]
+    np.testing.assert_array_equal(back.predict(e), m.predict(e))
+
+
+def _straight(n: int, rr_factor: float, seed: int = 5, speed: float = 120 / 3.6) -> pd.DataFrame:
+    """Straight driving at ``speed`` with the right rear tyre's radius ``rr_factor`` times the others'
+    (its wheel turns that much slower), speed noise and 0.03 rad/s quantisation."""
+    rng = np.random.default_rng(seed)
+    v = speed + np.cumsum(rng.normal(0, 0.002, n))
+    w = np.column_stack([v / 0.3] * 4) / np.array([1.0, 1.0, 1.0, rr_factor])
+    w = np.round((w + rng.normal(0, 0.02, w.shape)) / 0.03) * 0.03
+    d = pd.DataFrame({"time": H * np.arange(n), "steering_wheel_angle_sensor": rng.normal(0, 0.002, n),
+                      "wheel_speed_fl": w[:, 0], "wheel_speed_fr": w[:, 1], "wheel_speed_rl": w[:, 2],
+                      "wheel_speed_rr": w[:, 3], "ay_sensor": rng.normal(0, 0.05, n)})
+    return d
+
+
+PORTS = ["steering_wheel_angle", "wheel_speed_fl", "wheel_speed_fr", "wheel_speed_rl", "wheel_speed_rr", "ay"]
+
+
+def test_radius_correction_converges_on_a_straight_run():
+    c = corr.WheelRadiusCorrection()
+    d = _straight(2000, 1.002)
+    x = d[COLUMNS].to_numpy()
+    s = c.factors(x, PORTS, H)
+    assert np.all(s[: int(c.hold / H) - 1] == 1.0)        # nothing learnt before the hold time
+    final = s[-1]
+    print("learnt factors after 10 s:", final)
+    # the right rear wheel turns 0.2 % slower than the left: its factor ~ 1.001, the left's ~ 0.999
+    assert final[3] / final[2] == pytest.approx(1.002, abs=2e-4)
+    assert final[1] / final[0] == pytest.approx(1.0, abs=2e-4)
+    y = c.apply(x, PORTS, H)
+    kin = 0.3 * (y[:, 4] - y[:, 3]) / 1.5
+    assert abs(np.mean(kin[-400:])) < np.deg2rad(0.2)     # was 2.5 deg/s of kinematic yaw rate
+    assert abs(np.mean(0.3 * (x[-400:, 4] - x[-400:, 3]) / 1.5)) > np.deg2rad(2.0)
+
+
+def test_radius_correction_vectorised_equals_the_recursion():
+    c = corr.WheelRadiusCorrection(hold=0.2, time_constant=0.3)
+    d = _straight(600, 1.003)
+    d.loc[200:260, "steering_wheel_angle_sensor"] = 0.1          # a steering input stops the learning
+    d.loc[400:420, "wheel_speed_rl"] *= 0.95                      # a slipping wheel too
+    x = d[COLUMNS].to_numpy()
+    state: dict = {}
+    rows = np.vstack([corr.step(c, state, row, PORTS, H) for row in x])
+    np.testing.assert_allclose(c.apply(x, PORTS, H), rows, rtol=1e-12)
+    g = c.condition(x, PORTS, H)
+    assert not g[200:260 + int(0.2 / H)].any() and not g[400:421].any() and g[-50:].all()
+
+
+def test_radius_correction_refuses_bad_parameters():
+    with pytest.raises(corr.CorrectionError, match="time_constant"):
+        corr.WheelRadiusCorrection(time_constant=0.0)
+    with pytest.raises(corr.CorrectionError, match=r"corrections\[0\].speed_min: must be a number"):
+        corr.from_dict({"type": "wheel_radius", "speed_min": "fast"}, "corrections[0]")
+
+
+def _small_dataset() -> Dataset:
+    exps = []
+    for i, split in enumerate(("train", "train", "train", "validation", "validation")):
+        d = _inputs(800, 10 + i)
+        d["yaw_rate_sensor"] = d["yaw_rate"] + np.random.default_rng(i).normal(0, 0.005, len(d))
+        exps.append(_experiment(f"run{i}", split, d))
+    return Dataset(tuple(exps))
+
+
+@pytest.fixture(scope="module")
+def small_spec() -> ObserverSpec:
+    cands = select.linear_candidates(YAW_RATE, orders=(2, 4))
+    return select.identify(YAW_RATE, _small_dataset(), candidates=cands, progress=False)
+
+
+def test_identify_selects_by_validation_and_keeps_the_table(small_spec):
+    rows = small_spec.selection["candidates"]
+    assert len(rows) == 4
+    assert rows[0]["label"] == small_spec.selection["selected"]
+    assert rows[0]["score"] == min(r["score"] for r in rows)
+    table = select.candidate_table(small_spec)
+    print(table.to_string())
+    assert list(table["label"]) == [r["label"] for r in rows]
+    assert small_spec.bound.value[0] > 0 and small_spec.training["duration"]["validation"] > 0
+    assert {e["split"] for e in small_spec.training["experiments"]} == {"train", "validation"}
+
+
+def test_spec_json_round_trip_predicts_identically(small_spec, tmp_path):
+    path = small_spec.save(tmp_path / "spec.json")
+    back = ObserverSpec.load(path)
+    assert back.to_dict() == json.loads(small_spec.to_json())
+    data = _inputs(500, 77)
+    a, b = predict(small_spec, data), predict(back, data)
+    pd.testing.assert_frame_equal(a, b)
+    assert list(a.columns) == ["time", "yaw_rate_virtual", "yaw_rate_bound", "valid"]
+    assert a.attrs["units"]["yaw_rate_virtual"] == "rad/s"
+    assert a["valid"].all()
+    err = a["yaw_rate_virtual"].to_numpy() - data["yaw_rate"].to_numpy()
+    assert np.sqrt(np.mean(err[100:] ** 2)) < 0.02
+
+
+def test_predict_flags_inputs_outside_the_domain(small_spec):
+    data = _inputs(400, 78)
+    data.loc[200:, "steering_wheel_angle_sensor"] = 5.0          # far beyond any training steering
+    out = predict(small_spec, data)
+    assert out["valid"][:150].all() and not out["valid"][200:].any()
+
+
+def test_predict_reads_port_names_or_columns_and_names_a_missing_one(small_spec):
+    data = _inputs(300, 79)
+    renamed = data.rename(columns={"steering_wheel_angle_sensor": "steering_wheel_angle", "ay_sensor": "ay"})
+    pd.testing.assert_frame_equal(predict(small_spec, data), predict(small_spec, renamed))
+    with pytest.raises(ValueError, match="'ay'"):
+        predict(small_spec, data.drop(columns=["ay_sensor"]))
+
+
+@pytest.mark.parametrize("path, value, message", [
+    (("format",), "other", "format"),
+    (("version",), 99, "version"),
+    (("sample_time",), "5 ms", "sample_time"),
+    (("inputs", 0, "unit"), 3, r"inputs\[0\].unit"),
+    (("inputs", 1, "min"), "low", r"inputs\[1\].min"),
+    (("outputs",), [], "outputs"),
+    (("corrections", 0, "time_constant"), -1.0, "time_constant"),
+    (("corrections", 0, "type"), "magic", r"corrections\[0\].type"),
+    (("structure", "type"), "os.system", "structure.type"),
+    (("structure", "coefficients"), [[1.0]], r"structure.coefficients\[0\]"),
+    (("structure", "lags"), "many", "structure.lags"),
+    (("structure", "features", 0, "op"), "eval", "op 'eval'"),
+    (("structure", "normalisation", "scale"), [0.0], "structure.normalisation.scale"),
+    (("domain", "min"), [0.0], "domain.min"),
+    (("bound", "value"), [-1.0], "bound.value"),
+])
+def test_malformed_spec_errors_name_the_field(small_spec, path, value, message):
+    d = json.loads(small_spec.to_json())
+    node = d
+    for key in path[:-1]:
+        node = node[key]
+    node[path[-1]] = value
+    with pytest.raises(SpecError, match=message):
+        ObserverSpec.from_json(json.dumps(d))
+
+
+def test_spec_refuses_non_json_and_nan():
+    with pytest.raises(SpecError, match="JSON"):
+        ObserverSpec.from_json("{not json")
+    with pytest.raises(SpecError, match="NaN"):
+        ObserverSpec.from_json('{"format": NaN}')
