@@ -1,0 +1,123 @@
+"""The two-step baseline (vehicle model + Kalman filter): cornering stiffnesses identified from
+data of the real plant FMU, filter convergence on a synthetic single-track run with known noise,
+and the structure round trip."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from vsensor.identify.collect import collect
+from vsensor.identify.dataset import Dataset, Experiment
+from vsensor.identify.design import KMH, Dampers, ExperimentSpec, _args
+from vsensor.identify.signals import YAW_RATE, YAW_RATE_NO_AY
+from vsensor.identify.structures import from_structure
+from vsensor.identify.twostep.measure import YawSignals
+from vsensor.identify.twostep.single_track import simulate
+from vsensor.identify.twostep.vehicle import axle_cornering_stiffness, plant_defaults
+from vsensor.identify.twostep.yaw_filters import SingleTrackKalman, YawNoise, design_gains, filter_run, nominal_model
+
+H = 0.005
+DEG = np.pi / 180
+
+
+def _spec(name: str, speed_kmh: float, seed: int, split: str) -> ExperimentSpec:
+    return ExperimentSpec(name, "random_steer", _args(speed=speed_kmh * KMH, ay_rms=2.0, duration=7.0, seed=seed),
+                          split, ("yaw-rate",), ("random",), dampers=Dampers("passive", 0.8))
+
+
+@pytest.fixture(scope="module")
+def plant_data(fmu_path, tmp_path_factory) -> Dataset:
+    """Three short random-steer runs of the real plant (default vehicle) through the harness."""
+    fmu_dir = fmu_path("VehiclePlant").parent
+    fmu_path("Driver"), fmu_path("EspController")
+    design = [_spec("rs_a", 50, 11, "train"), _spec("rs_b", 100, 12, "train"), _spec("rs_c", 80, 13, "validation")]
+    res = collect(tmp_path_factory.mktemp("twostep_data"), fmu_dir, design, progress=False)
+    assert not res.failed, res.failed
+    return res.dataset
+
+
+def test_cornering_stiffness_identified_from_plant_data(plant_data: Dataset) -> None:
+    est = SingleTrackKalman(parameters="identified", tune=False).fit(plant_data, YAW_RATE)
+    cf, cr = axle_cornering_stiffness(plant_defaults())
+    print(f"identified Cf {est.model_.cf:.0f} (plant {cf:.0f}), Cr {est.model_.cr:.0f} (plant {cr:.0f}) N/rad, "
+          f"ay gain {est.model_.ay_gain:.3f}, {est.identification_}")
+    # the plant's tyres relax (0.4 m) and the body rolls: a linear single-track fit lands within 15 %
+    assert est.model_.cf == pytest.approx(cf, rel=0.15)
+    assert est.model_.cr == pytest.approx(cr, rel=0.15)
+    assert est.model_.understeer_gradient == pytest.approx(nominal_model(plant_defaults()).understeer_gradient,
+                                                           rel=0.3)
+    # and the identified filter tracks the plant's true yaw rate on the held-out run
+    val = plant_data["rs_c"]
+    z = est.predict(val)[:, 0]
+    err = (z - val.column("yaw_rate"))[100:]
+    print(f"held-out RMS error {np.sqrt(np.mean(err ** 2)) / DEG:.3f} deg/s")
+    assert np.sqrt(np.mean(err ** 2)) < 1.0 * DEG
+
+
+def _synthetic(n: int, seed: int, bias_front: float, bias_rear: float, ay_bias: float):
+    """A single-track run of the exact plant model with known sensor noise and offsets."""
+    rng = np.random.default_rng(seed)
+    model = nominal_model(plant_defaults())
+    t = np.arange(n) * H
+    v = 20.0 + 5.0 * np.sin(2 * np.pi * t / 20.0)
+    delta = 0.02 * np.sin(2 * np.pi * 0.4 * t) * (t > 2.0) + 0.01 * np.sin(2 * np.pi * 1.3 * t) * (t > 4.0)
+    x = simulate(model, delta[None], v[None], H)[0]
+    s_ay, s_kin = 0.06, 0.0065
+    sig = YawSignals(delta=delta, v=v, ay=model.ay_gain * x[:, 2] + ay_bias + s_ay * rng.standard_normal(n),
+                     r_front=x[:, 1] + v * bias_front + s_kin * rng.standard_normal(n),
+                     r_rear=x[:, 1] + v * bias_rear + s_kin * rng.standard_normal(n),
+                     front_valid=np.ones(n, bool), rear_valid=np.ones(n, bool))
+    noise = YawNoise(q_vy=1e-4, q_r=1e-4, q_bias=1e-9, q_ay_bias=1e-7, r_ay=s_ay ** 2, r_kin=s_kin ** 2)
+    return model, sig, x, noise
+
+
+def test_kalman_filter_converges_on_synthetic_single_track() -> None:
+    n = 6000
+    bf, br, bay = 0.003, -0.002, 0.15      # kinematic offsets [rad/m] (0.4 % radius mismatch), ay offset
+    model, sig, x, noise = _synthetic(n, 3, bf, br, bay)
+    gains = design_gains(model, noise, True, H)
+    xf = filter_run(gains, sig, True, warm_up=200)
+    late = slice(n // 2, None)
+    err = xf[late, 1] - x[late, 1]
+    rms = np.sqrt(np.mean(err ** 2))
+    raw = np.sqrt(np.mean((sig.r_rear[late] - sig.v[late] * br - x[late, 1]) ** 2))
+    print(f"yaw-rate RMS error {rms / DEG:.3f} deg/s (one kinematic measurement alone {raw / DEG:.3f}); "
+          f"offsets {xf[-1, 2]:.5f} {xf[-1, 3]:.5f} rad/m, ay {xf[-1, 4]:.3f} m/s2")
+    assert rms < 0.35 * raw                          # the filter beats a single kinematic yaw rate
+    assert abs(np.mean(err)) < 0.05 * DEG            # and has no offset: it learnt the radius mismatch
+    assert xf[-1, 2] == pytest.approx(bf, abs=2e-4)
+    assert xf[-1, 3] == pytest.approx(br, abs=2e-4)
+    assert xf[-1, 4] == pytest.approx(bay, abs=0.03)
+    # without learning the offsets (no bias states' process noise, prior zero) the error stays
+    assert abs(np.mean(sig.r_rear[late] - x[late, 1])) > 10 * abs(np.mean(err))
+
+
+def _experiment_from(sig: YawSignals, model, x: np.ndarray, split: str, name: str) -> Experiment:
+    """The synthetic run as a dataset experiment (wheel speeds of radius 0.3 m, tracks 1.5/1.48 m)."""
+    p = plant_defaults()
+    R, tf, tr = p["rolling_radius_fl"], p["track_front"], p["track_rear"]
+    cos = np.cos(sig.delta)
+    vf_diff, vr_diff = sig.r_front * tf * cos, sig.r_rear * tr
+    cols = {"time": np.arange(len(sig)) * H, "steering_wheel_angle_sensor": sig.delta * model.steering_ratio,
+            "wheel_speed_fl": (sig.v - vf_diff / 2) / R, "wheel_speed_fr": (sig.v + vf_diff / 2) / R,
+            "wheel_speed_rl": (sig.v - vr_diff / 2) / R, "wheel_speed_rr": (sig.v + vr_diff / 2) / R,
+            "ay_sensor": sig.ay, "yaw_rate_sensor": x[:, 1], "yaw_rate": x[:, 1]}
+    units = {c: "" for c in cols}
+    return Experiment(name=name, data=pd.DataFrame(cols), split=split, sample_time=H, units=units,
+                      tags=("yaw-rate",))
+
+
+@pytest.mark.parametrize("kind", [YAW_RATE, YAW_RATE_NO_AY], ids=lambda k: k.name)
+def test_structure_round_trip(kind) -> None:
+    model, sig, x, noise = _synthetic(1200, 5, 0.001, 0.0, 0.0)
+    exp = _experiment_from(sig, model, x, "train", "syn")
+    est = SingleTrackKalman(parameters="exact", noise=noise).fit(Dataset((exp,)), kind)
+    back = from_structure(est.to_structure())
+    np.testing.assert_allclose(back.predict(exp), est.predict(exp), rtol=0, atol=1e-12)
+    assert est.predict(exp).shape == (1200, 1)
+    with pytest.raises(ValueError, match="parameters"):
+        SingleTrackKalman(parameters="perfect")
