@@ -13,6 +13,7 @@ import numpy as np
 import pandas as pd
 
 from .metrics.iso3888 import iso3888_2_course
+from .path_planning import PathPlan, plan_lane_change
 from .roads import RandomRoadSpec, bump_road, fade_in_road, random_road
 from .scenario import Bank, Scenario, banked_road, controls_table, flat_road, path_table
 
@@ -200,14 +201,21 @@ def reversal_steer(angle: float, speed: float = SPEED_80, ramp_time: float = 0.1
 # ---- path following -------------------------------------------------------------------------------
 
 def lane_change(speed: float = SPEED_80, vehicle_width: float = 1.75, entry: float = 30.0,
-                run_out: float = 40.0, dx: float = 0.25, friction: float = 1.0) -> Scenario:
+                run_out: float = 40.0, dx: float = 0.25, friction: float = 1.0,
+                plan: PathPlan | None = None) -> Scenario:
     """ISO 3888-2 obstacle-avoidance lane change, path following, throttle released at the entry.
 
-    The path is :meth:`LaneChangeCourse.centre_line` of the course for ``vehicle_width`` [m] from x = 0
-    to ``run_out`` [m] past the exit, every ``dx`` [m]; the course starts at x = ``entry`` [m].
+    The path runs straight on y = 0 from x = 0, then along :func:`plan_lane_change` for the course of
+    ``vehicle_width`` [m] starting at x = ``entry`` [m] (the car's whole outline ``plan.margin`` inside
+    the lanes, least peak curvature), then straight to ``run_out`` [m] past the exit, every ``dx`` [m].
     """
+    plan = plan if plan is not None else PathPlan(speed=speed)
     course = iso3888_2_course(vehicle_width, entry)
-    x = np.arange(0.0, course.end + run_out + dx / 2, dx)
+    px, py = plan_lane_change(course, plan=plan)
+    before = np.arange(0.0, px[0] - dx / 2, dx)
+    after = np.arange(px[-1] + dx, course.end + run_out + dx / 2, dx)
+    x = np.concatenate([before, px, after])
+    y = np.concatenate([np.zeros(before.size), py, np.full(after.size, py[-1])])
     release = entry / speed
     stop_time = (course.end + run_out) / speed + 1.0
     return _scenario(
@@ -217,9 +225,9 @@ def lane_change(speed: float = SPEED_80, vehicle_width: float = 1.75, entry: flo
         speed, stop_time,
         _controls(stop_time, vx=speed, hold=_release(release)),
         {"manoeuvre": "lane_change_iso3888_2", "vehicle_width": vehicle_width, "entry": entry,
-         "speed": speed},
+         "speed": speed, "path_margin": plan.margin},
         friction=(friction, friction),
-        path=path_table(x, course.centre_line(x)),
+        path=path_table(x, y),
     )
 
 

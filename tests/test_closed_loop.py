@@ -168,8 +168,9 @@ def test_catalogue_scenarios_run_in_closed_loop(fmus, tmp_path):
             continue                      # shown above
         got[name] = run_scenario(name, opts, setup, fmus, tmp_path / name, plots=False).metrics["result"]
     lane = got["lane-change"]
-    print(f"lane change 60 km/h: completed {lane['completed']}, worst cone violation {lane['max_violation']:.3f} m")
-    assert lane["completed"] and lane["max_violation"] < 0.10
+    print(f"lane change 60 km/h, ESP on: completed {lane['completed']}, cones touched {lane['hits']}, "
+          f"worst cone violation {lane['max_violation']:.3f} m")
+    assert lane["completed"] and not lane["hit"] and lane["max_violation"] == 0.0
     circle = got["circle"]
     print(f"circle: understeer gradient {circle['understeer_gradient']:.4e} rad/(m/s2)")
     assert 0.5 * 2.49e-3 < circle["understeer_gradient"] < 2.0 * 2.49e-3   # plant: 2.49e-3 at static loads
@@ -194,3 +195,15 @@ def test_catalogue_scenarios_run_in_closed_loop(fmus, tmp_path):
           f"max heading change {split['max_abs_yaw'] / DEG:.0f} deg")
     assert split["stopping_distance"] > 0
     assert split["max_abs_yaw"] < 90 * DEG       # anti-lock plus yaw control: no spin (driver does not steer)
+
+
+def test_lane_change_entry_speed_sweep(fmus, tmp_path):
+    """The preview driver passes the ISO 3888-2 lane change (ESP on) without a cone at 50 to 60 km/h; at
+    70 km/h (about 9.5 m/s^2 on the planned path, beyond the tyres on a coasting car) it touches cones."""
+    from vsensor.cosim.speed_sweep import highest_clean_speed, lane_change_sweep
+    sweep = lane_change_sweep(fmus, [50.0, 55.0, 60.0, 70.0], work=tmp_path, progress=False)
+    print(sweep.to_string(index=False))
+    assert sweep["clean"].tolist() == [True, True, True, False]
+    assert (sweep["max_violation"][:3] == 0.0).all() and sweep["max_violation"].iloc[3] > 0.05
+    assert highest_clean_speed(sweep) == 60.0
+    assert np.isnan(highest_clean_speed(sweep.iloc[[3]]))          # the slowest run failed

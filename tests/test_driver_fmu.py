@@ -266,6 +266,52 @@ def test_path_follower_steers_towards_the_path_with_limits(fmu, tmp_path):
     assert abs(errs[-1]) < 0.05 and abs(y - 2.0) < 0.05
 
 
+def _follow_bend(fmu, tmp_path, radius: float, v: float, **params) -> list[float]:
+    """A kinematic car (no slip, no lag) driven by the path follower along 30 m of straight into a
+    circle of ``radius`` [m] to the left; the path's lateral error at every step."""
+    s = np.arange(0.0, 2.5 * np.pi * radius, 0.5)
+    straight = np.arange(-30.0, 0.0, 0.5)
+    xy = np.vstack([np.column_stack([straight, np.zeros_like(straight)]),
+                    np.column_stack([radius * np.sin(s / radius), radius * (1 - np.cos(s / radius))])])
+    path = write_csv(tmp_path / "bend.csv", "x,y", xy)
+    d = Driver(fmu, path_file=str(path), steering_mode=1, **params).init()
+    x, y, yaw = -30.0, 0.0, 0.0
+    errs = []
+    for _ in range(int(10 / H)):
+        d.step(vx=v, x=x, y=y, yaw=yaw)
+        swa = d.get("steering_wheel_angle")
+        errs.append(d.get("path_lateral_error"))
+        x += v * math.cos(yaw) * H
+        y += v * math.sin(yaw) * H
+        yaw += v / WHEELBASE * math.tan(swa / 15.0) * H
+    d.close()
+    return errs
+
+
+def test_preview_follower_takes_a_bend_that_pure_pursuit_cuts(fmu, tmp_path):
+    # the preview controller steers the path's curvature where the car is and corrects the predicted
+    # error; pure pursuit aims at a point of the bend ahead and turns in early, inside the bend
+    preview = np.array(_follow_bend(fmu, tmp_path, 40.0, 15.0, understeer_gradient=0.0, prediction_time=0.0))
+    pursuit = np.array(_follow_bend(fmu, tmp_path, 40.0, 15.0, path_controller=0, preview_distance=3.0,
+                                    preview_time=0.3))
+    assert pursuit.max() > 0.1                      # left of the path: inside the left bend
+    assert np.abs(preview).max() < pursuit.max() / 3
+    assert np.abs(preview[int(6 / H):]).max() < 0.01    # on the circle (one step of delay)
+
+
+def test_path_controller_is_checked(fmu, tmp_path):
+    path = write_csv(tmp_path / "p.csv", "x,y", np.array([[0.0, 0.0], [10.0, 0.0]]))
+    for params, expected in (({"path_controller": 2}, "path_controller = 2 is not 0 (pure pursuit) or 1 (preview)"),
+                             ({"prediction_time": -0.1}, "prediction_time = -0.1 must be >= 0 s")):
+        d = Driver(fmu, path_file=str(path), steering_mode=1, **params)
+        d.slave.enterInitializationMode()
+        with pytest.raises(FMICallException):
+            d.slave.exitInitializationMode()
+        log = "\n".join(d.log)
+        d.slave.freeInstance()
+        assert expected in log, log
+
+
 BAD_CASES = {
     "missing": (None, "cannot open"),
     "header": ("time,steering,vx_target,speed_control,brake_demand\n0,0,0,0,0\n", "column 'steering_wheel_angle' is missing"),

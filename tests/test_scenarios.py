@@ -9,7 +9,8 @@ import pandas as pd
 import pytest
 
 from vsensor.cosim import scenarios as S
-from vsensor.cosim.metrics.iso3888 import iso3888_2_course
+from vsensor.cosim.metrics.iso3888 import Footprint, cone_check, iso3888_2_course
+from vsensor.cosim.path_planning import PathPlan, PathPlanningError, body_yaw, plan_lane_change
 from vsensor.cosim.scenario import Scenario, ScenarioError, controls_table, flat_road, path_table
 
 DEG = np.pi / 180.0
@@ -205,23 +206,39 @@ def test_lane_change_geometry_wide_car():
     assert [g.width for g in (lane1, lane3, lane5)] == pytest.approx([2.67, 3.2, 3.11])
 
 
-def test_lane_change_path_is_smooth_and_through_lane_centres():
+def test_lane_change_path_keeps_the_car_inside_the_lanes():
     scn = S.lane_change(vehicle_width=1.75, entry=30.0)
     x, y = scn.path["x"].to_numpy(), scn.path["y"].to_numpy()
-    assert x[0] == 0.0 and y[0] == 0.0
+    assert x[0] == 0.0 and y[0] == 0.0 and np.all(np.diff(x) > 0)
     course = iso3888_2_course(1.75, 30.0)
-    for gate in course.gates:
-        inside = (x >= gate.x_start) & (x <= gate.x_end)
-        assert np.interp(0.5 * (gate.x_start + gate.x_end), x, y) == pytest.approx(gate.centre, abs=1e-3)
-        # the blends reach into the lanes, but leave the CoG within the lane's slack
-        assert np.abs(y[inside] - gate.centre).max() <= 0.5 * (gate.width - 1.75) + 1e-12
-    dx = np.diff(x)
-    slope = np.diff(y) / dx
-    curvature = np.diff(slope) / dx[1:]
-    # C2: no curvature jump (a 1-cos blend would jump by ~0.08 1/m in one step at its ends)
-    assert np.abs(np.diff(curvature)).max() < 0.03
-    assert np.abs(curvature).max() < 0.06
-    assert np.abs(curvature[x[1:-1] < 30.0]).max() == 0.0 and np.abs(curvature[x[1:-1] > 95.0]).max() == 0.0
+    plan = PathPlan(speed=scn.initial_speed)
+    slope = np.gradient(y, x)
+    curvature = np.gradient(slope, x) / (1 + slope**2) ** 1.5
+    # the whole outline, widened by the margin less 5 mm of linearisation, at the expected body yaw give or
+    # take the planned sideslip, stays inside the lanes (the exact check, not the planner's linear one)
+    yaw = np.arctan(slope) + body_yaw(x, curvature, plan)
+    widened = Footprint(width=1.75 + 2 * (plan.margin - 0.005))
+    for side in (-1, 1):
+        log = pd.DataFrame({"time": x, "x": x, "y": y, "yaw": yaw + side * plan.sideslip})
+        res = cone_check(log, course, widened)
+        assert not res.hit and res.completed, res
+    # gentler than the lane centres joined by quintic blends (peak 0.05 1/m), and smooth
+    assert np.abs(curvature).max() < 0.6 * np.abs(np.gradient(np.gradient(course.centre_line(x), x), x)).max()
+    assert np.abs(np.diff(curvature)).max() < 0.01
+    assert np.abs(y[x < course.entry - plan.lead]).max() == 0.0
+    assert np.abs(slope[x > course.end + plan.tail]).max() < 1e-9
+
+
+def test_lane_change_path_refuses_a_car_too_wide_for_the_lanes():
+    course = iso3888_2_course(1.75, 30.0)
+    with pytest.raises(PathPlanningError, match="no path keeps a 1.75 m wide car 0.5 m inside"):
+        plan_lane_change(course, plan=PathPlan(margin=0.5))
+    with pytest.raises(ValueError, match="PathPlan.margin"):
+        PathPlan(margin=-1.0)
+
+
+def test_lane_change_throttle_released_at_entry():
+    scn = S.lane_change(vehicle_width=1.75, entry=30.0)
     # throttle released at the entry
     t_entry = 30.0 / scn.initial_speed
     assert interp(scn, "speed_control", t_entry - 0.01) == 1.0

@@ -4,6 +4,7 @@
 
 #define WINDOW_BACK 3
 #define WINDOW_AHEAD 200
+#define M_PI_VALUE 3.14159265358979323846
 
 int drv_path_arclength(const double *x, const double *y, int n, double *s)
 {
@@ -85,4 +86,39 @@ double drv_pure_pursuit(double px, double py, double yaw, double tx, double ty, 
     double d2 = lx * lx + ly * ly;
     if (!(d2 > 1e-12)) return 0.0;
     return atan(2.0 * L * ly / d2);
+}
+
+void drv_path_headings(const double *x, const double *y, const double *s, int n, double *mid,
+                       double *theta)
+{
+    int k;
+    for (k = 0; k < n - 1; k++) {
+        double a = atan2(y[k + 1] - y[k], x[k + 1] - x[k]);
+        if (k > 0) a = theta[k - 1] + remainder(a - theta[k - 1], 2.0 * M_PI_VALUE);
+        theta[k] = a;
+        mid[k] = 0.5 * (s[k] + s[k + 1]);
+    }
+}
+
+double drv_path_heading_at(const double *mid, const double *theta, int m, double sq, int *hint)
+{
+    int k = (*hint < 0 || *hint > m - 2) ? 0 : *hint;
+    double u;
+    if (m < 2 || sq <= mid[0]) return theta[0];
+    if (sq >= mid[m - 1]) return theta[m - 1];
+    while (k < m - 2 && sq > mid[k + 1]) k++;
+    while (k > 0 && sq < mid[k]) k--;
+    *hint = k;
+    u = (sq - mid[k]) / (mid[k + 1] - mid[k]);
+    return theta[k] + u * (theta[k + 1] - theta[k]);
+}
+
+double drv_preview_steering(const DrvPreview *p, double lateral, double heading_error,
+                            double curvature)
+{
+    double d = p->look_ahead;
+    double predicted = lateral + d * sin(heading_error);
+    double feedback = -2.0 * predicted / (d * d);
+    return atan(p->wheelbase * (curvature + feedback)) +
+           p->understeer_gradient * p->speed * p->speed * curvature;
 }

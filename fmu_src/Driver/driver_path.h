@@ -1,5 +1,6 @@
-/* driver_path.h -- geometry of a reference path given as a polyline, for the
- * Driver's pure-pursuit path follower. */
+/* driver_path.h -- geometry of a reference path given as a polyline, and the
+ * steering laws of the Driver's path follower (pure pursuit; preview of the
+ * lateral and heading errors with curvature feedforward). */
 #ifndef DRIVER_PATH_H
 #define DRIVER_PATH_H
 
@@ -29,6 +30,37 @@ int drv_path_arclength(const double *x, const double *y, int n, double *s);
 /* Pure pursuit: road-wheel angle that takes a car at (px, py) heading yaw,
  * with wheelbase L, on a circle through the target point (tx, ty). */
 double drv_pure_pursuit(double px, double py, double yaw, double tx, double ty, double L);
+
+/* Heading of each segment k (0..n-2), unwrapped along the path (theta[k] -
+ * theta[k-1] in (-pi, pi]), and the arc length of its midpoint. */
+void drv_path_headings(const double *x, const double *y, const double *s, int n, double *mid,
+                       double *theta);
+
+/* Path heading at arc length sq: the segment headings (m = n - 1 of them)
+ * interpolated linearly between segment midpoints, held beyond the ends.
+ * *hint is a search hint. */
+double drv_path_heading_at(const double *mid, const double *theta, int m, double sq, int *hint);
+
+/* The preview steering law. */
+typedef struct {
+    double look_ahead;          /* distance over which the lateral error is predicted, m (> 0) */
+    double wheelbase;           /* m */
+    double understeer_gradient; /* road-wheel angle per lateral acceleration, rad/(m/s^2) */
+    double speed;               /* m/s */
+} DrvPreview;
+
+/* Road-wheel angle from the lateral error (car left of the path positive),
+ * the heading error (car heading minus path heading) and the path curvature
+ * ahead (1/m, positive to the left): curvature feedforward (kinematic plus
+ * understeer) and a correction that cancels the lateral error predicted
+ * look_ahead ahead along a circle through it:
+ *   e_p = lateral + look_ahead sin(heading_error),
+ *   delta = atan(L (kappa - 2 e_p / look_ahead^2)) + K_us v^2 kappa.
+ * On a straight path, for a kinematic car, the error obeys e'' + (2/d) e' +
+ * (2/d^2) e = 0 in distance: damping ratio 0.71, natural frequency sqrt(2)/d
+ * per metre. */
+double drv_preview_steering(const DrvPreview *p, double lateral, double heading_error,
+                            double curvature);
 
 #if defined(__GNUC__)
 #pragma GCC visibility pop

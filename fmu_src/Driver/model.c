@@ -109,6 +109,11 @@ static fmi2Status load_tables(VsInstance *c)
                      r->path.row_line[k], r->path.row_line[k + 1]);
             return table_error(c, "path_file", S(path_file), err);
         }
+        r->path_mid = (double *)malloc((size_t)(r->path.nrows - 1) * sizeof *r->path_mid);
+        r->path_theta = (double *)malloc((size_t)(r->path.nrows - 1) * sizeof *r->path_theta);
+        if (!r->path_mid || !r->path_theta) return vs_error(c, "parameter path_file: out of memory");
+        drv_path_headings(r->path.col[PA_X], r->path.col[PA_Y], r->path_s, r->path.nrows,
+                          r->path_mid, r->path_theta);
     }
     return fmi2OK;
 }
@@ -122,6 +127,14 @@ static fmi2Status check_parameters(VsInstance *c)
         return vs_error(c, "parameter wheelbase = %g must be > 0 m", R(wheelbase));
     if (!(R(steering_ratio) > 0.0))
         return vs_error(c, "parameter steering_ratio = %g must be > 0", R(steering_ratio));
+    if (I(path_controller) != 0 && I(path_controller) != 1)
+        return vs_error(c, "parameter path_controller = %d is not 0 (pure pursuit) or 1 (preview)",
+                        (int)I(path_controller));
+    if (R(prediction_time) < 0.0)
+        return vs_error(c, "parameter prediction_time = %g must be >= 0 s", R(prediction_time));
+    if (!isfinite(R(understeer_gradient)))
+        return vs_error(c, "parameter understeer_gradient = %g must be finite",
+                        R(understeer_gradient));
     if (!(R(preview_distance) > 0.0))
         return vs_error(c, "parameter preview_distance = %g must be > 0 m", R(preview_distance));
     if (R(preview_time) < 0.0)
@@ -149,18 +162,66 @@ static double table_at(const DrvTable *t, int col, double xq, int *hint)
     return vs_interp1(t->col[0], t->col[col], t->nrows, xq, hint);
 }
 
+/* Half the arc length over which the path's curvature is averaged [m]. */
+#define CURVATURE_HALF_WINDOW 1.0
+
+/* Direction of travel: the heading of the last step's displacement (the
+ * car's yaw plus its sideslip), the yaw when the car has not moved. */
+static double course_angle(VsInstance *c)
+{
+    double dx = R(x) - M.prev_x, dy = R(y) - M.prev_y;
+    if (!M.moved_once || !(dx * dx + dy * dy > 1e-8)) return R(yaw);
+    return atan2(dy, dx);
+}
+
+/* Road-wheel angle of the preview controller (path_controller 1), from the
+ * car's pose predicted prediction_time ahead along its present arc (the
+ * yaw rate from the last step's change of yaw): lateral and heading errors
+ * there and the path's curvature there. */
+static double preview_steering(VsInstance *c, double h, double v)
+{
+    const ModelResources *r = &c->res;
+    const double *px = r->path.col[PA_X], *py = r->path.col[PA_Y];
+    int m = r->path.nrows - 1;
+    double tau = R(prediction_time), w = CURVATURE_HALF_WINDOW;
+    double rate = (M.moved_once && h > 0.0) ? remainder(R(yaw) - M.prev_yaw, 6.283185307179586) / h : 0.0;
+    double chi = course_angle(c), turn = rate * tau, lateral, sp, heading, kappa;
+    double xp = R(x) + v * tau * cos(chi + 0.5 * turn), yp = R(y) + v * tau * sin(chi + 0.5 * turn);
+    DrvPreview p;
+    if (M.target_seg < M.path_seg) M.target_seg = M.path_seg;
+    sp = drv_path_project(px, py, r->path_s, r->path.nrows, xp, yp, &M.target_seg, &lateral);
+    heading = drv_path_heading_at(r->path_mid, r->path_theta, m, sp, &M.heading_seg);
+    kappa = (drv_path_heading_at(r->path_mid, r->path_theta, m, sp + w, &M.curvature_seg) -
+             drv_path_heading_at(r->path_mid, r->path_theta, m, sp - w, &M.curvature_seg)) /
+            (2.0 * w);
+    p.look_ahead = R(preview_distance) + R(preview_time) * v;
+    p.wheelbase = R(wheelbase);
+    p.understeer_gradient = R(understeer_gradient);
+    p.speed = v;
+    return drv_preview_steering(&p, lateral, remainder(chi + turn - heading, 6.283185307179586),
+                                kappa);
+}
+
 /* Steering of the path follower, rate limited over the step h. */
 static void path_steering(VsInstance *c, double h)
 {
     const ModelResources *r = &c->res;
     const double *px = r->path.col[PA_X], *py = r->path.col[PA_Y];
     int n = r->path.nrows;
-    double lateral, s0, tx, ty, delta, target, look;
+    double lateral, s0, tx, ty, delta, target, look, v = fabs(R(vx));
     s0 = drv_path_project(px, py, r->path_s, n, R(x), R(y), &M.path_seg, &lateral);
-    look = R(preview_distance) + R(preview_time) * fabs(R(vx));
-    if (M.target_seg < M.path_seg) M.target_seg = M.path_seg;
-    drv_path_point(px, py, r->path_s, n, s0 + look, &M.target_seg, &tx, &ty);
-    delta = drv_pure_pursuit(R(x), R(y), R(yaw), tx, ty, R(wheelbase));
+    if (I(path_controller) == 1) {
+        delta = preview_steering(c, h, v);
+    } else {
+        look = R(preview_distance) + R(preview_time) * v;
+        if (M.target_seg < M.path_seg) M.target_seg = M.path_seg;
+        drv_path_point(px, py, r->path_s, n, s0 + look, &M.target_seg, &tx, &ty);
+        delta = drv_pure_pursuit(R(x), R(y), R(yaw), tx, ty, R(wheelbase));
+    }
+    if (h > 0.0) M.moved_once = 1;
+    M.prev_x = R(x);
+    M.prev_y = R(y);
+    M.prev_yaw = R(yaw);
     target = vs_clamp(R(steering_ratio) * delta, -R(max_steering_wheel_angle),
                       R(max_steering_wheel_angle));
     /* rate limited from a centred steering wheel at the start */
@@ -246,6 +307,7 @@ fmi2Status model_initialize(VsInstance *c)
     M.distance = R(initial_distance);
     M.path_seg = -1;
     M.target_seg = -1;
+    M.heading_seg = M.curvature_seg = -1;
     update(c, c->st.time, 0.0);
     return fmi2OK;
 }
@@ -262,5 +324,7 @@ void model_release(VsInstance *c)
     drv_csv_free(&c->res.path);
     drv_csv_free(&c->res.road);
     free(c->res.path_s);
-    c->res.path_s = NULL;
+    free(c->res.path_mid);
+    free(c->res.path_theta);
+    c->res.path_s = c->res.path_mid = c->res.path_theta = NULL;
 }

@@ -20,6 +20,9 @@ typedef struct {
     double swa;            /* steering-wheel angle of the path follower, rad */
     int path_seg;          /* path segment of the car's projection */
     int target_seg;        /* path segment of the preview point */
+    int heading_seg, curvature_seg; /* path heading interpolation caches */
+    double prev_x, prev_y, prev_yaw; /* pose at the last communication point, m, rad */
+    int moved_once;        /* a step has been taken (prev_x, prev_y hold a position) */
     int hint_scenario, hint_front, hint_rear; /* interpolation caches */
 } ModelState;
 
@@ -28,6 +31,8 @@ typedef struct {
     DrvTable path;         /* nrows == 0: no path */
     DrvTable road;         /* nrows == 0: flat road, friction 1 */
     double *path_s;        /* arc length of each path point */
+    double *path_mid;      /* arc length of each segment's midpoint */
+    double *path_theta;    /* heading of each segment, unwrapped along the path */
 } ModelResources;
 
 #if defined(__GNUC__)
