@@ -1,12 +1,13 @@
 """A reference path through the coned lanes of a lane change that keeps the whole car inside them.
 
 The path y(x) on a grid minimises the peak curvature (plus ``rate_length`` times the peak rate of
-change of curvature, so the steering can follow it) subject to every point of the car's outline
-staying ``margin`` inside each coned lane while it is in it, with the car heading along the path
-give or take ``sideslip``. With small-angle linearisation about the previous iterate this is a
-linear programme (HiGHS); a few iterations settle it. A small weight on the total turning (the
-integral of |curvature|) keeps the path straight wherever the lanes do not ask for a turn. The path starts straight on y = 0 and ends
-straight.
+change of curvature, so the steering can follow it, plus ``total_weight`` times the total turning,
+so it runs straight wherever the lanes do not ask for a turn) subject to every point of the car's
+outline staying ``margin`` inside each coned lane while it is in it. The body is taken to point
+into the turn by its expected sideslip (:func:`body_yaw`: proportional to the path's lateral
+acceleration at ``speed`` a little earlier), give or take ``sideslip``. With small-angle
+linearisation about the previous iterate this is a linear programme (HiGHS); a few iterations
+settle it. The path starts straight on y = 0 and ends straight.
 """
 
 from __future__ import annotations
