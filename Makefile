@@ -9,7 +9,7 @@ SOURCES := pyproject.toml $(shell find app cosim identify fmu_src modelDescripti
 
 $(VENV)/.installed: $(SOURCES)
 	test -x $(VENV)/bin/python || $(PYTHON) -m venv $(VENV)
-	$(VENV)/bin/python -m pip install --quiet --upgrade pip
+	$(VENV)/bin/python -m pip install --quiet --upgrade pip 'setuptools>=77'   # for --no-build-isolation reinstalls
 	$(VENV)/bin/python -m pip install --quiet '.[test]'
 	touch $@
 
