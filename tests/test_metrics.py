@@ -171,6 +171,24 @@ def test_sine_with_dwell_detects_spin():
     assert res.spin and res.max_sideslip == pytest.approx(25 * DEG, rel=1e-3)
 
 
+@pytest.mark.parametrize("how", ["sideslip", "heading"])
+def test_a_spin_on_its_own_fails_the_run(how):
+    """Every ratio and the displacement pass (the same log passes without the spin), but the
+    car spins, by its sideslip or by its heading (the plant's yaw angle): the run fails."""
+    log, exp = swd_log(tp=0.5)
+    meta = exp["scenario"].metadata
+    clean = sine_with_dwell_result(log, **meta)
+    assert clean.passed and not clean.spin
+    if how == "sideslip":
+        log["sideslip"] = 25 * DEG * np.sin(np.pi * log["time"] / log["time"].iloc[-1])
+    else:                 # heading turned by 120 deg after BOS, whatever the yaw-rate trace says
+        log["yaw"] = 120 * DEG * np.clip((log["time"] - exp["bos"]) / 2.0, 0.0, 1.0)
+    res = sine_with_dwell_result(log, **meta)
+    assert res.yaw_1000_ok and res.yaw_1750_ok and res.displacement_ok is True
+    assert res.spin and not res.passed and res.to_dict()["passed"] is False
+    assert not series_passed([clean, res])
+
+
 def sis_log(angle_03g_deg: float, direction: int = 1, noise: float = 0.01, seed: int = 0) -> pd.DataFrame:
     """Slowly increasing steer with steering = 1 deg + slope * ay (linear below 0.45 g, saturating above)."""
     scn = S.slowly_increasing_steer(direction=direction)
