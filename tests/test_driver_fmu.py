@@ -359,17 +359,38 @@ def test_bad_road_distance_and_path(fmu, tmp_path):
         assert expected in log, log
 
 
+def _play(d: Driver, n: int) -> list[float]:
+    """n steps at 10 m/s; the steering-wheel angle after each."""
+    out = []
+    for _ in range(n):
+        d.step(vx=10.0)
+        out.append(d.get("steering_wheel_angle"))
+    return out
+
+
 def test_state_restore_keeps_the_tables(fmu, tmp_path):
+    """A steering ramp (0.1 rad/s): after a restore to t = 0.5 s the Driver plays the table from
+    0.5 s again, not from where it had got to (1.0 s), in this instance and, serialised, in a
+    fresh one."""
     scn = write_csv(tmp_path / "s.csv", "time,steering_wheel_angle,vx_target,speed_control,brake_demand",
-                    [[0, 0.3, 0, 0, 0]])
+                    [[0, 0.0, 0, 0, 0], [10, 1.0, 0, 0, 0]])
     d = Driver(fmu, scenario_file=str(scn)).init()
-    d.step(vx=10.0)
-    state = d.slave.getFMUstate()
-    d.step(vx=10.0)
+    _play(d, 50)
+    state, t_state = d.slave.getFMUstate(), d.t
+    blob = d.slave.serializeFMUstate(state)
+    first = _play(d, 10)
+    assert _play(d, 40)[-1] == pytest.approx(0.1 * 1.0, abs=0.002)
     d.slave.setFMUstate(state)
-    d.t -= H
-    d.step(vx=10.0)
-    swa = d.get("steering_wheel_angle")
+    d.t = t_state
+    again = _play(d, 10)
     d.slave.freeFMUstate(state)
     d.close()
-    assert swa == pytest.approx(0.3)
+    fresh = Driver(fmu, scenario_file=str(scn)).init()
+    restored = fresh.slave.deSerializeFMUstate(blob)
+    fresh.slave.setFMUstate(restored)
+    fresh.t = t_state
+    other = _play(fresh, 10)
+    fresh.slave.freeFMUstate(restored)
+    fresh.close()
+    assert first == again == other                   # bit for bit
+    assert first == pytest.approx(0.1 * (0.5 + H * np.arange(1, 11)), abs=0.002)   # the ramp from 0.5 s
