@@ -548,3 +548,49 @@ def test_plant_variable_communication_steps_follow_the_same_trajectory(load_fmu)
     assert len(variable) == 40
     for t_ms, row in variable.items():
         np.testing.assert_allclose(row, uniform[t_ms], rtol=1e-9, atol=1e-12, err_msg=f"t = {t_ms} ms")
+
+
+LOG_CATEGORIES = ("logEvents", "logStatusWarning", "logStatusDiscard", "logStatusError", "logStatusFatal",
+                  "logStatusPending", "logAll")
+
+
+@pytest.mark.parametrize("name", MODELS)
+def test_log_categories_filter_the_debug_messages(name, load_fmu):
+    """The declared categories are the standard ones; fmi2SetDebugLogging with one category lets
+    through the debug messages of that category only (logAll: every one; off: none), while an
+    error is reported whatever the setting, under logStatusError."""
+    ld = load_fmu(name)
+    assert tuple(c.name for c in ld.md.logCategories) == LOG_CATEGORIES
+    bad_vr = max(v.valueReference for v in ld.md.modelVariables) + 1000
+
+    def session(setting) -> list[tuple[int, str, str]]:
+        fmu, log = ld.slave(logging_on=False)
+        if setting is not None:
+            fmu.setDebugLogging(*setting)
+        _start(fmu)
+        state = fmu.getFMUstate()
+        fmu.doStep(0.0, H)
+        fmu.setFMUstate(state)
+        fmu.freeFMUstate(state)
+        fmu.terminate()
+        fmu.reset()
+        with pytest.raises(FMICallException):
+            fmu.setReal([bad_vr], [0.0])
+        _free(fmu)
+        assert all(cat in LOG_CATEGORIES for _, cat, _ in log.messages), log.messages
+        return log.messages
+
+    events = ("initialized at t = 0", "state restored at t = 0", "terminated at t = 0",
+              "reset to the start values")
+    for setting in (None, (False, []), *((True, [c]) for c in LOG_CATEGORIES), (True, [])):
+        messages = session(setting)
+        debug = [m for status, cat, m in messages if status == 0]
+        errors = [(cat, m) for status, cat, m in messages if status == 3]
+        shown = setting is not None and setting[0] and (not setting[1] or setting[1][0] in ("logEvents", "logAll"))
+        if shown:           # every event, in order, under logEvents, and nothing else
+            assert [m.split(" (")[0] for m in debug] == list(events), (setting, debug)
+            assert {cat for status, cat, _ in messages if status == 0} == {"logEvents"}
+        else:
+            assert debug == [], (setting, debug)
+        assert len(errors) == 1 and errors[0][0] == "logStatusError" and str(bad_vr) in errors[0][1], \
+            (setting, errors)

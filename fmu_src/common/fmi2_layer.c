@@ -354,6 +354,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component comp)
         return fmi2Error;
     }
     c->fmi_state = VS_STEP_COMPLETE;
+    vs_log(c, fmi2OK, VS_LOG_EVENTS, "initialized at t = %.17g", c->st.time);
     return s;
 }
 
@@ -361,6 +362,7 @@ fmi2Status fmi2Terminate(fmi2Component comp)
 {
     CHECK_STATE("fmi2Terminate", VS_STEP_COMPLETE | VS_STEP_FAILED | VS_STEP_CANCELED)
     c->fmi_state = VS_TERMINATED;
+    vs_log(c, fmi2OK, VS_LOG_EVENTS, "terminated at t = %.17g", c->st.time);
     return fmi2OK;
 }
 
@@ -370,6 +372,7 @@ fmi2Status fmi2Reset(fmi2Component comp)
     release(c);
     set_start_values(c);
     c->fmi_state = VS_INSTANTIATED;
+    vs_log(c, fmi2OK, VS_LOG_EVENTS, "reset to the start values");
     return fmi2OK;
 }
 
@@ -623,8 +626,11 @@ fmi2Status fmi2GetFMUstate(fmi2Component comp, fmi2FMUstate *FMUstate)
 fmi2Status fmi2SetFMUstate(fmi2Component comp, fmi2FMUstate FMUstate)
 {
     CHECK_STATE("fmi2SetFMUstate", MASK_FMU_STATE)
+    fmi2Status s;
     if (!FMUstate) return fail(c, "fmi2SetFMUstate: FMUstate is NULL");
-    return restore_snapshot(c, (const VsSnapshot *)FMUstate, "fmi2SetFMUstate");
+    s = restore_snapshot(c, (const VsSnapshot *)FMUstate, "fmi2SetFMUstate");
+    if (s == fmi2OK) vs_log(c, fmi2OK, VS_LOG_EVENTS, "state restored at t = %.17g", c->st.time);
+    return s;
 }
 
 fmi2Status fmi2FreeFMUstate(fmi2Component comp, fmi2FMUstate *FMUstate)
