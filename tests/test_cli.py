@@ -4,6 +4,7 @@ bad options or files get a clear error that names them."""
 from __future__ import annotations
 
 import json
+import math
 import subprocess
 import sys
 from pathlib import Path
@@ -12,6 +13,7 @@ import pandas as pd
 import pytest
 
 from vsensor.cli import main
+from vsensor.cosim.build import FMU_NAMES
 
 
 def test_build_writes_every_fmu(tmp_path, capsys):
@@ -217,3 +219,33 @@ def test_limp_home_with_an_ideal_virtual_sensor(fmu_dir, fmu_path, tmp_path):
     assert 1.2 < latched.min() < 1.7
     late = df["time"] > latched.min() + 0.05
     assert (df["esp.yaw_rate_used"][late] - df["plant.yaw_rate"][late]).abs().max() < 1e-12
+
+
+def test_vsensor_demo(tmp_path):
+    """The README's main job through the installed command: every FMU, A, the sine with dwell
+    with the ESP off (spins: fails) and on (passes), the ride passive and skyhook; the summary
+    agrees with each run's own metrics, and a second demo reuses the FMUs."""
+    exe = Path(sys.executable).parent / "vsensor"
+    out = tmp_path / "out"
+    proc = subprocess.run([str(exe), "demo", "--out", str(out)], capture_output=True, text=True, cwd=tmp_path,
+                          timeout=1200)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert sorted(p.name for p in (out / "fmus").glob("*.fmu")) == sorted(f"{n}.fmu" for n in FMU_NAMES)
+    summary = json.loads((out / "summary.json").read_text())
+    print(f"demo: A = {summary['A_deg']:.2f} deg, ride a_w passive {summary['ride_passive']['a_w_mean']:.3f}, "
+          f"skyhook {summary['ride_accelerometers']['a_w_mean']:.3f} m/s2")
+    assert 10.0 < summary["A_deg"] < 40.0
+    for esp, passed in (("off", False), ("on", True)):
+        run = json.loads((out / f"sine_with_dwell_esp_{esp}" / "metrics.json").read_text())["result"]
+        assert run == summary[f"sine_with_dwell_esp_{esp}"]
+        assert run["passed"] is passed and run["spin"] is not passed
+        assert run["amplitude"] == pytest.approx(6.5 * summary["A_deg"] * math.pi / 180, rel=1e-9)
+        assert f"| {esp} | {run['ratio_1000']:.3f} | {run['ratio_1750']:.3f} |" in (out / "summary.md").read_text()
+    passive, skyhook = summary["ride_passive"], summary["ride_accelerometers"]
+    for mode, got in (("passive", passive), ("accelerometers", skyhook)):
+        run = json.loads((out / f"ride_C_80_{mode}" / "metrics.json").read_text())["result"]
+        assert got["a_w_mean"] == pytest.approx(sum(run["a_w"].values()) / len(run["a_w"]), rel=1e-12)
+    assert skyhook["a_w_mean"] < 0.9 * passive["a_w_mean"]         # the skyhook must earn its place
+    again = subprocess.run([str(exe), "demo", "--out", str(out)], capture_output=True, text=True,
+                           cwd=tmp_path, timeout=1200)
+    assert again.returncode == 0 and again.stdout.count("reused ") == len(FMU_NAMES)
