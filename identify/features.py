@@ -6,9 +6,13 @@ Each :class:`Feature` is one of three operations (the only ones a spec may use):
 - ``input``: the port itself, ``f = x[port]``;
 - ``linear``: a weighted sum of ports, ``f = sum_i weights[i] * x[ports[i]]`` (wheel-speed
   differences, the speed from the mean of the rear wheels times the nominal radius, ...);
-- ``product``: the product of two features defined before it, ``f = f[a] * f[b]`` (steering x speed).
+- ``product``: the product of two features defined before it, ``f = f[a] * f[b]`` (steering x speed);
+- ``abs``: the magnitude of a feature defined before it, ``f = |f[a]|``;
+- ``ratio``: ``f = f[a] / max(f[b], weights[0])`` of two features defined before it (``weights[0] > 0``
+  keeps the denominator away from zero).
 
-Every feature belongs to a ``group``: ``u`` (lagged ``nu`` samples) or ``y`` (lagged ``ny``).
+Every feature belongs to a ``group``: ``u`` (lagged ``nu`` samples), ``y`` (lagged ``ny``) or ``s``
+(computed for a schedule or the validity domain only, not in the regressor: lag -1).
 """
 
 from __future__ import annotations
@@ -21,7 +25,8 @@ import numpy as np
 
 from .signals import SensorKind
 
-OPS = ("input", "linear", "product")
+OPS = ("input", "linear", "product", "abs", "ratio")
+ON_FEATURES = ("product", "abs", "ratio")
 NOMINAL_RADIUS = 0.3
 """Nominal rolling radius [m] that turns the mean rear wheel speed into a vehicle speed."""
 
@@ -46,20 +51,22 @@ class Feature:
         where = f"feature {self.name!r}"
         if self.op not in OPS:
             raise FeatureError(f"{where}: op {self.op!r} is not one of {', '.join(OPS)}")
-        if self.group not in ("u", "y"):
-            raise FeatureError(f"{where}: group {self.group!r} must be 'u' or 'y'")
-        need = {"input": 1, "product": 2}.get(self.op)
+        if self.group not in ("u", "y", "s"):
+            raise FeatureError(f"{where}: group {self.group!r} must be 'u', 'y' or 's'")
+        need = {"input": 1, "product": 2, "abs": 1, "ratio": 2}.get(self.op)
         if need is not None and len(self.args) != need:
             raise FeatureError(f"{where}: op {self.op!r} takes {need} argument(s), got {len(self.args)}")
         if self.op == "linear" and (not self.args or len(self.weights) != len(self.args)):
             raise FeatureError(f"{where}: op 'linear' needs one weight per argument")
+        if self.op == "ratio" and (len(self.weights) != 1 or not self.weights[0] > 0):
+            raise FeatureError(f"{where}: op 'ratio' needs one weight, the denominator's floor > 0")
         if not all(np.isfinite(self.weights)):
             raise FeatureError(f"{where}: weights must be finite")
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {"name": self.name, "op": self.op, "args": list(self.args), "group": self.group,
                              "unit": self.unit, "description": self.description}
-        if self.op == "linear":
+        if self.op in ("linear", "ratio"):
             d["weights"] = [float(w) for w in self.weights]
         return d
 
@@ -94,10 +101,10 @@ class FeatureSet:
         for f in self.features:
             if f.name in names or f.name in known and f.op != "input":
                 raise FeatureError(f"feature {f.name!r}: name used twice")
-            pool = names if f.op == "product" else known
+            pool = names if f.op in ON_FEATURES else known
             bad = [a for a in f.args if a not in pool]
             if bad:
-                what = "features defined before it" if f.op == "product" else "input ports"
+                what = "features defined before it" if f.op in ON_FEATURES else "input ports"
                 raise FeatureError(f"feature {f.name!r}: argument(s) {', '.join(bad)} are not {what}")
             names.add(f.name)
 
@@ -115,12 +122,16 @@ class FeatureSet:
                 out[f.name] = col[f.args[0]]
             elif f.op == "linear":
                 out[f.name] = sum(w * col[a] for a, w in zip(f.args, f.weights))
-            else:
+            elif f.op == "product":
                 out[f.name] = out[f.args[0]] * out[f.args[1]]
+            elif f.op == "abs":
+                out[f.name] = np.abs(out[f.args[0]])
+            else:
+                out[f.name] = out[f.args[0]] / np.maximum(out[f.args[1]], f.weights[0])
         return np.column_stack([out[n] for n in self.names]) if self.features else np.zeros((len(x), 0))
 
     def lags(self, nu: int, ny: int) -> tuple[int, ...]:
-        return tuple(ny if f.group == "y" else nu for f in self.features)
+        return tuple({"y": ny, "u": nu}.get(f.group, -1) for f in self.features)
 
     def to_list(self) -> list[dict[str, Any]]:
         return [f.to_dict() for f in self.features]
@@ -159,3 +170,25 @@ def yaw_features(kind: SensorKind, radius: float = NOMINAL_RADIUS) -> FeatureSet
                 description="steering_wheel_angle x speed"),
     )
     return FeatureSet(ports, base.features + extra)
+
+
+def with_slip(features: FeatureSet) -> FeatureSet:
+    """``features`` with ``slip``: the mismatch of the axles' wheel speeds,
+    ``|w_fl + w_fr - w_rl - w_rr| / max(w_fl + w_fr + w_rl + w_rr, 4 rad/s)`` (0 when no wheel slips;
+    braking, ABS and the ESP's interventions raise it)."""
+    if "slip" in features.names:
+        return features
+    wheels = ("wheel_speed_fl", "wheel_speed_fr", "wheel_speed_rl", "wheel_speed_rr")
+    if not set(wheels) <= set(features.ports):
+        raise FeatureError("slip: needs the four wheel speeds")
+    extra = (
+        Feature("axle_mismatch", "linear", wheels, (1.0, 1.0, -1.0, -1.0), group="s",
+                unit="rad/s", description="wheel_speed_fl + wheel_speed_fr - wheel_speed_rl - wheel_speed_rr"),
+        Feature("wheel_sum", "linear", wheels, (1.0, 1.0, 1.0, 1.0), group="s", unit="rad/s",
+                description="wheel_speed_fl + wheel_speed_fr + wheel_speed_rl + wheel_speed_rr"),
+        Feature("axle_mismatch_abs", "abs", ("axle_mismatch",), group="s", unit="rad/s",
+                description="|axle_mismatch|"),
+        Feature("slip", "ratio", ("axle_mismatch_abs", "wheel_sum"), (4.0,), group="s", unit="1",
+                description="axle_mismatch_abs / max(wheel_sum, 4 rad/s)"),
+    )
+    return FeatureSet(features.ports, features.features + extra)

@@ -1,6 +1,6 @@
 """The regressor of the DVS structures: features of the input ports, each lagged, standardised.
 
-For feature ``f`` with ``lags[f] = L`` the regressor holds ``f_t, f_{t-1}, ..., f_{t-L}`` (feature by
+For feature ``f`` with ``lags[f] = L`` (-1: computed, not in the regressor) the regressor holds ``f_t, f_{t-1}, ..., f_{t-L}`` (feature by
 feature, newest first; before the first sample the first sample repeats: the signals at rest), and
 each regressor column ``j`` is standardised as ``(w_j - mean[j]) / scale[j]``.
 """
@@ -38,7 +38,8 @@ def port_matrix(data: Experiment | pd.DataFrame, ports: Sequence[str], columns: 
 
 def lag_features(f: np.ndarray, lags: Sequence[int]) -> np.ndarray:
     """Each feature column lagged its own number of samples, concatenated."""
-    return np.hstack([lagged(f[:, [i]], int(L)) for i, L in enumerate(lags)]) if len(lags) else f[:, :0]
+    parts = [lagged(f[:, [i]], int(L)) for i, L in enumerate(lags) if L >= 0]
+    return np.hstack(parts) if parts else f[:, :0]
 
 
 @dataclass(frozen=True)
@@ -54,8 +55,8 @@ class Frontend:
     def __post_init__(self) -> None:
         if len(self.lags) != len(self.features.features):
             raise FeatureError(f"lags: {len(self.lags)} given for {len(self.features.features)} features")
-        if any(int(L) < 0 for L in self.lags):
-            raise FeatureError("lags: must be >= 0")
+        if any(int(L) < -1 for L in self.lags):
+            raise FeatureError("lags: must be >= 0 (or -1: not in the regressor)")
         if len(self.columns) != len(self.features.ports):
             raise FeatureError("columns: one dataset column per input port")
 

@@ -53,9 +53,35 @@ def check_outputs(d: Mapping[str, Any], where: str) -> tuple[str, ...]:
     return tuple(out)
 
 
+class FrontendStructure:
+    """What the DVS structures share: a fitted front end, coefficients and intercepts per output."""
+
+    type = ""
+    frontend_: Frontend
+    coef_: np.ndarray
+    intercept_: np.ndarray
+    alpha_: np.ndarray
+    outputs_: tuple[str, ...]
+
+    def feature_matrix(self, experiment: Experiment | pd.DataFrame) -> np.ndarray:
+        """The features (n, k) the validity domain is checked on."""
+        return self.frontend_.feature_matrix(experiment)
+
+    @property
+    def n_parameters(self) -> int:
+        return int(sum(np.size(getattr(self, a)) for a in ("coef_", "intercept_", "ar_") if hasattr(self, a)))
+
+    def structure_head(self) -> dict[str, Any]:
+        return {"type": self.type, "outputs": list(self.outputs_), **self.frontend_.to_dict(),
+                "coefficients": self.coef_.tolist(), "intercept": self.intercept_.tolist(),
+                "alpha": [float(a) for a in self.alpha_]}
+
+
 @register("linear")
-class LinearDVS:
+class LinearDVS(FrontendStructure):
     """Linear DVS; ``nu``/``ny`` lags of the u/y features, ``alphas`` the ridge grid."""
+
+    type = "linear"
 
     def __init__(self, nu: int = 10, ny: int = 10, features: str | FeatureSet = "raw",
                  alphas: Sequence[float] = ridge.ALPHAS) -> None:
@@ -79,17 +105,8 @@ class LinearDVS:
     def predict(self, experiment: Experiment | pd.DataFrame) -> np.ndarray:
         return self.frontend_.matrix(experiment) @ self.coef_.T + self.intercept_
 
-    def feature_matrix(self, experiment: Experiment | pd.DataFrame) -> np.ndarray:
-        return self.frontend_.feature_matrix(experiment)
-
-    @property
-    def n_parameters(self) -> int:
-        return int(self.coef_.size + self.intercept_.size)
-
     def to_structure(self) -> dict[str, Any]:
-        return {"type": "linear", "outputs": list(self.outputs_), **self.frontend_.to_dict(),
-                "coefficients": self.coef_.tolist(), "intercept": self.intercept_.tolist(),
-                "alpha": [float(a) for a in self.alpha_]}
+        return self.structure_head()
 
     @classmethod
     def from_structure(cls, d: Mapping[str, Any]) -> LinearDVS:

@@ -19,6 +19,8 @@ from tqdm import tqdm
 from . import corrections as corr
 from .dataset import Dataset, Experiment
 from .linear import LinearDVS
+from .lpv import LpvDVS
+from .recursive import RecursiveDVS
 from .regressors import target
 from .frontend import port_matrix
 from .spec import Domain, ErrorBound, ObserverSpec, corrected_inputs, ports_of
@@ -59,8 +61,28 @@ def linear_candidates(kind: SensorKind, orders: Sequence[int] = (5, 10, 20, 30))
             for f in feats for n in orders]
 
 
+def lpv_candidates(orders: Sequence[int] = (10, 20), knots: Sequence[int] = (3,)) -> list[Candidate]:
+    """Speed-scheduled DVS (knots over the training speeds) for each order ``nu = ny``."""
+    return [Candidate(f"lpv speed x{k} nu={n} ny={n}", "lpv", {"schedule": f"speed x{k}", "nu": n, "ny": n},
+                      lambda n=n, k=k: LpvDVS(nu=n, ny=n, schedules=(("speed", k),)))
+            for k in knots for n in orders]
+
+
+def recursive_candidates(orders: Sequence[tuple[int, int]] = ((10, 2),), max_nfev: int = 10,
+                         stride: int = 8) -> list[Candidate]:
+    """Recursive DVS fitted by output error, for each (``nu = ny``, ``nz``)."""
+    return [Candidate(f"recursive nu={n} ny={n} nz={nz}", "recursive", {"nu": n, "ny": n, "nz": nz},
+                      lambda n=n, nz=nz: RecursiveDVS(nu=n, ny=n, nz=nz, max_nfev=max_nfev, stride=stride))
+            for n, nz in orders]
+
+
 def default_candidates(kind: SensorKind) -> list[Candidate]:
-    return linear_candidates(kind)
+    """The default search: linear forms of several orders, the recursive form, and (yaw rate) the
+    speed-scheduled form."""
+    if kind.name == MODAL.name:
+        return linear_candidates(kind, (10, 20, 40)) + recursive_candidates(((10, 2), (20, 4)))
+    return (linear_candidates(kind, (10, 20, 30))[:3] + lpv_candidates((10, 20), (3,))
+            + lpv_candidates((20,), (5,)) + recursive_candidates(((10, 2),)))
 
 
 def default_corrections(kind: SensorKind) -> tuple[corr.WheelRadiusCorrection, ...]:

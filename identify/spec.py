@@ -19,7 +19,9 @@ import numpy as np
 import pandas as pd
 
 from . import corrections as corr
-from . import linear as _linear  # noqa: F401  (registers "linear")
+from . import linear as _linear  # noqa: F401  (registers the DVS structure types)
+from . import lpv as _lpv  # noqa: F401
+from . import recursive as _recursive  # noqa: F401
 from .dataset import Experiment
 from .features import FeatureError
 from .frontend import port_matrix

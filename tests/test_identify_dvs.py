@@ -233,3 +233,83 @@ def test_spec_refuses_non_json_and_nan():
         ObserverSpec.from_json("{not json")
     with pytest.raises(SpecError, match="NaN"):
         ObserverSpec.from_json('{"format": NaN}')
+
+
+def _arx_dataset(a: tuple[float, ...], noise: float, n: int = 1500) -> tuple[Dataset, np.ndarray]:
+    """Output-error system: zhat_t = sum_j a_j zhat_{t-j} + theta . [steer_t, w_fl_t, ...] + 0.02, z = zhat + noise."""
+    theta = np.array([0.05, 0.004, -0.003, 0.002, -0.001])
+    den = np.r_[1.0, -np.asarray(a)]
+    exps = []
+    for i, split in enumerate(("train", "train", "validation")):
+        d = _inputs(n, 40 + i)
+        x = d[COLUMNS[:5]].to_numpy() @ theta + 0.02
+        zi = signal.lfilter_zi([1.0], den) * x[0]
+        zt = signal.lfilter([1.0], den, x, zi=zi)[0]
+        d["yaw_rate_sensor"] = zt + np.random.default_rng(i).normal(0, noise, n)
+        d["yaw_rate"] = zt
+        exps.append(_experiment(f"arx{i}", split, d))
+    return Dataset(tuple(exps)), theta
+
+
+def test_recursive_form_recovers_a_known_output_error_system():
+    from vsensor.identify.recursive import RecursiveDVS
+    ds, theta = _arx_dataset((1.2, -0.5), noise=0.002)
+    m = RecursiveDVS(nu=0, ny=0, nz=2, alphas=(1e-10,), stride=1, max_nfev=30).fit(ds, YAW_RATE_NO_AY)
+    ee = RecursiveDVS(nu=0, ny=0, nz=2, alphas=(1e-10,), output_error=False).fit(ds, YAW_RATE_NO_AY)
+    print("ar, output error:", m.ar_[0], "equation error:", ee.ar_[0], "poles:", m.poles()[0])
+    np.testing.assert_allclose(m.ar_[0], [1.2, -0.5], atol=0.05)
+    assert np.max(np.abs(ee.ar_[0] - [1.2, -0.5])) > 0.2      # equation error is biased by the noise on z
+    assert (m.coef_ / m.frontend_.scale)[0, 0] == pytest.approx(theta[0], rel=0.05)   # steering
+    assert np.all(np.abs(m.poles()[0]) < 1)
+    e = ds["arx2"]
+    err = m.predict(e)[:, 0] - e.column("yaw_rate")
+    assert np.sqrt(np.mean(err ** 2)) < 0.1 * np.std(e.column("yaw_rate"))
+    back = from_structure(json.loads(json.dumps(m.to_structure())))
+    np.testing.assert_array_equal(back.predict(e), m.predict(e))
+
+
+def test_recursive_refuses_an_unstable_structure():
+    from vsensor.identify.recursive import RecursiveDVS
+    ds, _ = _arx_dataset((0.5,), noise=0.0, n=400)
+    s = RecursiveDVS(nu=1, ny=0, nz=1, max_nfev=3).fit(ds, YAW_RATE_NO_AY).to_structure()
+    s["ar"] = [[1.01]]
+    with pytest.raises(ValueError, match=r"structure.ar\[0\]: the autoregressive part is unstable"):
+        from_structure(s)
+
+
+def test_lpv_recovers_speed_dependent_coefficients():
+    """z = (0.2 + 0.01 v) steer: coefficients affine in speed, which the linear form cannot express."""
+    from vsensor.identify.lpv import LpvDVS
+    exps = []
+    for i, (split, v) in enumerate([("train", 15.0), ("train", 35.0), ("train", 25.0), ("validation", 30.0)]):
+        d = _inputs(800, 60 + i, speed=v)
+        speed = 0.15 * (d["wheel_speed_rl"] + d["wheel_speed_rr"])
+        d["yaw_rate_sensor"] = (0.2 + 0.01 * speed) * d["steering_wheel_angle_sensor"]
+        exps.append(_experiment(f"v{i}", split, d))
+    ds = Dataset(tuple(exps))
+    lpv = LpvDVS(nu=0, ny=0, schedules=(("speed", (10.0, 40.0)),), alphas=(1e-10,)).fit(ds, YAW_RATE_NO_AY)
+    lin = LinearDVS(nu=0, ny=0, alphas=(1e-10,)).fit(ds, YAW_RATE_NO_AY)
+    e = ds["v3"]
+    z = e.column("yaw_rate_sensor")
+    e_lpv = np.sqrt(np.mean((lpv.predict(e)[:, 0] - z) ** 2))
+    e_lin = np.sqrt(np.mean((lin.predict(e)[:, 0] - z) ** 2))
+    print(f"validation RMS: lpv {e_lpv:.2e}, linear {e_lin:.2e}")
+    assert e_lpv < 1e-4 * np.std(z) and e_lin > 10 * e_lpv
+    back = from_structure(json.loads(json.dumps(lpv.to_structure())))
+    np.testing.assert_allclose(back.predict(e), lpv.predict(e), rtol=0, atol=1e-12)
+    two = LpvDVS(nu=1, ny=0, schedules=(("speed", 2), ("slip", (0.0, 0.02)))).fit(ds, YAW_RATE_NO_AY)
+    assert len(two.to_structure()["coefficients"][0]) == 4
+    np.testing.assert_array_equal(from_structure(two.to_structure()).predict(e), two.predict(e))
+
+
+def test_feature_ops_and_their_errors():
+    from vsensor.identify.features import Feature, FeatureError, FeatureSet
+    fs = FeatureSet(("a", "b"), (Feature("b", "input", ("b",)), Feature("d", "linear", ("a", "b"), (1.0, -1.0)),
+                                 Feature("m", "abs", ("d",)), Feature("r", "ratio", ("m", "b"), (0.5,)),
+                                 Feature("p", "product", ("d", "r"))))
+    x = np.array([[1.0, 3.0], [2.0, 0.1]])
+    np.testing.assert_allclose(fs.evaluate(x), [[3, -2, 2, 2 / 3, -4 / 3], [0.1, 1.9, 1.9, 3.8, 7.22]])
+    with pytest.raises(FeatureError, match="'ratio' needs one weight"):
+        Feature("r", "ratio", ("m", "b"))
+    with pytest.raises(FeatureError, match="are not features defined before it"):
+        FeatureSet(("a",), (Feature("p", "product", ("a", "a")),))

@@ -1,0 +1,173 @@
+"""The scheduled (LPV) direct virtual sensor: coefficients piecewise linear in one or more
+scheduling features (the vehicle speed ``speed = 0.3 m x (w_rl + w_rr) / 2``; the wheel-slip indicator
+``slip`` of :func:`.features.with_slip`; each added to the features when missing),
+
+    zhat_t[k] = sum_j phi_j(rho_t) (theta_jk . ws_t + c_jk).
+
+For one schedule with knots rho_1 < ... < rho_K, ``phi_j`` are the hat functions of linear
+interpolation between them (clamped outside: below rho_1 only phi_1 = 1, above rho_K only phi_K = 1);
+two knots make the coefficients affine in the speed between them. With several schedules the
+vertices j are the tensor grid of their knots (the first schedule varies slowest) and
+``phi_j = prod_s phi_{j_s}(rho_s)`` (multilinear interpolation). Fitted by ridge regression on
+``[phi_j ws_t, phi_j]`` with the regularisation chosen on validation (:mod:`.ridge`).
+
+Structure (``type`` ``"lpv"``): the front end, ``outputs``, ``schedule`` (a list of ``{feature,
+knots}``), ``coefficients`` (per output, per vertex, ``len(ws)`` numbers) and ``intercept`` (per
+output, per vertex).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from . import ridge
+from .dataset import Dataset, Experiment
+from .features import NOMINAL_RADIUS, Feature, FeatureError, FeatureSet, with_slip
+from .frontend import Frontend, floats
+from .linear import FrontendStructure, check_outputs, feature_set, fit_split
+from .regressors import target
+from .signals import SensorKind
+from .structures import register
+
+SPEED = "speed"
+
+
+def with_speed(features: FeatureSet) -> FeatureSet:
+    """``features`` with the ``speed`` feature (nominal radius x mean rear wheel speed) if it lacks it."""
+    if SPEED in features.names:
+        return features
+    if not {"wheel_speed_rl", "wheel_speed_rr"} <= set(features.ports):
+        raise FeatureError("lpv: the speed schedule needs the inputs wheel_speed_rl and wheel_speed_rr")
+    r = NOMINAL_RADIUS / 2
+    speed = Feature(SPEED, "linear", ("wheel_speed_rl", "wheel_speed_rr"), (r, r), unit="m/s",
+                    description=f"{NOMINAL_RADIUS:g} m x (wheel_speed_rl + wheel_speed_rr) / 2")
+    return FeatureSet(features.ports, features.features + (speed,))
+
+
+def hat(rho: np.ndarray, knots: np.ndarray) -> np.ndarray:
+    """phi (n, K): linear-interpolation weights of ``rho`` between ``knots`` (clamped outside)."""
+    return np.column_stack([np.interp(rho, knots, np.eye(len(knots))[j]) for j in range(len(knots))])
+
+
+def weights(rhos: np.ndarray, knots: Sequence[np.ndarray]) -> np.ndarray:
+    """phi (n, prod K_s): the tensor product of each schedule's hat weights (first schedule slowest)."""
+    phi = np.ones((len(rhos), 1))
+    for s, k in enumerate(knots):
+        phi = (phi[:, :, None] * hat(rhos[:, s], k)[:, None, :]).reshape(len(rhos), -1)
+    return phi
+
+
+SCHEDULES = {SPEED: with_speed, "slip": with_slip}
+
+
+def scheduled(ws: np.ndarray, phi: np.ndarray) -> np.ndarray:
+    """[phi_1 ws, phi_1, ..., phi_K ws, phi_K] (n, K (p + 1))."""
+    a = np.hstack([ws, np.ones((len(ws), 1))])
+    return (phi[:, :, None] * a[:, None, :]).reshape(len(ws), -1)
+
+
+@register("lpv")
+class LpvDVS(FrontendStructure):
+    """Scheduled DVS; ``schedules``: (feature, knots) pairs, ``knots`` a number of knots spread over the
+    2nd to 98th percentile of the training values, or the knots themselves."""
+
+    type = "lpv"
+
+    def __init__(self, nu: int = 10, ny: int = 10, schedules: Sequence[tuple[str, int | Sequence[float]]] = ((SPEED, 3),),
+                 features: str | FeatureSet = "raw", alphas: Sequence[float] = ridge.ALPHAS) -> None:
+        self.nu = nu
+        self.ny = ny
+        self.schedules = tuple(schedules)
+        self.features = features
+        self.alphas = tuple(alphas)
+
+    def fit(self, dataset: Dataset, kind: SensorKind) -> LpvDVS:
+        feats = feature_set(kind, self.features)
+        for name, _ in self.schedules:
+            if name not in SCHEDULES and name not in feats.names:
+                raise ValueError(f"lpv: schedule {name!r} is not one of {', '.join(SCHEDULES)} nor a feature")
+            feats = SCHEDULES[name](feats) if name in SCHEDULES else feats
+        front = Frontend.for_kind(kind, feats, self.nu, self.ny)
+        train, val = fit_split(dataset)
+        w = [front.raw(e) for e in train]
+        mean, scale = ridge.standardisation(ridge.Moments.total((wi, np.zeros((len(wi), 1))) for wi in w))
+        self.frontend_ = front = front.with_normalisation(mean, scale)
+        self.schedule_index_ = [front.features.names.index(name) for name, _ in self.schedules]
+        rho = np.vstack([front.feature_matrix(e)[:, self.schedule_index_] for e in train])
+        self.knots_ = []
+        for s, (name, knots) in enumerate(self.schedules):
+            k = (np.linspace(*np.percentile(rho[:, s], [2, 98]), knots) if isinstance(knots, int)
+                 else np.asarray(knots, float))
+            if len(k) < 1 or np.any(np.diff(k) <= 0):
+                raise ValueError(f"lpv: knots {k} of {name!r} must be increasing")
+            self.knots_.append(k)
+
+        def parts(ds: Dataset, wl: list[np.ndarray] | None = None):
+            for i, e in enumerate(ds):
+                raw = wl[i] if wl is not None else front.raw(e)
+                yield self._regressor(front.standardise(raw), front.feature_matrix(e)), target(e, kind)
+        r = ridge.fit(ridge.Moments.total(parts(train, w)), ridge.Moments.total(parts(val)) if val else None,
+                      self.alphas)
+        g = r.augmented()                                   # (K (p+1) + 1, nz)
+        K, p = int(np.prod([len(k) for k in self.knots_])), front.width
+        blocks = g[:-1].T.reshape(-1, K, p + 1)             # (nz, K, p+1)
+        self.coef_ = blocks[:, :, :p].copy()
+        self.intercept_ = blocks[:, :, p] + g[-1][:, None]   # sum phi = 1: the global intercept joins each knot
+        self.alpha_ = r.alpha
+        self.validation_rms_ = r.validation_rms
+        self.outputs_ = tuple(p.name for p in kind.z)
+        return self
+
+    def _regressor(self, ws: np.ndarray, feats: np.ndarray) -> np.ndarray:
+        return scheduled(ws, weights(feats[:, self.schedule_index_], self.knots_))
+
+    def predict(self, experiment: Experiment | pd.DataFrame) -> np.ndarray:
+        f = self.frontend_.feature_matrix(experiment)
+        ws = self.frontend_.matrix(experiment)
+        phi = weights(f[:, self.schedule_index_], self.knots_)
+        per_knot = np.einsum("np,zkp->nzk", ws, self.coef_) + self.intercept_[None]
+        return np.einsum("nzk,nk->nz", per_knot, phi)
+
+    def to_structure(self) -> dict[str, Any]:
+        return {**self.structure_head(),
+                "schedule": [{"feature": self.frontend_.features.names[i], "knots": [float(v) for v in k]}
+                             for i, k in zip(self.schedule_index_, self.knots_)]}
+
+    @classmethod
+    def from_structure(cls, d: Mapping[str, Any]) -> LpvDVS:
+        where = "structure"
+        front = Frontend.from_dict(d, where)
+        outputs = check_outputs(d, where)
+        sched = d.get("schedule")
+        if not isinstance(sched, list) or not sched:
+            raise FeatureError(f"{where}.schedule: must be a non-empty list of {{feature, knots}}")
+        index, all_knots = [], []
+        for i, sc in enumerate(sched):
+            if not isinstance(sc, Mapping) or sc.get("feature") not in front.features.names:
+                raise FeatureError(f"{where}.schedule[{i}].feature: must name one of the features")
+            k = floats(sc.get("knots"), None, f"{where}.schedule[{i}].knots")
+            if k.size < 1 or np.any(np.diff(k) <= 0):
+                raise FeatureError(f"{where}.schedule[{i}].knots: must be increasing")
+            index.append(front.features.names.index(sc["feature"]))
+            all_knots.append(k)
+        K = int(np.prod([k.size for k in all_knots]))
+        coef, icpt = d.get("coefficients"), d.get("intercept")
+        for key, v in (("coefficients", coef), ("intercept", icpt)):
+            if not isinstance(v, list) or len(v) != len(outputs) or not all(isinstance(b, list) and len(b) == K
+                                                                           for b in v):
+                raise FeatureError(f"{where}.{key}: per output ({len(outputs)}) one entry per vertex ({K})")
+        est = cls(features=front.features)
+        est.frontend_ = front
+        est.schedule_index_ = index
+        est.knots_ = all_knots
+        est.coef_ = np.stack([np.vstack([floats(c, front.width, f"{where}.coefficients[{i}][{j}]")
+                                         for j, c in enumerate(per)]) for i, per in enumerate(coef)])
+        est.intercept_ = np.vstack([floats(b, K, f"{where}.intercept[{i}]") for i, b in enumerate(icpt)])
+        est.alpha_ = floats(d.get("alpha", [0.0] * len(outputs)), len(outputs), f"{where}.alpha")
+        est.validation_rms_ = np.full(len(outputs), np.nan)
+        est.outputs_ = outputs
+        return est
