@@ -3,13 +3,17 @@ skyhook FMUs in the fmpy master (the figures go into the issue's note)."""
 
 from __future__ import annotations
 
+import fmpy
 import numpy as np
+import pandas as pd
 import pytest
+from scipy import signal
 
 from vsensor.cosim import scenarios
 from vsensor.cosim.catalog import RunOptions
 from vsensor.cosim.master import simulate
 from vsensor.cosim.metrics import fmvss126, ride
+from vsensor.cosim.metrics.iso2631 import weighted_rms
 from vsensor.cosim.run import characteristic_amplitude
 from vsensor.cosim.vehicle import Fault, FaultType, SkyhookMode, VehicleSetup, YawRateSource, plant_log, vehicle_system
 
@@ -157,23 +161,56 @@ def test_exported_ssp_runs_in_fmpy_and_matches_the_harness(A, fmus, tmp_path):
     assert diff > 1e-6                           # Gauss-Seidel really is a different coupling
 
 
+def quarter_car(df: pd.DataFrame, corner: str, fmus, settle: float) -> tuple[float, float]:
+    """An independent figure for one corner: a linear quarter car (sprung mass = the corner's share
+    of the static load less the unsprung mass, spring, tyre stiffness and damping of the plant's
+    parameters, the damper as the equivalent linear damping sum(F v) / sum(v^2) of the plant's own
+    damper force and velocity) driven by the road heights of the same run.
+    Returns (ISO 2631 a_w of the sprung mass [m/s2], RMS dynamic tyre load [N]) after settle [s]."""
+    md = fmpy.read_model_description(str(fmus / "VehiclePlant.fmu"))
+    p = {v.name: float(v.start) for v in md.modelVariables if v.type == "Real" and v.start is not None}
+    axle = "front" if corner[0] == "f" else "rear"
+    share = (p["wheelbase"] - p["cog_to_front_axle"] if axle == "front" else p["cog_to_front_axle"]) / p["wheelbase"]
+    mu = p[f"unsprung_mass_{axle}"]
+    ms = p["mass"] * share / 2 - mu
+    ks, kt, ct = p[f"spring_stiffness_{axle}"], p["tyre_vertical_stiffness"], p["tyre_vertical_damping"]
+    t = df["time"].to_numpy()
+    keep = t >= settle
+    force, speed = df[f"plant.damper_force_{corner}"].to_numpy(), df[f"plant.suspension_velocity_{corner}"].to_numpy()
+    c = abs(float(np.sum(force[keep] * speed[keep]) / np.sum(speed[keep] ** 2)))
+    zr = df[f"driver.road_height_{corner}"].to_numpy()
+    a = np.array([[0, 1, 0, 0], [-ks / ms, -c / ms, ks / ms, c / ms], [0, 0, 0, 1],
+                  [ks / mu, c / mu, -(ks + kt) / mu, -(c + ct) / mu]])
+    b = np.array([[0, 0], [0, 0], [0, 0], [kt / mu, ct / mu]])
+    out = np.array([[-ks / ms, -c / ms, ks / ms, c / ms], [0, 0, -kt, -ct]])   # body acceleration, tyre force
+    _, y, _ = signal.lsim(signal.StateSpace(a, b, out, np.array([[0, 0], [kt, ct]])),
+                          np.c_[zr, np.gradient(zr, t)], t)
+    load = y[keep, 1]
+    return weighted_rms(y[:, 0], 1.0 / (t[1] - t[0]), settle=settle), float(np.std(load))
+
+
 def test_catalogue_scenarios_run_in_closed_loop(fmus, tmp_path):
     """Every scenario of `vsensor run` runs in the loop and gives sane metrics (A given: 22.7 deg)."""
     from vsensor.cosim.run import run_scenario
     from vsensor.cosim.catalog import CATALOG
     setup, opts = VehicleSetup(), RunOptions(A_deg=22.7, duration=None)
-    got = {}
+    got, runs = {}, {}
     for name in CATALOG:
         if name in ("sine-with-dwell", "slowly-increasing-steer"):
             continue                      # shown above
-        got[name] = run_scenario(name, opts, setup, fmus, tmp_path / name, plots=False).metrics["result"]
+        runs[name] = run_scenario(name, opts, setup, fmus, tmp_path / name, plots=False)
+        got[name] = runs[name].metrics["result"]
     lane = got["lane-change"]
     print(f"lane change 60 km/h, ESP on: completed {lane['completed']}, cones touched {lane['hits']}, "
           f"worst cone violation {lane['max_violation']:.3f} m")
     assert lane["completed"] and not lane["hit"] and lane["max_violation"] == 0.0
     circle = got["circle"]
     print(f"circle: understeer gradient {circle['understeer_gradient']:.4e} rad/(m/s2)")
-    assert 0.5 * 2.49e-3 < circle["understeer_gradient"] < 2.0 * 2.49e-3   # plant: 2.49e-3 at static loads
+    # single track at static loads: K = m/L (b/Cf - a/Cr) = 2.49e-3 rad/(m/s2) (the plant's
+    # understeer_gradient, checked against the formula in test_plant_physics); steady turns give it
+    # within 10 % at 0.2-0.3 g, and the circle's fit over 0.1-0.4 g adds the load transfer on the
+    # load-sensitive tyres, which raises it (2.89e-3)
+    assert 0.9 * 2.49e-3 < circle["understeer_gradient"] < 1.35 * 2.49e-3
     step = got["step-steer"]
     print(f"step steer: response time {step['yaw_rate']['response_time']:.3f} s, "
           f"overshoot {step['yaw_rate']['overshoot']:.3f}")
@@ -188,8 +225,27 @@ def test_catalogue_scenarios_run_in_closed_loop(fmus, tmp_path):
     assert abs(bank["mean_ay_on_bank"]) < 0.02 and abs(bank["mean_yaw_rate_on_bank"]) < 0.002
     assert bank["mean_steering_wheel_angle_on_bank"] > 0.5 * DEG             # steers up the slope
     assert got["reversal-steer"]["max_abs_sideslip"] < 10 * DEG
-    assert 0 < got["bump"]["tyre_load"]["mean_dynamic"] < 5000
-    assert 0 < np.mean(list(got["ride"]["a_w"].values())) < 5
+    # ride and bump against a linear quarter car on the same road input: the tyre load is a wheel-hop
+    # figure the quarter car gets to a few %; the body acceleration at a corner adds the pitch and
+    # roll the quarter car lacks (front corners about 25 % above it, rear under 10 %)
+    ride_settle = float(runs["ride"].scenario.metadata["settle_time"])
+    bump_df = runs["bump"].results
+    for corner in ("fl", "fr", "rl", "rr"):
+        aw_qc, load_qc = quarter_car(runs["ride"].results, corner, fmus, ride_settle)
+        load = got["ride"]["tyre_load"]["dynamic"][corner]
+        aw = got["ride"]["a_w"].get(f"body_accel_{corner}")
+        print(f"ride class C 80 km/h {corner}: dynamic tyre load {load:.0f} N (quarter car {load_qc:.0f} N)"
+              + (f", a_w {aw:.3f} m/s2 (quarter car {aw_qc:.3f} m/s2)" if aw is not None else ""))
+        assert 0.9 < load / load_qc < 1.1, corner
+        if aw is not None:
+            assert 0.9 < aw / aw_qc < 1.4, corner
+        # the whole bump record: the metric's 1 s settling skips the front wheels' impact at 0.9 s
+        _, bump_qc = quarter_car(bump_df, corner, fmus, 0.0)
+        bump = float(np.std(bump_df[f"plant.normal_force_{corner}"]))
+        print(f"bump {corner}: dynamic tyre load {bump:.0f} N (quarter car {bump_qc:.0f} N)")
+        assert 0.85 < bump / bump_qc < 1.15, corner
+        if corner[0] == "r":
+            assert 0.85 < got["bump"]["tyre_load"]["dynamic"][corner] / quarter_car(bump_df, corner, fmus, 1.0)[1] < 1.15
     split = got["split-mu"]
     print(f"split-mu braking 80 km/h: stopping distance {split['stopping_distance']:.1f} m, "
           f"max heading change {split['max_abs_yaw'] / DEG:.0f} deg")
