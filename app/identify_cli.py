@@ -45,3 +45,59 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     c.add_argument("--quick", action="store_true", help="a small subset of the design (tests, demos)")
     c.add_argument("--fmus", help="folder with the built FMUs (default: build them in a temporary folder)")
     c.set_defaults(func=_cmd_collect)
+    add_identify_commands(sub)
+
+
+def _load_data(path: str):
+    from vsensor.identify.dataset import load_dataset
+    return load_dataset(Path(path))
+
+
+def _cmd_identify(args: argparse.Namespace) -> int:
+    from vsensor.identify.select import candidate_table, identify
+    from vsensor.identify.signals import kind
+    name = args.sensor + ("-no-ay" if args.no_ay else "")
+    if args.no_ay and args.sensor != "yaw-rate":
+        raise ValueError("--no-ay applies to the yaw-rate sensor only")
+    out = Path(args.out)
+    if out.is_dir():
+        raise ValueError(f"--out {out} is a folder, not a spec file")
+    spec = identify(kind(name), _load_data(args.data), progress=True)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(spec.to_json())
+    table = candidate_table(spec)
+    print(table.to_string(index=False))
+    print(f"selected {spec.selection.get('selected')} -> {out}")
+    return 0
+
+
+def _cmd_evaluate(args: argparse.Namespace) -> int:
+    from vsensor.identify.evaluate import comparison, to_markdown, write_tables
+    from vsensor.identify.report import evaluate_specs
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--out {out} is a file, not a folder")
+    table, files = evaluate_specs([Path(s) for s in args.spec], _load_data(args.data), out,
+                                  two_step=args.two_step, plots=not args.no_plots)
+    print(to_markdown(comparison(table, "truth")))
+    for name, path in files.items():
+        print(f"  {name}: {path}")
+    return 0
+
+
+def add_identify_commands(sub: argparse._SubParsersAction) -> None:
+    i = sub.add_parser("identify", help="identify a virtual sensor directly from a dataset into an observer spec")
+    i.add_argument("sensor", choices=("yaw-rate", "modal"), help="yaw-rate (steering + wheel speeds [+ ay]) or "
+                   "modal (strokes + damper currents -> heave, roll and pitch velocity)")
+    i.add_argument("--data", required=True, help="dataset folder (vsensor collect, or your own; see the README)")
+    i.add_argument("--out", required=True, help="the spec file to write (JSON)")
+    i.add_argument("--no-ay", action="store_true", help="yaw rate without the lateral acceleration (y = [])")
+    i.set_defaults(func=_cmd_identify)
+    e = sub.add_parser("evaluate", help="score observer specs on the dataset's test experiments")
+    e.add_argument("spec", nargs="+", help="one or more spec files (of the same sensor)")
+    e.add_argument("--data", required=True, help="dataset folder; its test split is scored")
+    e.add_argument("--out", required=True, help="folder for the tables (CSV, Markdown) and plots")
+    e.add_argument("--two-step", action="store_true", help="also fit and score the two-step baselines "
+                   "(model + Kalman filter, identified and with the plant's exact parameters)")
+    e.add_argument("--no-plots", action="store_true")
+    e.set_defaults(func=_cmd_evaluate)

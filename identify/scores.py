@@ -96,7 +96,8 @@ def score(estimate: np.ndarray, reference: np.ndarray, sample_time: float, *, st
           impulsive: bool = False, modal: bool = False, settle: float = 0.5, min_spread: float = 0.0) -> Scores:
     """Every figure of ``estimate`` against ``reference``; the first ``settle`` seconds are skipped
     (the estimators start at rest). Modal signals are high-passed before the fit. The fit is not
-    defined (nan) when the reference's standard deviation is below ``min_spread`` (straight driving)."""
+    defined (nan), nor the delay, when the reference's standard deviation is below ``min_spread``
+    (straight driving: nothing to align)."""
     k = int(round(settle / sample_time))
     est, ref = np.asarray(estimate, float), np.asarray(reference, float)
     if modal:
@@ -108,6 +109,7 @@ def score(estimate: np.ndarray, reference: np.ndarray, sample_time: float, *, st
         if mask.sum() > 0:
             straight = float(abs(np.mean(e[mask])))
     peak = float(np.max(peak_errors(est[k:], ref[k:]))) if impulsive else float("nan")
+    spread = bool(np.std(ref[k:]) >= min_spread)
     return Scores(rms=rms(e), max=float(np.max(np.abs(e))), mean_straight=straight, peak_error=peak,
-                  delay=delay_samples(est[k:], ref[k:]),
-                  fit=fit_percent(est[k:], ref[k:]) if np.std(ref[k:]) >= min_spread else float("nan"))
+                  delay=delay_samples(est[k:], ref[k:]) if spread else float("nan"),
+                  fit=fit_percent(est[k:], ref[k:]) if spread else float("nan"))

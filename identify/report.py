@@ -1,0 +1,90 @@
+"""`vsensor evaluate`: observer specs (and, on request, the two-step baselines fitted on the same
+training data) scored on a dataset's test experiments, with the tables and the figures."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from .dataset import Dataset, Experiment
+from .evaluate import Predictor, score_table, write_tables
+from .plots import estimate_plot
+from .select import for_sensor
+from .signals import MODAL, SensorKind, kind as sensor_kind
+from .spec import ObserverSpec, predict
+
+#: test experiments drawn like the seed's figures 3 to 5, by tag
+FIGURE_TAGS = {"yaw-rate": ("step", "reversal", "sine_with_dwell", "radius_mismatch", "bank"),
+               "modal": ("road", "bump")}
+
+
+def load_spec(path: Path) -> ObserverSpec:
+    """The spec in ``path``; errors name the file (and the spec's field)."""
+    try:
+        text = Path(path).read_text()
+    except OSError as exc:
+        raise ValueError(f"spec {path}: cannot read it ({exc.strerror})") from exc
+    try:
+        return ObserverSpec.from_json(text)
+    except ValueError as exc:
+        raise ValueError(f"spec {path}: {exc}") from exc
+
+
+def spec_predictor(spec: ObserverSpec) -> Predictor:
+    est = spec.estimator()
+    names = [p.name for p in spec.outputs]
+
+    def run(e: Experiment) -> np.ndarray:
+        return predict(spec, e, est)[names].to_numpy(float)
+    return run
+
+
+def spec_label(spec: ObserverSpec, path: Path | None = None) -> str:
+    selected = spec.selection.get("selected") if isinstance(spec.selection, dict) else None
+    return f"DVS {selected or spec.structure.get('type', '?')}" + (f" [{path.stem}]" if path else "")
+
+
+def two_step_estimators(kind: SensorKind) -> dict[str, object]:
+    """The two-step baselines (model + Kalman filter) for ``kind``: identified, and with the plant's
+    exact parameters (the perfect-model filter)."""
+    from .twostep.yaw_filters import SingleTrackKalman
+    if kind is MODAL or kind.name == MODAL.name:
+        return {}
+    return {"two-step KF (identified)": SingleTrackKalman("identified"),
+            "perfect-model KF (exact)": SingleTrackKalman("exact")}
+
+
+def two_step_predictors(kind: SensorKind, dataset: Dataset) -> dict[str, Predictor]:
+    """The two-step baselines fitted on the dataset's training (and validation, for tuning) split."""
+    data = for_sensor(dataset, kind)
+    return {label: est.fit(data, kind).predict for label, est in two_step_estimators(kind).items()}
+
+
+def evaluate_specs(paths: Sequence[Path], dataset: Dataset, out: Path, two_step: bool = False,
+                   plots: bool = True) -> tuple[pd.DataFrame, dict[str, Path]]:
+    specs = [(p, load_spec(p)) for p in paths]
+    kinds = {s.sensor for _, s in specs}
+    if len(kinds) != 1:
+        raise ValueError(f"evaluate: the specs are of different sensors ({', '.join(sorted(kinds))})")
+    kind = sensor_kind(kinds.pop())
+    test = for_sensor(dataset, kind).split("test")
+    if not len(test):
+        raise ValueError(f"evaluate: the dataset holds no test experiment for the {kind.name} sensor")
+    predictors: dict[str, Predictor] = {}
+    for path, spec in specs:
+        label = spec_label(spec, path if len(specs) > 1 else None)
+        predictors[label] = spec_predictor(spec)
+    if two_step:
+        predictors.update(two_step_predictors(kind, dataset))
+    table = score_table(predictors, test, kind, progress=True)
+    files = write_tables(table, out)
+    if plots:
+        tags = FIGURE_TAGS["modal" if kind is MODAL else "yaw-rate"]
+        for e in test:
+            if any(t in e.tags for t in tags):
+                est = {name: p(e) for name, p in predictors.items()}
+                files[f"plot_{e.name}"] = estimate_plot(e, kind, est, out / f"{e.name}.png", modal=kind is MODAL)
+    return table, files
