@@ -99,5 +99,5 @@ def add_identify_commands(sub: argparse._SubParsersAction) -> None:
     e.add_argument("--out", required=True, help="folder for the tables (CSV, Markdown) and plots")
     e.add_argument("--two-step", action="store_true", help="also fit and score the two-step baselines "
                    "(model + Kalman filter, identified and with the plant's exact parameters)")
-    e.add_argument("--no-plots", action="store_true")
+    e.add_argument("--no-plots", action="store_true", help="write the tables only")
     e.set_defaults(func=_cmd_evaluate)
