@@ -3,20 +3,20 @@
 from __future__ import annotations
 
 import argparse
-import tempfile
 from pathlib import Path
 
-from vsensor.cosim.build import build_all
+from vsensor.cosim.build import build_or_reuse
 
 
-def _fmu_dir(args: argparse.Namespace, tmp: str) -> Path:
+def _fmu_dir(args: argparse.Namespace, default: Path) -> Path:
+    """--fmus, or the FMUs built (or reused while their sources are unchanged) into ``default``."""
     if getattr(args, "fmus", None):
         d = Path(args.fmus)
         if not (d / "VehiclePlant.fmu").is_file():
             raise ValueError(f"--fmus {d}: no VehiclePlant.fmu there (build them with `vsensor build --out {d}`)")
         return d
-    build_all(Path(tmp))
-    return Path(tmp)
+    build_or_reuse(default)
+    return default
 
 
 def _cmd_collect(args: argparse.Namespace) -> int:
@@ -25,8 +25,7 @@ def _cmd_collect(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {out} is a file, not a folder")
-    with tempfile.TemporaryDirectory(prefix="vsensor-fmus-") as tmp:
-        result = collect(out, _fmu_dir(args, tmp), default_design(quick=args.quick), progress=True)
+    result = collect(out, _fmu_dir(args, out / "fmus"), default_design(quick=args.quick), progress=True)
     summary = result.dataset.summary()
     counts = summary.groupby("split")["duration"].agg(["count", "sum"])
     print(f"dataset {out}: {len(result.dataset)} experiments ({len(result.ran)} run, {len(result.reused)} reused)")
@@ -43,7 +42,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     c.add_argument("--out", required=True, help="dataset folder (Parquet + JSON per experiment); a rerun "
                    "reuses the experiments that are up to date")
     c.add_argument("--quick", action="store_true", help="a small subset of the design (tests, demos)")
-    c.add_argument("--fmus", help="folder with the built FMUs (default: build them in a temporary folder)")
+    c.add_argument("--fmus", help="folder with the built FMUs (default: OUT/fmus, built there or reused "
+                   "while their sources are unchanged)")
     c.set_defaults(func=_cmd_collect)
     add_identify_commands(sub)
 
