@@ -42,8 +42,8 @@ def fit_split(dataset: Dataset) -> tuple[Dataset, Dataset | None]:
     return (train if len(train) else dataset), (val if len(val) else None)
 
 
-def moments(front: Frontend, dataset: Dataset, kind: SensorKind) -> ridge.Moments:
-    return ridge.Moments.total((front.raw(e), target(e, kind)) for e in dataset)
+def moments(front: Frontend, dataset: Dataset, kind: SensorKind, stride: int = 1) -> ridge.Moments:
+    return ridge.Moments.total(((front.raw(e), target(e, kind)) for e in dataset), stride)
 
 
 def check_outputs(d: Mapping[str, Any], where: str) -> tuple[str, ...]:
@@ -79,21 +79,24 @@ class FrontendStructure:
 
 @register("linear")
 class LinearDVS(FrontendStructure):
-    """Linear DVS; ``nu``/``ny`` lags of the u/y features, ``alphas`` the ridge grid."""
+    """Linear DVS; ``nu``/``ny`` lags of the u/y features, ``alphas`` the ridge grid; the fit uses
+    every ``stride``-th sample (5 ms samples are strongly correlated)."""
 
     type = "linear"
 
     def __init__(self, nu: int = 10, ny: int = 10, features: str | FeatureSet = "raw",
-                 alphas: Sequence[float] = ridge.ALPHAS) -> None:
+                 alphas: Sequence[float] = ridge.ALPHAS, stride: int = 1) -> None:
         self.nu = nu
         self.ny = ny
         self.features = features
         self.alphas = tuple(alphas)
+        self.stride = stride
 
     def fit(self, dataset: Dataset, kind: SensorKind) -> LinearDVS:
         front = Frontend.for_kind(kind, feature_set(kind, self.features), self.nu, self.ny)
         train, val = fit_split(dataset)
-        r = ridge.fit(moments(front, train, kind), moments(front, val, kind) if val else None, self.alphas)
+        s = self.stride
+        r = ridge.fit(moments(front, train, kind, s), moments(front, val, kind, s) if val else None, self.alphas)
         self.frontend_ = front.with_normalisation(r.mean, r.scale)
         self.coef_ = r.coef.T.copy()          # (nz, p)
         self.intercept_ = np.asarray(r.intercept, float)

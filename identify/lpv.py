@@ -73,17 +73,20 @@ def scheduled(ws: np.ndarray, phi: np.ndarray) -> np.ndarray:
 @register("lpv")
 class LpvDVS(FrontendStructure):
     """Scheduled DVS; ``schedules``: (feature, knots) pairs, ``knots`` a number of knots spread over the
-    2nd to 98th percentile of the training values, or the knots themselves."""
+    2nd to 98th percentile of the training values, or the knots themselves; the fit uses every
+    ``stride``-th sample."""
 
     type = "lpv"
 
     def __init__(self, nu: int = 10, ny: int = 10, schedules: Sequence[tuple[str, int | Sequence[float]]] = ((SPEED, 3),),
-                 features: str | FeatureSet = "raw", alphas: Sequence[float] = ridge.ALPHAS) -> None:
+                 features: str | FeatureSet = "raw", alphas: Sequence[float] = ridge.ALPHAS,
+                 stride: int = 1) -> None:
         self.nu = nu
         self.ny = ny
         self.schedules = tuple(schedules)
         self.features = features
         self.alphas = tuple(alphas)
+        self.stride = stride
 
     def fit(self, dataset: Dataset, kind: SensorKind) -> LpvDVS:
         feats = feature_set(kind, self.features)
@@ -106,10 +109,12 @@ class LpvDVS(FrontendStructure):
                 raise ValueError(f"lpv: knots {k} of {name!r} must be increasing")
             self.knots_.append(k)
 
+        s = self.stride
+
         def parts(ds: Dataset, wl: list[np.ndarray] | None = None):
             for i, e in enumerate(ds):
-                raw = wl[i] if wl is not None else front.raw(e)
-                yield self._regressor(front.standardise(raw), front.feature_matrix(e)), target(e, kind)
+                raw = (wl[i] if wl is not None else front.raw(e))[::s]
+                yield self._regressor(front.standardise(raw), front.feature_matrix(e)[::s]), target(e, kind)[::s]
         r = ridge.fit(ridge.Moments.total(parts(train, w)), ridge.Moments.total(parts(val)) if val else None,
                       self.alphas)
         g = r.augmented()                                   # (K (p+1) + 1, nz)

@@ -34,10 +34,11 @@ class Moments:
         return cls(a.T @ a, a.T @ z, np.sum(z * z, axis=0))
 
     @classmethod
-    def total(cls, parts: Iterable[tuple[np.ndarray, np.ndarray]]) -> Moments:
+    def total(cls, parts: Iterable[tuple[np.ndarray, np.ndarray]], stride: int = 1) -> Moments:
+        """The moments of every (w, z) part, using every ``stride``-th sample."""
         acc: Moments | None = None
         for w, z in parts:
-            m = cls.of(w, z)
+            m = cls.of(w[::stride], z[::stride])
             acc = m if acc is None else Moments(acc.aa + m.aa, acc.az + m.az, acc.zz + m.zz)
         if acc is None:
             raise ValueError("ridge: no data to fit")

@@ -53,18 +53,20 @@ class Scored:
     errors: list[np.ndarray] = field(default_factory=list)
 
 
-def linear_candidates(kind: SensorKind, orders: Sequence[int] = (5, 10, 20, 30)) -> list[Candidate]:
+def linear_candidates(kind: SensorKind, orders: Sequence[int] = (5, 10, 20, 30), stride: int = 1) -> list[Candidate]:
     """Linear DVS over ``nu = ny`` in ``orders``, on the plain inputs and (yaw rate) with the turn kinematics."""
     feats = ("raw",) if kind.name == MODAL.name else ("raw", "yaw")
     return [Candidate(f"linear {f} nu={n} ny={n}", "linear", {"features": f, "nu": n, "ny": n},
-                      lambda f=f, n=n: LinearDVS(nu=n, ny=n, features=f))
+                      lambda f=f, n=n: LinearDVS(nu=n, ny=n, features=f, stride=stride))
             for f in feats for n in orders]
 
 
-def lpv_candidates(orders: Sequence[int] = (10, 20), knots: Sequence[int] = (3,)) -> list[Candidate]:
+def lpv_candidates(orders: Sequence[int] = (10, 20), knots: Sequence[int] = (3,), features: str = "raw",
+                   stride: int = 2) -> list[Candidate]:
     """Speed-scheduled DVS (knots over the training speeds) for each order ``nu = ny``."""
-    return [Candidate(f"lpv speed x{k} nu={n} ny={n}", "lpv", {"schedule": f"speed x{k}", "nu": n, "ny": n},
-                      lambda n=n, k=k: LpvDVS(nu=n, ny=n, schedules=(("speed", k),)))
+    return [Candidate(f"lpv {features} speed x{k} nu={n} ny={n}", "lpv",
+                      {"features": features, "schedule": f"speed x{k}", "nu": n, "ny": n},
+                      lambda n=n, k=k: LpvDVS(nu=n, ny=n, schedules=(("speed", k),), features=features, stride=stride))
             for k in knots for n in orders]
 
 
@@ -77,12 +79,14 @@ def recursive_candidates(orders: Sequence[tuple[int, int]] = ((10, 2),), max_nfe
 
 
 def default_candidates(kind: SensorKind) -> list[Candidate]:
-    """The default search: linear forms of several orders, the recursive form, and (yaw rate) the
-    speed-scheduled form."""
+    """The default search: linear forms of several orders and the recursive form (modal); linear and
+    speed-scheduled forms on the plain inputs and with the turn kinematics (yaw rate; on the campaign
+    data the recursive form did not beat them there and costs much more to fit)."""
     if kind.name == MODAL.name:
         return linear_candidates(kind, (10, 20, 40)) + recursive_candidates(((10, 2), (20, 4)))
-    return (linear_candidates(kind, (10, 20, 30))[:3] + lpv_candidates((10, 20), (3,))
-            + lpv_candidates((20,), (5,)) + recursive_candidates(((10, 2),)))
+    lin = linear_candidates(kind, (20, 30))
+    return (lin[:2] + [c for c in lin if c.params["features"] == "yaw"][:1] + lpv_candidates((20,), (3,))
+            + lpv_candidates((10, 20), (3,), features="yaw"))
 
 
 def default_corrections(kind: SensorKind) -> tuple[corr.WheelRadiusCorrection, ...]:
@@ -231,8 +235,13 @@ def identify(kind: SensorKind, dataset: Dataset, candidates: Sequence[Candidate]
     else:
         values = np.vstack([port_matrix(e, [p.name for p in inputs], [p.column for p in inputs]) for e in train])
         domain = Domain.of_values("inputs", [p.name for p in inputs], values, margin)
+    if progress:
+        print(f"identify {kind.name}: candidates by validation error (selected {best.candidate.label})")
     selection = {"criterion": "mean over outputs of validation RMS(z - zhat) / RMS(z - mean z), "
                               f"first {SETTLE} s of each experiment left out",
                  "selected": best.candidate.label, "candidates": table(scored, kind)}
-    return ObserverSpec(kind.name, kind.model_name, data.sample_time, inputs, outputs, structure, corrections,
+    spec = ObserverSpec(kind.name, kind.model_name, data.sample_time, inputs, outputs, structure, corrections,
                         domain, bound, training_description(data, kind), selection)
+    if progress:
+        print(candidate_table(spec).drop(columns=["error"]).to_string())
+    return spec
