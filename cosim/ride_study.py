@@ -172,13 +172,17 @@ class Targets:
     motion: float = 1.0          # each body-motion RMS <= motion x the best passive value of it
     comfort: float = 1.03        # a_w <= comfort x the softest passive a_w
     tyre_load: float = 1.05      # tyre load <= tyre_load x the softest passive tyre load
+    #: a quantity no passive setting moves above this RMS is not excited by the case (roll on a
+    #: symmetric bump): it has no ratio, and the setting must keep it below the same value
+    still: Mapping[str, float] = field(default_factory=lambda: {
+        "heave_velocity": 1e-3, "roll_rate": 1e-3, "pitch_rate": 1e-3})
 
 
 def targets(df: pd.DataFrame, setting: str, limits: Targets = Targets()) -> pd.DataFrame:
     """Per case, ``setting``'s ratios to the sweep and whether each target is met.
 
     Columns: case, then for each of heave_velocity, roll_rate, pitch_rate the ratio to the best
-    passive value (``<q>_ratio``), ``a_w_ratio`` and ``tyre_load_ratio`` to the softest passive
+    passive value (``<q>_ratio``; NaN where the case does not excite it, see :class:`Targets`), ``a_w_ratio`` and ``tyre_load_ratio`` to the softest passive
     setting, and ``passed`` (all of them within ``limits``)."""
     rows = []
     for case, part in df.groupby("case", sort=False):
@@ -191,7 +195,12 @@ def targets(df: pd.DataFrame, setting: str, limits: Targets = Targets()) -> pd.D
         row: dict[str, object] = {"case": case}
         ok = True
         for q in MOTION:
-            row[f"{q}_ratio"] = float(me[q] / passive[q].min())
+            best = float(passive[q].min())
+            if float(passive[q].max()) < limits.still[q]:
+                row[f"{q}_ratio"] = float("nan")      # the case does not excite it (roll on a symmetric bump)
+                ok &= float(me[q]) < limits.still[q]
+                continue
+            row[f"{q}_ratio"] = float(me[q] / best)
             ok &= row[f"{q}_ratio"] <= limits.motion
         row["a_w_ratio"] = float(me["a_w"] / softest["a_w"])
         row["tyre_load_ratio"] = float(me["tyre_load"] / softest["tyre_load"])

@@ -12,6 +12,7 @@
   <Unit name="rad/s2"><BaseUnit rad="1" s="-2"/><DisplayUnit name="deg/s2" factor="57.29577951308232"/></Unit>
   <Unit name="1/m"><BaseUnit m="-1"/></Unit>
   <Unit name="1/s"><BaseUnit s="-1"/></Unit>
+  <Unit name="Hz"><BaseUnit s="-1"/></Unit>
   <Unit name="kg"><BaseUnit kg="1"/></Unit>
   <Unit name="kg.m2"><BaseUnit kg="1" m="2"/></Unit>
   <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/><DisplayUnit name="kN" factor="0.001"/></Unit>

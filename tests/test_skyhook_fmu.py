@@ -19,6 +19,11 @@ LF, LR, TF, TR = 1.04, 1.56, 1.5, 1.48
 X = np.array([LF, LF, -LR, -LR])
 Y = np.array([TF / 2, -TF / 2, TR / 2, -TR / 2])
 GAINS = np.array([8000.0, 3000.0, 12000.0])      # c_heave, c_roll, c_pitch
+#: the plain clipped modal skyhook these tests check (the tuned defaults add a lead, an envelope
+#: and a velocity filter, tested below and in closed loop in test_skyhook_comfort.py)
+PLAIN = {"c_heave": GAINS[0], "c_roll": GAINS[1], "c_pitch": GAINS[2], "current_rate_max": 100.0,
+         "stroke_velocity_lead": 0.0, "stroke_velocity_envelope_time_constant": 0.0,
+         "velocity_filter_time_constant": 0.0}
 I_MIN, I_MAX = 0.3, 1.6
 TAU = 0.8                                         # integrator_time_constant
 INPUTS = ("heave_velocity_in", "roll_rate_in", "pitch_rate_in", "body_accel_fl", "body_accel_fr",
@@ -57,7 +62,7 @@ def run(fmu, stop=0.2, params=None, **signals):
     for name, sig in signals.items():
         inputs[name] = sig(t) if callable(sig) else sig
     return simulate_fmu(fmu, start_time=0.0, stop_time=stop, step_size=H, output_interval=H,
-                        start_values=params or {}, input=inputs, validate=False)
+                        start_values={**PLAIN, **(params or {})}, input=inputs, validate=False)
 
 
 def strokes(rates):
@@ -217,3 +222,54 @@ def test_bad_parameters_give_an_error(fmu, params, text):
         simulate_fmu(fmu, stop_time=0.01, step_size=H, start_values=params, validate=False,
                      logger=lambda *args: messages.append(args[-1].decode()))
     assert any(text in m for m in messages), messages
+
+
+# ---- the terms of the tuned law: ADD, mixed SH-ADD, groundhook, lead, envelope ----
+
+def _heave_ramp(fmu, params, accel=2.0, rate=-0.05):
+    """Mode 2, the heave velocity rising at ``accel`` [m/s2], every stroke at ``rate``; the last
+    force targets (all corners alike)."""
+    res = run(fmu, params={"mode": 2, "current_rate_max": 0.0, **params},
+              heave_velocity_in=lambda t: accel * t, **strokes([rate] * 4))
+    return last(res, "force_target")
+
+
+@pytest.mark.parametrize("crossover, heave_force", [
+    (0.0, -(450.0 * 2.0 + 2000.0 * 2.0 * (0.2 - H))),   # the sum of both terms
+    (1.0, -(2000.0 * 2.0 * (0.2 - H))),                 # 2 pi 1 Hz |0.4| >= |2|: skyhook alone
+    (0.5, -(450.0 * 2.0)),                              # 2 pi 0.5 Hz |0.4| < |2|: ADD alone
+])
+def test_add_term_and_mixed_sh_add(fmu, crossover, heave_force):
+    """At the end the heave velocity is about 0.4 m/s (the input at 0.2 s - H) and its acceleration
+    2 m/s2; corners in rebound
+    at 0.05 m/s (band 142 to 569 N): F_heave = -c_heave w - add_heave a, or one of them."""
+    force = _heave_ramp(fmu, {"c_heave": 2000.0, "add_heave": 450.0, "sh_add_crossover": crossover})
+    np.testing.assert_allclose(force, allocation() @ [heave_force, 0.0, 0.0], rtol=1e-6)
+
+
+def test_groundhook_pushes_on_a_rising_wheel(fmu):
+    """Body still, every wheel rising at 0.05 m/s (compression): F_i = groundhook * 0.05 upward."""
+    res = run(fmu, params={"mode": 2, "current_rate_max": 0.0, "c_heave": 0.0, "c_roll": 0.0,
+                           "c_pitch": 0.0, "groundhook": 4000.0}, **strokes([0.05] * 4))
+    np.testing.assert_allclose(last(res, "force_target"), 200.0, rtol=1e-6)
+
+
+def test_lead_sets_the_current_for_the_stroke_velocity_ahead(fmu):
+    """Strokes accelerating into rebound at 1 m/s2, no demand: the soft force at v + lead dv/dt."""
+    lead = 0.012
+    res = run(fmu, params={"mode": 2, "stroke_velocity_lead": lead},
+              **{f"stroke_{c}": (lambda t: -0.5 * t ** 2) for c in CORNERS})
+    v = last(res, "stroke_velocity")
+    np.testing.assert_allclose(last(res, "force_target"), damper_force(I_MIN, v - lead), rtol=1e-6)
+
+
+def test_envelope_holds_the_recent_stroke_speed(fmu):
+    """A stroke that slowed from 0.2 to 0.05 m/s in rebound 0.1 s ago: the current is set for the
+    decaying peak 0.2 exp(-0.1 / te), not for the present speed."""
+    te = 10.0
+    stroke = lambda t: np.where(t < 0.1, -0.2 * t, -0.02 - 0.05 * (t - 0.1))
+    res = run(fmu, params={"mode": 2, "stroke_velocity_envelope_time_constant": te},
+              **{f"stroke_{c}": stroke for c in CORNERS})
+    np.testing.assert_allclose(last(res, "stroke_velocity"), -0.05, rtol=1e-3)
+    np.testing.assert_allclose(last(res, "force_target"), damper_force(I_MIN, -0.2 * np.exp(-0.1 / te)),
+                               rtol=2e-3)

@@ -13,9 +13,21 @@
  * v' = (a_wheel - a_body) + (v_derivative - v) / complementary_time_constant.
  *
  * Modal skyhook (modes 1, 2): [F_heave, M_roll, M_pitch] = -[c_heave w,
- * c_roll p, c_pitch q] on the modal velocities, allocated to the corner forces
- * F_i (upward on the body) by the pseudo-inverse of the geometry
- * (F_heave = sum F_i, M_roll = sum y_i F_i, M_pitch = -sum x_i F_i).  A damper
+ * c_roll p, c_pitch q] on the modal velocities (low-passed with
+ * velocity_filter_time_constant), plus the acceleration-driven
+ * damping (ADD) term -[add_heave, add_roll, add_pitch] on the modal
+ * accelerations (the derivative of the modal velocities used, low-passed with
+ * acceleration_filter_time_constant).  With sh_add_crossover f_c > 0 the two
+ * are mixed as in Savaresi's SH-ADD: per mode the skyhook term alone where
+ * |velocity| >= |acceleration| / (2 pi f_c) (motion below f_c), else the ADD
+ * term alone; with f_c = 0 their sum.  The modal forces are allocated to the
+ * corner forces F_i (upward on the body) by the pseudo-inverse of the geometry
+ * (F_heave = sum F_i, M_roll = sum y_i F_i, M_pitch = -sum x_i F_i), and a
+ * groundhook term F_i += groundhook (w - x_i q + y_i p + v_i) (the unsprung
+ * mass's velocity: body corner velocity plus stroke velocity) is added.  The
+ * damper current reaches the plant late (one communication step and the
+ * valve's lag): the stroke velocity the force is clipped and inverted at is
+ * predicted stroke_velocity_lead ahead, v + lead dv/dt.  A damper
  * pushes the body up while compressed (stroke velocity v > 0) and down in
  * rebound: F_i is clipped to the band the damper gives at v (sign of v,
  * between the soft and the hard curve; a force of the wrong sign gets the soft
@@ -29,6 +41,8 @@
 #include <math.h>
 #include "vs_fmu.h"
 #include "vs_numerics.h"
+
+#define TWO_PI 6.283185307179586
 
 static fmi2Status setup_map(VsInstance *c)
 {
@@ -105,7 +119,13 @@ static fmi2Status check_parameters(VsInstance *c)
     };
     static const struct { const char *name; int vr; } non_negative[] = {
         {"c_heave", VR_c_heave}, {"c_roll", VR_c_roll}, {"c_pitch", VR_c_pitch},
-        {"current_rate_max", VR_current_rate_max},
+        {"current_rate_max", VR_current_rate_max}, {"add_heave", VR_add_heave},
+        {"add_roll", VR_add_roll}, {"add_pitch", VR_add_pitch},
+        {"sh_add_crossover", VR_sh_add_crossover}, {"groundhook", VR_groundhook},
+        {"acceleration_filter_time_constant", VR_acceleration_filter_time_constant},
+        {"stroke_velocity_lead", VR_stroke_velocity_lead},
+        {"velocity_filter_time_constant", VR_velocity_filter_time_constant},
+        {"stroke_velocity_envelope_time_constant", VR_stroke_velocity_envelope_time_constant},
     };
     size_t k;
     if (I(mode) < 0 || I(mode) > 2)
@@ -140,6 +160,47 @@ static double clip_to_band(const VsDamperMap *map, double f, double v)
     if (v == 0.0) return 0.0;
     vs_damper_band(map, v, &fs, &fh);
     return v > 0.0 ? vs_clamp(f, fs, fh) : vs_clamp(f, fh, fs);
+}
+
+/* The modal demand [F_heave, M_roll, M_pitch] from the modal velocities used: the skyhook
+ * and ADD terms, summed or mixed (see the header); advances the modal accelerations. */
+static void modal_demand(VsInstance *c, double h, const double vel[3], double modal[3])
+{
+    const double gain_sh[3] = {R(c_heave), R(c_roll), R(c_pitch)};
+    const double gain_add[3] = {R(add_heave), R(add_roll), R(add_pitch)};
+    const double fc = R(sh_add_crossover), ta = R(acceleration_filter_time_constant);
+    const double tv = R(velocity_filter_time_constant);
+    int j;
+    for (j = 0; j < 3; j++) {
+        double sh, add;
+        if (h > 0.0)
+            M.modal_acc[j] = vs_lag(M.modal_acc[j], (vel[j] - M.vel_prev[j]) / h, ta, h);
+        else
+            M.modal_acc[j] = 0.0;
+        M.vel_prev[j] = vel[j];
+        M.vel_filtered[j] = h > 0.0 ? vs_lag(M.vel_filtered[j], vel[j], tv, h) : vel[j];
+        sh = -gain_sh[j] * M.vel_filtered[j];
+        add = -gain_add[j] * M.modal_acc[j];
+        if (fc > 0.0)
+            modal[j] = TWO_PI * fc * fabs(M.vel_filtered[j]) >= fabs(M.modal_acc[j]) ? sh : add;
+        else
+            modal[j] = sh + add;
+    }
+}
+
+/* The stroke velocity the current is set for: predicted lead [s] ahead from its change over
+ * the step, its magnitude raised to the envelope of the recent ones (a peak hold decaying with
+ * stroke_velocity_envelope_time_constant), so that the current does not give more than the
+ * demanded force if the stroke speeds up again before the current has changed. */
+static double lead_velocity(VsInstance *c, int k, double v, double h)
+{
+    const double te = R(stroke_velocity_envelope_time_constant);
+    double dv = h > 0.0 ? (v - M.stroke_vel_prev[k]) / h : 0.0, vp;
+    M.stroke_vel_prev[k] = v;
+    vp = v + R(stroke_velocity_lead) * dv;
+    if (!(te > 0.0)) return vp;
+    M.stroke_envelope[k] = fmax(fabs(vp), h > 0.0 ? M.stroke_envelope[k] * exp(-h / te) : 0.0);
+    return vp > 0.0 ? M.stroke_envelope[k] : (vp < 0.0 ? -M.stroke_envelope[k] : 0.0);
 }
 
 /* Advance the estimators over h (h = 0: initialise them) and compute the outputs. */
@@ -202,18 +263,17 @@ static void update(VsInstance *c, double h)
     R(pitch_rate_used) = vel[2];
 
     /* corner forces and currents */
-    modal[0] = -R(c_heave) * vel[0];
-    modal[1] = -R(c_roll) * vel[1];
-    modal[2] = -R(c_pitch) * vel[2];
+    modal_demand(c, h, vel, modal);
     for (k = 0; k < 4; k++) {
-        double f = 0.0, i_cmd;
+        double f = 0.0, i_cmd, vp = lead_velocity(c, k, v[k], h);
         if (I(mode) == 0) {
             i_cmd = vs_clamp(R(passive_current), r->current_lo, r->current_hi);
             target[k] = vs_damper_force(&r->map, i_cmd, v[k]);
         } else {
             for (j = 0; j < 3; j++) f += r->alloc[k][j] * modal[j];
-            target[k] = clip_to_band(&r->map, f, v[k]);
-            i_cmd = vs_clamp(vs_damper_current(&r->map, target[k], v[k]), r->current_lo,
+            f += R(groundhook) * (vel[0] - x[k] * vel[2] + y[k] * vel[1] + v[k]);
+            target[k] = clip_to_band(&r->map, f, vp);
+            i_cmd = vs_clamp(vs_damper_current(&r->map, target[k], vp), r->current_lo,
                              r->current_hi);
         }
         if (h > 0.0 && R(current_rate_max) > 0.0)
@@ -245,7 +305,8 @@ fmi2Status model_initialize(VsInstance *c)
     setup_allocation(c);
     M.heave_vel = M.roll_rate = M.pitch_rate = 0.0;
     M.stroke_vel_front[0] = M.stroke_vel_front[1] = 0.0;
-    for (k = 0; k < 4; k++) M.current[k] = 0.0;
+    for (k = 0; k < 4; k++) M.current[k] = M.stroke_vel_prev[k] = M.stroke_envelope[k] = 0.0;
+    for (k = 0; k < 3; k++) M.vel_prev[k] = M.modal_acc[k] = M.vel_filtered[k] = 0.0;
     update(c, 0.0);
     return fmi2OK;
 }

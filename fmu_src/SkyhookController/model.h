@@ -22,6 +22,11 @@ typedef struct {
     double stroke_vel[4];                     /* filtered derivative of the strokes */
     double stroke_vel_front[2];               /* mode 1: complementary front stroke velocities */
     double current[4];                        /* last command, for the rate limit */
+    double vel_prev[3];                       /* modal velocities used at the previous update */
+    double modal_acc[3];                      /* their filtered derivative (ADD term) */
+    double vel_filtered[3];                   /* their low-passed values (skyhook term) */
+    double stroke_vel_prev[4];                /* stroke velocities at the previous update (lead) */
+    double stroke_envelope[4];                /* peak hold of the predicted stroke speeds */
 } ModelState;
 
 typedef struct {
