@@ -212,13 +212,16 @@ def targets(df: pd.DataFrame, setting: str, limits: Targets = Targets()) -> pd.D
     return out
 
 
-def body_motion(df: pd.DataFrame) -> pd.Series:
+def body_motion(df: pd.DataFrame, limits: Targets = Targets()) -> pd.Series:
     """One body-motion figure per row: the RMS of each quantity over its best passive value on that
-    case, averaged over heave, roll and pitch [-] (1 = as still as the best passive setting of each)."""
+    case, averaged over heave, roll and pitch [-] (1 = as still as the best passive setting of each);
+    a quantity the case does not excite (``limits.still``) is left out of the mean."""
     passive = df[df["setting"] == "passive"]
-    best = passive.groupby("case")[list(MOTION)].min()
-    scaled = df[list(MOTION)].to_numpy() / best.loc[df["case"]].to_numpy()
-    return pd.Series(scaled.mean(axis=1), index=df.index, name="body_motion")
+    best = passive.groupby("case")[list(MOTION)].min().loc[df["case"]].to_numpy()
+    peak = passive.groupby("case")[list(MOTION)].max().loc[df["case"]].to_numpy()
+    excited = peak >= np.array([limits.still[q] for q in MOTION])
+    scaled = np.where(excited, df[list(MOTION)].to_numpy() / np.where(excited, best, 1.0), np.nan)
+    return pd.Series(np.nanmean(scaled, axis=1), index=df.index, name="body_motion")
 
 
 def tradeoff_plot(df: pd.DataFrame, path: Path, title: str = "") -> Path:
@@ -245,14 +248,14 @@ def tradeoff_plot(df: pd.DataFrame, path: Path, title: str = "") -> Path:
             mine = part[part["setting"] == s]
             ax.plot(motion[mine.index], mine["a_w"], markers[k % len(markers)], ms=8, label=s)
         ax.set_title(case, fontsize=10)
-        ax.set_xlabel("body motion: mean RMS heave, roll, pitch rate / best passive [-]")
+        ax.set_xlabel("body motion / best passive [-]")
         ax.set_ylabel("comfort a_w (ISO 2631 Wk) [m/s²]")
         ax.grid(True, alpha=0.3)
     for ax in list(axes.flat)[len(cases):]:
         ax.set_visible(False)
     axes.flat[0].legend(fontsize=8)
-    if title:
-        fig.suptitle(title)
+    fig.suptitle((title + "\n" if title else "") + "body motion: RMS of heave velocity, roll and pitch rate, each "
+                 "over the best passive value, averaged; comfort: ISO 2631 Wk a_w", fontsize=10)
     fig.tight_layout()
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -1,5 +1,6 @@
 """Closed-loop verification with the physical sensors: plant, driver, ESP and
-skyhook FMUs in the fmpy master (the figures go into the issue's note)."""
+skyhook FMUs in the fmpy master (the figures go into the issue's note). The
+skyhook's comfort against the passive sweep is in test_skyhook_comfort.py."""
 
 from __future__ import annotations
 
@@ -12,10 +13,10 @@ from scipy import signal
 from vsensor.cosim import scenarios
 from vsensor.cosim.catalog import RunOptions
 from vsensor.cosim.master import simulate
-from vsensor.cosim.metrics import fmvss126, ride
+from vsensor.cosim.metrics import fmvss126
 from vsensor.cosim.metrics.iso2631 import weighted_rms
 from vsensor.cosim.run import characteristic_amplitude
-from vsensor.cosim.vehicle import Fault, FaultType, SkyhookMode, VehicleSetup, YawRateSource, plant_log, vehicle_system
+from vsensor.cosim.vehicle import Fault, FaultType, VehicleSetup, YawRateSource, plant_log, vehicle_system
 
 DEG = np.pi / 180.0
 
@@ -70,29 +71,6 @@ def test_sine_with_dwell_esp_on_with_the_sensor_passes_every_amplitude(A, fmus, 
               for r in results if not r.passed]
     assert not failed
     assert fmvss126.series_passed(results)
-
-
-@pytest.mark.parametrize("road_class", ["B", "C"])
-@pytest.mark.parametrize("speed_kmh", [60.0, 80.0, 100.0])
-def test_skyhook_on_the_accelerometers_improves_comfort(road_class, speed_kmh, fmus, tmp_path):
-    """Wk-weighted RMS body acceleration (mean of the three body accelerometers)
-    at least 15 % lower than passive; RMS dynamic tyre load not more than 10 % higher."""
-    sc = scenarios.ride(road_class, speed_kmh / 3.6, duration=20.0, seed=3)
-    settle = float(sc.metadata["settle_time"])
-    summary = {}
-    for mode in (SkyhookMode.PASSIVE, SkyhookMode.ACCELEROMETERS):
-        df = simulate(vehicle_system(sc, fmus, tmp_path / mode.name, VehicleSetup(skyhook_mode=mode)),
-                      progress=False)
-        summary[mode] = ride.ride_summary(plant_log(df), settle=settle)
-    a_passive = np.mean(list(summary[SkyhookMode.PASSIVE].a_w.values()))
-    a_sky = np.mean(list(summary[SkyhookMode.ACCELEROMETERS].a_w.values()))
-    load_passive = summary[SkyhookMode.PASSIVE].tyre_load.mean_dynamic
-    load_sky = summary[SkyhookMode.ACCELEROMETERS].tyre_load.mean_dynamic
-    print(f"class {road_class} {speed_kmh:.0f} km/h: a_w {a_passive:.3f} -> {a_sky:.3f} m/s2 "
-          f"({(a_sky / a_passive - 1) * 100:+.1f} %), dynamic tyre load {load_passive:.0f} -> {load_sky:.0f} N "
-          f"({(load_sky / load_passive - 1) * 100:+.1f} %)")
-    assert a_sky <= 0.85 * a_passive, (a_passive, a_sky)
-    assert load_sky <= 1.10 * load_passive, (load_passive, load_sky)
 
 
 def test_yaw_rate_sensor_fault_latches_limp_home(fmus, tmp_path):
