@@ -9,7 +9,14 @@ Each :class:`Feature` is one of three operations (the only ones a spec may use):
 - ``product``: the product of two features defined before it, ``f = f[a] * f[b]`` (steering x speed);
 - ``abs``: the magnitude of a feature defined before it, ``f = |f[a]|``;
 - ``ratio``: ``f = f[a] / max(f[b], weights[0])`` of two features defined before it (``weights[0] > 0``
-  keeps the denominator away from zero).
+  keeps the denominator away from zero);
+- ``filter``: a first-order recursive filter of a feature ``g`` defined before it,
+  ``f_t = weights[0] * f_{t-1} + weights[1] * g_t + weights[2] * g_{t-1}`` with ``f_{-1} = g_{-1} = 0``
+  (the one feature with a state; ``|weights[0]| < 1``): a leaky integral with ``(exp(-h / tau), h, 0)``,
+  a low-passed derivative with ``(a, (1 - a) / h, -(1 - a) / h)``, ``a = exp(-h / tau)``;
+- ``digressive``: the shape of a digressive damper curve of a feature ``v`` defined before it,
+  ``f = v * (weights[0] + (1 - weights[0]) / (1 + |v| / weights[1]))`` (digressivity in (0, 1], knee
+  velocity > 0), as in the plant's damper map (``fmu_src/common/vs_damper.c``).
 
 Every feature belongs to a ``group``: ``u`` (lagged ``nu`` samples), ``y`` (lagged ``ny``) or ``s``
 (computed for a schedule or the validity domain only, not in the regressor: lag -1).
@@ -22,11 +29,12 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from scipy import signal
 
 from .signals import SensorKind
 
-OPS = ("input", "linear", "product", "abs", "ratio")
-ON_FEATURES = ("product", "abs", "ratio")
+OPS = ("input", "linear", "product", "abs", "ratio", "filter", "digressive")
+ON_FEATURES = ("product", "abs", "ratio", "filter", "digressive")
 NOMINAL_RADIUS = 0.3
 """Nominal rolling radius [m] that turns the mean rear wheel speed into a vehicle speed."""
 
@@ -53,20 +61,25 @@ class Feature:
             raise FeatureError(f"{where}: op {self.op!r} is not one of {', '.join(OPS)}")
         if self.group not in ("u", "y", "s"):
             raise FeatureError(f"{where}: group {self.group!r} must be 'u', 'y' or 's'")
-        need = {"input": 1, "product": 2, "abs": 1, "ratio": 2}.get(self.op)
+        need = {"input": 1, "product": 2, "abs": 1, "ratio": 2, "filter": 1, "digressive": 1}.get(self.op)
         if need is not None and len(self.args) != need:
             raise FeatureError(f"{where}: op {self.op!r} takes {need} argument(s), got {len(self.args)}")
         if self.op == "linear" and (not self.args or len(self.weights) != len(self.args)):
             raise FeatureError(f"{where}: op 'linear' needs one weight per argument")
         if self.op == "ratio" and (len(self.weights) != 1 or not self.weights[0] > 0):
             raise FeatureError(f"{where}: op 'ratio' needs one weight, the denominator's floor > 0")
+        if self.op == "filter" and (len(self.weights) != 3 or not abs(self.weights[0]) < 1):
+            raise FeatureError(f"{where}: op 'filter' needs three weights (pole, b0, b1), |pole| < 1")
+        if self.op == "digressive" and (len(self.weights) != 2 or not 0 < self.weights[0] <= 1
+                                        or not self.weights[1] > 0):
+            raise FeatureError(f"{where}: op 'digressive' needs two weights, digressivity in (0, 1] and knee > 0")
         if not all(np.isfinite(self.weights)):
             raise FeatureError(f"{where}: weights must be finite")
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {"name": self.name, "op": self.op, "args": list(self.args), "group": self.group,
                              "unit": self.unit, "description": self.description}
-        if self.op in ("linear", "ratio"):
+        if self.op in ("linear", "ratio", "filter", "digressive"):
             d["weights"] = [float(w) for w in self.weights]
         return d
 
@@ -126,6 +139,12 @@ class FeatureSet:
                 out[f.name] = out[f.args[0]] * out[f.args[1]]
             elif f.op == "abs":
                 out[f.name] = np.abs(out[f.args[0]])
+            elif f.op == "filter":
+                out[f.name] = signal.lfilter([f.weights[1], f.weights[2]], [1.0, -f.weights[0]], out[f.args[0]])
+            elif f.op == "digressive":
+                v = out[f.args[0]]
+                r, knee = f.weights
+                out[f.name] = v * (r + (1.0 - r) / (1.0 + np.abs(v) / knee))
             else:
                 out[f.name] = out[f.args[0]] / np.maximum(out[f.args[1]], f.weights[0])
         return np.column_stack([out[n] for n in self.names]) if self.features else np.zeros((len(x), 0))
@@ -170,6 +189,50 @@ def yaw_features(kind: SensorKind, radius: float = NOMINAL_RADIUS) -> FeatureSet
                 description="steering_wheel_angle x speed"),
     )
     return FeatureSet(ports, base.features + extra)
+
+
+MODAL_INTEGRAL_TIME = 20.0
+"""Time constant [s] of the leaky integrals in :func:`modal_features` (far below the 0.2 Hz band)."""
+MODAL_DERIVATIVE_TIME = 0.01
+"""Time constant [s] of the low-pass on the stroke rates in :func:`modal_features`."""
+NOMINAL_DIGRESSIVITY, NOMINAL_KNEE = 0.5, 0.15
+"""The damper curve's shape (the plant's defaults): digressivity [1] and knee velocity [m/s]."""
+
+
+def modal_features(kind: SensorKind, sample_time: float = 0.005) -> FeatureSet:
+    """The plain inputs plus, per corner, what the suspension forces make of the body velocity. The body
+    velocity is the integral of the spring and damper forces over the sprung mass: k s + F(ds/dt, i),
+    with F a digressive curve whose slope the current sets (softer in rebound than in compression).
+    So per corner: the stroke rate v (low-passed derivative), its digressive shape d, |d| (the
+    compression/rebound asymmetry), d x current and |d| x current, and the leaky integrals of the
+    stroke and of those four; the regression finds the stiffnesses and damping rates."""
+    base = raw_features(kind)
+    corners = [c for c in ("fl", "fr", "rl", "rr")
+               if {f"stroke_{c}", f"damper_current_{c}"} <= set(base.ports)]
+    h = sample_time
+    a_d = float(np.exp(-h / MODAL_DERIVATIVE_TIME))
+    a_i = float(np.exp(-h / MODAL_INTEGRAL_TIME))
+    integral = (a_i, h, 0.0)
+    extra: list[Feature] = []
+    for c in corners:
+        s, i = f"stroke_{c}", f"damper_current_{c}"
+        extra += [
+            Feature(f"stroke_rate_{c}", "filter", (s,), (a_d, (1 - a_d) / h, -(1 - a_d) / h), group="s",
+                    unit="m/s", description=f"d/dt {s}, low-passed ({MODAL_DERIVATIVE_TIME:g} s)"),
+            Feature(f"damper_shape_{c}", "digressive", (f"stroke_rate_{c}",), (NOMINAL_DIGRESSIVITY, NOMINAL_KNEE),
+                    group="s", unit="m/s", description=f"digressive shape of stroke_rate_{c}"),
+            Feature(f"damper_shape_abs_{c}", "abs", (f"damper_shape_{c}",), group="s", unit="m/s",
+                    description=f"|damper_shape_{c}|"),
+            Feature(f"damper_shape_current_{c}", "product", (f"damper_shape_{c}", i), group="s", unit="m/s.A",
+                    description=f"damper_shape_{c} x {i}"),
+            Feature(f"damper_shape_abs_current_{c}", "product", (f"damper_shape_abs_{c}", i), group="s",
+                    unit="m/s.A", description=f"damper_shape_abs_{c} x {i}"),
+        ]
+        for src in (s, f"damper_shape_{c}", f"damper_shape_abs_{c}", f"damper_shape_current_{c}",
+                    f"damper_shape_abs_current_{c}"):
+            extra.append(Feature(f"integral_{src}", "filter", (src,), integral, unit="",
+                                 description=f"leaky integral of {src} ({MODAL_INTEGRAL_TIME:g} s)"))
+    return FeatureSet(base.ports, base.features + tuple(extra))
 
 
 def with_slip(features: FeatureSet) -> FeatureSet:

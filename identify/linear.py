@@ -17,7 +17,7 @@ import pandas as pd
 
 from . import ridge
 from .dataset import Dataset, Experiment
-from .features import FeatureError, FeatureSet, raw_features, yaw_features
+from .features import FeatureError, FeatureSet, modal_features, raw_features, yaw_features
 from .frontend import Frontend, floats
 from .regressors import target
 from .signals import SensorKind
@@ -25,14 +25,17 @@ from .structures import register
 
 
 def feature_set(kind: SensorKind, features: str | FeatureSet) -> FeatureSet:
-    """``"raw"`` (the ports), ``"yaw"`` (ports and turn kinematics) or a given :class:`FeatureSet`."""
+    """``"raw"`` (the ports), ``"yaw"`` (ports and turn kinematics), ``"modal"`` (ports and stroke x
+    current per corner) or a given :class:`FeatureSet`."""
     if isinstance(features, FeatureSet):
         return features
     if features == "raw":
         return raw_features(kind)
     if features == "yaw":
         return yaw_features(kind)
-    raise ValueError(f"features = {features!r}: 'raw', 'yaw' or a FeatureSet")
+    if features == "modal":
+        return modal_features(kind)
+    raise ValueError(f"features = {features!r}: 'raw', 'yaw', 'modal' or a FeatureSet")
 
 
 def fit_split(dataset: Dataset) -> tuple[Dataset, Dataset | None]:

@@ -83,7 +83,9 @@ def default_candidates(kind: SensorKind) -> list[Candidate]:
     speed-scheduled forms on the plain inputs and with the turn kinematics (yaw rate; on the campaign
     data the recursive form did not beat them there and costs much more to fit)."""
     if kind.name == MODAL.name:
-        return linear_candidates(kind, (10, 20, 40)) + recursive_candidates(((10, 2), (20, 4)))
+        physics = [Candidate(f"linear modal nu={n} ny={n}", "linear", {"features": "modal", "nu": n, "ny": n},
+                             lambda n=n: LinearDVS(nu=n, ny=n, features="modal", stride=2)) for n in (2, 5)]
+        return linear_candidates(kind, (10, 20, 40)) + physics + recursive_candidates(((10, 2), (20, 4)))
     lin = linear_candidates(kind, (20, 30))
     return (lin[:2] + [c for c in lin if c.params["features"] == "yaw"][:1] + lpv_candidates((20,), (3,))
             + lpv_candidates((10, 20), (3,), features="yaw"))

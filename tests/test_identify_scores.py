@@ -37,3 +37,28 @@ def test_score_of_an_offset_estimate():
     assert s.rms == pytest.approx(0.01) and s.max == pytest.approx(0.01)
     assert s.mean_straight == pytest.approx(0.01)
     assert np.isnan(s.peak_error)
+
+
+def test_stateful_and_damper_features():
+    """filter: a leaky integral and a low-passed derivative sample by sample; digressive: the damper shape."""
+    from vsensor.identify.features import Feature, FeatureSet
+    h, a = 0.005, float(np.exp(-0.005 / 0.01))
+    x = np.sin(np.arange(400) * h * 2 * np.pi)[:, None]
+    fs = FeatureSet(("s",), (Feature("s", "input", ("s",)),
+                             Feature("i", "filter", ("s",), (0.9, h, 0.0)),
+                             Feature("v", "filter", ("s",), (a, (1 - a) / h, -(1 - a) / h)),
+                             Feature("d", "digressive", ("v",), (0.5, 0.15))))
+    f = fs.evaluate(x)
+    i_ref, v_ref, prev_i, prev_v, prev_s = [], [], 0.0, 0.0, 0.0
+    for s in x[:, 0]:
+        prev_i = 0.9 * prev_i + h * s
+        prev_v = a * prev_v + (1 - a) / h * (s - prev_s)
+        prev_s = s
+        i_ref.append(prev_i)
+        v_ref.append(prev_v)
+    np.testing.assert_allclose(f[:, 1], i_ref, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(f[:, 2], v_ref, rtol=1e-12, atol=1e-12)
+    v = np.array(v_ref)
+    np.testing.assert_allclose(f[:, 3], v * (0.5 + 0.5 / (1 + np.abs(v) / 0.15)), rtol=1e-12)
+    with pytest.raises(ValueError, match="op 'filter' needs three weights"):
+        Feature("bad", "filter", ("s",), (1.2, h, 0.0))

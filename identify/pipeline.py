@@ -1,0 +1,82 @@
+"""The identification chain on the built-in defaults, as the demo runs it: collect the campaign,
+identify the three observer specs (yaw rate with and without ay, modal velocities) and score each
+on the held-out test experiments. Each stage reuses what an earlier run left when it is up to date
+(collect by experiment digest, a spec while the dataset index it was identified from is unchanged)."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import dataclass
+from pathlib import Path
+
+import pandas as pd
+
+from .collect import collect
+from .dataset import INDEX, Dataset
+from .design import default_design
+from .evaluate import comparison, to_markdown
+from .report import evaluate_specs
+from .select import identify
+from .signals import MODAL, YAW_RATE, YAW_RATE_NO_AY, SensorKind
+
+SENSORS: tuple[SensorKind, ...] = (YAW_RATE, YAW_RATE_NO_AY, MODAL)
+
+
+@dataclass(frozen=True)
+class ChainResult:
+    dataset: Dataset
+    specs: dict[str, Path]
+    comparisons: dict[str, pd.DataFrame]
+
+
+def _data_digest(data_dir: Path) -> str:
+    """A hash of the dataset's index and metadata files (what a spec was identified from)."""
+    h = hashlib.sha256()
+    for p in sorted(data_dir.glob("*.json")):
+        h.update(p.name.encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def run_chain(out: Path, fmu_dir: Path, quick: bool = False, two_step: bool = False,
+              log=print) -> ChainResult:  # noqa: ANN001
+    """Collect into OUT/data, identify into OUT/specs, evaluate into OUT/identify/<sensor>."""
+    data_dir, spec_dir = out / "data", out / "specs"
+    log(f"collect: {'quick' if quick else 'default'} campaign into {data_dir}")
+    result = collect(data_dir, fmu_dir, default_design(quick=quick), progress=True)
+    if result.failed:
+        log(f"collect: {len(result.failed)} experiment(s) failed: " + "; ".join(n for n, _ in result.failed))
+    if not (data_dir / INDEX).exists():
+        raise RuntimeError(f"collect wrote no dataset index in {data_dir}")
+    digest = _data_digest(data_dir)
+    spec_dir.mkdir(parents=True, exist_ok=True)
+    specs, comps = {}, {}
+    for kind in SENSORS:
+        path, stamp = spec_dir / f"{kind.name}.json", spec_dir / f"{kind.name}.data-digest"
+        if path.exists() and stamp.exists() and stamp.read_text() == digest:
+            log(f"identify {kind.name}: reused {path}")
+        else:
+            spec = identify(kind, result.dataset, progress=True)
+            path.write_text(spec.to_json())
+            stamp.write_text(digest)
+            log(f"identify {kind.name}: selected {spec.selection.get('selected')} -> {path}")
+        specs[kind.name] = path
+        table, _ = evaluate_specs([path], result.dataset, out / "identify" / kind.name, two_step=two_step)
+        comps[kind.name] = comparison(table, "truth")
+    return ChainResult(result.dataset, specs, comps)
+
+
+def summary_lines(chain: ChainResult) -> list[str]:
+    """Markdown: the identification result of each sensor on the test experiments."""
+    lines = ["## Virtual sensors identified from the data (held-out test experiments, against the truth)", ""]
+    split = chain.dataset.summary().groupby("split")["duration"].agg(["count", "sum"])
+    lines.append("Dataset: " + ", ".join(f"{s} {int(r['count'])} experiments ({r['sum']:.0f} s)"
+                                         for s, r in split.iterrows()) + ".")
+    for name, comp in chain.comparisons.items():
+        lines += ["", f"### {name} ({chain.specs[name].name})", "", to_markdown(comp.round(4))]
+    return lines
+
+
+def summary_json(chain: ChainResult) -> dict:
+    return {name: json.loads(comp.to_json(orient="records")) for name, comp in chain.comparisons.items()}
