@@ -225,7 +225,7 @@ def _cmd_export_ssp(args: argparse.Namespace) -> int:
 
 def _cmd_demo(args: argparse.Namespace) -> int:
     from vsensor.demo import run_demo
-    run_demo(_folder("--out", args.out))
+    run_demo(_folder("--out", args.out), quick=args.quick)
     return 0
 
 
@@ -298,6 +298,8 @@ def build_parser() -> argparse.ArgumentParser:
     e.set_defaults(func=_cmd_export_ssp)
     d = sub.add_parser("demo", help="the main job on the built-in defaults")
     d.add_argument("--out", default="out", metavar="FOLDER", help="output folder (default: %(default)s)")
+    d.add_argument("--quick", action="store_true", help="identify from the short campaign (a subset of the "
+                   "experiments) instead of the full one")
     d.set_defaults(func=_cmd_demo)
     from vsensor.identify_cli import add_commands
     add_commands(sub)

@@ -2,8 +2,11 @@
 sources are unchanged since an earlier demo), then verify the
 vehicle loop with its physical sensors: the FMVSS 126 sine with dwell at
 6.5 A with the ESP off and on, and a class C road at 80 km/h with passive
-dampers and with the skyhook on its five accelerometers.  Everything goes to
-OUT (see summary.md there)."""
+dampers and with the skyhook on its five accelerometers; then the seed's
+subject: collect the identification campaign, identify the yaw-rate sensor
+(with and without ay) and the modal-velocity sensor directly from the data,
+and score them on held-out experiments.  Everything goes to OUT (see
+summary.md there)."""
 
 from __future__ import annotations
 
@@ -22,7 +25,7 @@ def _mean_aw(r: RunResult) -> float:
     return float(np.mean(list(r.metrics["result"]["a_w"].values())))
 
 
-def run_demo(out: Path) -> Path:
+def run_demo(out: Path, quick: bool = False) -> Path:
     out.mkdir(parents=True, exist_ok=True)
     for b, reused in build_or_reuse(out / "fmus"):
         print(f"{'reused' if reused else 'built'} {b.name:<20} {b.guid}  {b.path}")
@@ -54,6 +57,10 @@ def run_demo(out: Path) -> Path:
         summary[f"ride_{mode.name.lower()}"] = {"a_w_mean": aw, "tyre_load_mean_dynamic": load}
         lines.append(f"| {mode.name.lower()} | {aw:.3f} | {load:.0f} |")
         print(f"ride class C 80 km/h, {mode.name.lower()}: a_w = {aw:.3f} m/s2, dynamic tyre load = {load:.0f} N")
+    from vsensor.identify.pipeline import run_chain, summary_json, summary_lines
+    chain = run_chain(out, fmus, quick=quick)
+    lines += ["", *summary_lines(chain)]
+    summary["identification"] = summary_json(chain)
     (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
     report = out / "summary.md"
     report.write_text("\n".join(lines) + "\n")

@@ -224,11 +224,12 @@ def test_limp_home_with_an_ideal_virtual_sensor(fmu_dir, fmu_path, tmp_path):
 def test_vsensor_demo(tmp_path):
     """The README's main job through the installed command: every FMU, A, the sine with dwell
     with the ESP off (spins: fails) and on (passes), the ride passive and skyhook; the summary
-    agrees with each run's own metrics, and a second demo reuses the FMUs."""
+    agrees with each run's own metrics; the identification chain on the short campaign leaves its
+    dataset, three specs and their scores; a second demo reuses the FMUs and the specs."""
     exe = Path(sys.executable).parent / "vsensor"
     out = tmp_path / "out"
-    proc = subprocess.run([str(exe), "demo", "--out", str(out)], capture_output=True, text=True, cwd=tmp_path,
-                          timeout=1200)
+    proc = subprocess.run([str(exe), "demo", "--out", str(out), "--quick"], capture_output=True, text=True,
+                          cwd=tmp_path, timeout=1800)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert sorted(p.name for p in (out / "fmus").glob("*.fmu")) == sorted(f"{n}.fmu" for n in FMU_NAMES)
     summary = json.loads((out / "summary.json").read_text())
@@ -246,6 +247,20 @@ def test_vsensor_demo(tmp_path):
         run = json.loads((out / f"ride_C_80_{mode}" / "metrics.json").read_text())["result"]
         assert got["a_w_mean"] == pytest.approx(sum(run["a_w"].values()) / len(run["a_w"]), rel=1e-12)
     assert skyhook["a_w_mean"] < 0.9 * passive["a_w_mean"]         # the skyhook must earn its place
-    again = subprocess.run([str(exe), "demo", "--out", str(out)], capture_output=True, text=True,
-                           cwd=tmp_path, timeout=1200)
-    assert again.returncode == 0 and again.stdout.count("reused ") == len(FMU_NAMES)
+    ident = summary["identification"]
+    assert set(ident) == {"yaw-rate", "yaw-rate-no-ay", "modal"}
+    for name, rows in ident.items():
+        assert (out / "specs" / f"{name}.json").is_file()
+        assert (out / "identify" / name / "comparison_truth.csv").is_file()
+        assert rows and all(r["rms"] >= 0 for r in rows)
+    yaw = ident["yaw-rate"][0]
+    print(f"demo: identified yaw rate on the test experiments: RMS {yaw['rms']:.2f} deg/s, "
+          f"peak error {yaw['peak_error']:.1f} %")
+    assert yaw["rms"] < 2.0                                         # deg/s: an estimate, not noise
+    assert "## Virtual sensors identified from the data" in (out / "summary.md").read_text()
+    again = subprocess.run([str(exe), "demo", "--out", str(out), "--quick"], capture_output=True, text=True,
+                           cwd=tmp_path, timeout=1800)
+    assert again.returncode == 0, again.stderr[-3000:]
+    lines = again.stdout.splitlines()
+    assert sum(line.startswith("reused ") for line in lines) == len(FMU_NAMES)
+    assert sum(": reused " in line and line.startswith("identify ") for line in lines) == 3
