@@ -240,7 +240,18 @@ def _ridge(w: np.ndarray, z: np.ndarray, alpha: float) -> tuple[np.ndarray, np.n
     return coef, zm - coef @ mean
 
 
-def _array(d: Mapping[str, Any], key: str, where: str, ndim: int) -> np.ndarray:
+def structure_sensor(d: Any, type_name: str) -> SensorKind:
+    """The sensor kind of a structure section of type ``type_name``; errors name the field."""
+    if not isinstance(d, Mapping) or d.get("type") != type_name:
+        raise ValueError(f"structure.type must be {type_name!r}")
+    try:
+        return sensor_kind(d.get("sensor"))
+    except ValueError as exc:
+        raise ValueError(f"structure.sensor: {exc}") from None
+
+
+def array_field(d: Mapping[str, Any], key: str, where: str, ndim: int) -> np.ndarray:
+    """Field ``key`` of a structure section as a finite ``ndim``-D float array; errors name ``where.key``."""
     if key not in d:
         raise ValueError(f"{where}: missing field {key!r}")
     try:
@@ -304,6 +315,10 @@ class NSMEstimator:
     def predict(self, experiment: Experiment) -> np.ndarray:
         return self.predict_bounds(experiment)[0]
 
+    def predict_bound(self, experiment: Experiment) -> np.ndarray:
+        """The pointwise worst-case error bound (n, nz) of :meth:`predict` (the spec's ``structure`` bound)."""
+        return self.predict_bounds(experiment)[1]
+
     # -- fit --------------------------------------------------------------------------------------------
     def fit(self, dataset: Dataset, kind: SensorKind) -> NSMEstimator:
         if len(dataset) == 0:
@@ -360,12 +375,7 @@ class NSMEstimator:
     @classmethod
     def from_structure(cls, d: Mapping[str, Any]) -> NSMEstimator:
         where = "structure"
-        if not isinstance(d, Mapping) or d.get("type") != TYPE:
-            raise ValueError(f"{where}.type must be {TYPE!r}")
-        try:
-            kind = sensor_kind(d.get("sensor"))  # type: ignore[arg-type]
-        except ValueError as exc:
-            raise ValueError(f"{where}.sensor: {exc}") from None
+        kind = structure_sensor(d, TYPE)
         if d.get("norm", "euclidean") != "euclidean":
             raise ValueError(f"{where}.norm = {d.get('norm')!r}: only 'euclidean' is supported")
         est = cls(nu=_order(d, "nu", where), ny=_order(d, "ny", where))
@@ -377,17 +387,17 @@ class NSMEstimator:
         norm = d.get("normalisation")
         if not isinstance(norm, Mapping):
             raise ValueError(f"{where}.normalisation: missing or not an object")
-        est.mean_ = _array(norm, "mean", f"{where}.normalisation", 1)
-        est.transform_ = _array(norm, "transform", f"{where}.normalisation", 2)
+        est.mean_ = array_field(norm, "mean", f"{where}.normalisation", 1)
+        est.transform_ = array_field(norm, "transform", f"{where}.normalisation", 2)
         if est.mean_.shape != (dim,) or est.transform_.shape != (dim, dim):
             raise ValueError(f"{where}.normalisation: mean must be {dim} numbers and transform ({dim}, {dim}), "
                              f"got {est.mean_.shape} and {est.transform_.shape}")
         nz = len(kind.z)
-        est.gamma_, est.epsilon_ = _array(d, "gamma", where, 1), _array(d, "epsilon", where, 1)
+        est.gamma_, est.epsilon_ = array_field(d, "gamma", where, 1), array_field(d, "epsilon", where, 1)
         for key, v in (("gamma", est.gamma_), ("epsilon", est.epsilon_)):
             if v.shape != (nz,) or np.any(v < 0):
                 raise ValueError(f"{where}.{key}: expected {nz} numbers >= 0")
-        est.points_, est.values_ = _array(d, "points", where, 2), _array(d, "values", where, 2)
+        est.points_, est.values_ = array_field(d, "points", where, 2), array_field(d, "values", where, 2)
         if est.points_.shape[1] != dim or est.values_.shape != (len(est.points_), nz) or len(est.points_) == 0:
             raise ValueError(f"{where}.points/values: expected (N, {dim}) and (N, {nz}) with N >= 1, got "
                              f"{est.points_.shape} and {est.values_.shape}")
@@ -402,8 +412,8 @@ class NSMEstimator:
             if est.prior_stride_ < 1:
                 raise ValueError(f"{where}.prior.stride = {est.prior_stride_} must be >= 1")
             pdim = len(kind.u) * (est.prior_nu_ + 1) + len(kind.y) * (est.prior_ny_ + 1)
-            est.prior_coef_ = _array(prior, "coef", f"{where}.prior", 2)
-            est.prior_intercept_ = _array(prior, "intercept", f"{where}.prior", 1)
+            est.prior_coef_ = array_field(prior, "coef", f"{where}.prior", 2)
+            est.prior_intercept_ = array_field(prior, "intercept", f"{where}.prior", 1)
             if est.prior_coef_.shape != (nz, pdim) or est.prior_intercept_.shape != (nz,):
                 raise ValueError(f"{where}.prior: coef must be ({nz}, {pdim}) and intercept {nz} numbers")
         elif ptype == "none":

@@ -11,7 +11,8 @@ import pytest
 
 from vsensor.identify.dataset import Dataset, Experiment
 from vsensor.identify.nsm import NSMEstimator, bounds, central, estimate_gamma_epsilon, reduce_points
-from vsensor.identify.signals import MODAL, YAW_RATE, SensorKind
+from vsensor.identify.signals import MODAL, YAW_RATE, YAW_RATE_NO_AY, SensorKind
+from vsensor.identify.statespace import StateSpaceEstimator
 from vsensor.identify.structures import from_structure
 
 GAMMA = 2.0          # Lipschitz constant of f below: |grad f| = 2 |cos(.)| * |a| with |a| = 1
@@ -126,6 +127,7 @@ def test_structure_round_trip_predicts_identically(kind, prior):
     b, rb = back.predict_bounds(test)
     np.testing.assert_allclose(b, a, rtol=0, atol=1e-12)
     np.testing.assert_allclose(rb, ra, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(back.predict_bound(test), rb)
     assert a.shape == (800, len(kind.z))
     truth_z = np.column_stack([test.column(p.column) for p in kind.z])
     coverage = np.mean(np.abs(a - truth_z) <= ra)
@@ -157,3 +159,71 @@ def test_malformed_structure_names_the_field(edit, message):
     edit(s)
     with pytest.raises(ValueError, match=message.replace("(", r"\(")):
         NSMEstimator.from_structure(s)
+
+
+# ---- the state-space form ------------------------------------------------------------------------------
+
+def _state_experiments(kind: SensorKind, a: np.ndarray, b: np.ndarray, count: int = 3, n: int = 1500,
+                       seed: int = 21) -> Dataset:
+    """Experiments of the known discrete system x(t+1) = A x + B u (raw inputs: steering and four wheel
+    speeds), its states written to the columns ``kind.states`` (yaw rate first), started at equilibrium."""
+    rng = np.random.default_rng(seed)
+    nx = len(kind.states)
+    out = []
+    for k in range(count):
+        t = np.arange(n) * 0.005
+        u = np.column_stack([sum(np.sin(2 * np.pi * rng.uniform(0.2, 8) * t + rng.uniform(0, 6)) for _ in range(4))
+                             for _ in range(5)])
+        u[:, 1:] += 60.0 + 20.0 * k
+        x = np.empty((n, nx))
+        x[0] = np.linalg.solve(np.eye(nx) - a, b @ u[0])
+        for i in range(n - 1):
+            x[i + 1] = a @ x[i] + b @ u[i]
+        cols = {"time": t, **{p.column: u[:, j] for j, p in enumerate(kind.u)},
+                **{c: x[:, j] for j, c in enumerate(kind.states)}, "yaw_rate": x[:, 0]}
+        data = pd.DataFrame(cols)
+        out.append(Experiment(f"s{k}", data, "train", 0.005, {c: "1" for c in data.columns}))
+    return Dataset(tuple(out))
+
+
+@pytest.mark.parametrize("kind", [YAW_RATE, YAW_RATE_NO_AY])
+def test_state_space_form_recovers_a_known_system(kind):
+    nx = len(kind.states)
+    rng = np.random.default_rng(20)
+    q, _ = np.linalg.qr(rng.normal(size=(nx, nx)))
+    a = q @ np.diag([0.95, 0.9, 0.8, 0.7, 0.5][:nx]) @ q.T
+    b = 0.05 * rng.normal(size=(nx, 5))
+    ds = _state_experiments(kind, a, b)
+    test = _state_experiments(kind, a, b, count=1, seed=22).experiments[0]
+    for speeds in (1, 2):
+        est = StateSpaceEstimator(speeds=speeds, inputs="raw").fit(ds, kind)
+        assert len(est.speeds_) == speeds
+        for i in range(speeds):
+            np.testing.assert_allclose(est.A_[i], a, atol=1e-6)
+            np.testing.assert_allclose(est.B_[i], b, atol=1e-6)
+            np.testing.assert_allclose(est.c_[i], 0.0, atol=1e-4)
+        zhat = est.predict(test)
+        err = np.max(np.abs(zhat[:, 0] - test.column("yaw_rate")))
+        print(f"{kind.name}, {speeds} speed(s): max |A - A_true| {np.max(np.abs(est.A_ - a)):.2e}, "
+              f"observer max error {err:.2e}")
+        assert zhat.shape == (len(test.data), 1) and err < 1e-5
+        back = from_structure(json.loads(json.dumps(est.to_structure())))
+        np.testing.assert_allclose(back.predict(test), zhat, rtol=0, atol=1e-12)
+
+
+def test_state_space_observer_gain_from_python_control_is_stable():
+    """With ay measured, the observer is the model with python-control's steady-state Kalman gain: a
+    discrete-time system whose poles lie inside the unit circle and no slower than the model's."""
+    nx = len(YAW_RATE.states)
+    a = np.diag([0.999, 0.99, 0.98, 0.97, 0.96])
+    a[0, 1] = a[1, 0] = 0.005
+    b = 0.02 * np.random.default_rng(23).normal(size=(nx, 5))
+    ds = _state_experiments(YAW_RATE, a, b, seed=24)
+    est = StateSpaceEstimator(speeds=1, inputs="raw").fit(ds, YAW_RATE)
+    assert est.observers_[0].isdtime() and np.all(np.abs(np.linalg.eigvals(est.AT_[0])) < 1)
+    assert np.max(np.abs(np.linalg.eigvals(est.AT_[0]))) <= np.max(np.abs(np.linalg.eigvals(a))) + 1e-9
+
+
+def test_state_space_form_refuses_the_modal_sensor():
+    with pytest.raises(ValueError, match="no states measured|has none"):
+        StateSpaceEstimator().fit(_experiments(MODAL, 1, 100, 1), MODAL)
