@@ -48,6 +48,7 @@ from scipy.spatial import cKDTree
 from scipy.spatial.distance import cdist
 
 from .dataset import Dataset, Experiment
+from .linear import fit_split
 from .regressors import regressor, target
 from .signals import SensorKind, kind as sensor_kind
 from .structures import from_structure as structure_from_dict
@@ -321,9 +322,11 @@ class NSMEstimator:
 
     # -- fit --------------------------------------------------------------------------------------------
     def fit(self, dataset: Dataset, kind: SensorKind) -> NSMEstimator:
+        """Identify on the dataset's ``train`` experiments (all of them when none is labelled so)."""
         if len(dataset) == 0:
             raise ValueError("NSMEstimator.fit: the dataset holds no experiment")
         self.kind_ = kind
+        dataset = fit_split(dataset)[0]      # validation experiments stay out of the fit (they score it)
         self.nu_, self.ny_ = int(self.nu), int(self.ny) if kind.y else 0
         self.stride_, self.prior_stride_ = int(self.stride), int(self.prior_stride)
         if self.stride_ < 1 or self.prior_stride_ < 1:

@@ -37,6 +37,7 @@ import control
 import numpy as np
 
 from .dataset import Dataset, Experiment
+from .linear import fit_split
 from .regressors import signal_matrix
 from .signals import SensorKind
 from .nsm import array_field as _arr
@@ -122,6 +123,7 @@ class StateSpaceEstimator:
 
     # -- fit --------------------------------------------------------------------------------------------
     def fit(self, dataset: Dataset, kind: SensorKind) -> StateSpaceEstimator:
+        """Identify on the dataset's ``train`` experiments (all of them when none is labelled so)."""
         if not kind.states:
             raise ValueError(f"the state-space form needs states measured during development; sensor "
                              f"{kind.name!r} has none (its reference is computed off-line), use a DVS structure")
@@ -135,7 +137,7 @@ class StateSpaceEstimator:
         if z_col not in kind.states:
             raise ValueError(f"sensor {kind.name!r}: z column {z_col!r} is not one of its states")
         self.kind_, self.inputs_ = kind, self.inputs
-        exps = list(dataset)
+        exps = list(fit_split(dataset)[0])   # validation experiments stay out of the fit (they score it)
         x = np.vstack([signal_matrix(e, list(kind.states)) for e in exps])
         u = np.vstack([input_matrix(e, kind, self.inputs_) for e in exps])
         s = np.concatenate([schedule_signal(e, kind) for e in exps])

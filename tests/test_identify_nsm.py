@@ -227,3 +227,20 @@ def test_state_space_observer_gain_from_python_control_is_stable():
 def test_state_space_form_refuses_the_modal_sensor():
     with pytest.raises(ValueError, match="no states measured|has none"):
         StateSpaceEstimator().fit(_experiments(MODAL, 1, 100, 1), MODAL)
+
+
+def test_fits_leave_the_validation_experiments_out():
+    """Selection scores a candidate on the validation experiments of the dataset it was fitted on."""
+    ds = _experiments(YAW_RATE, 3, 600, 30)
+    mixed = Dataset(ds.experiments[:2] + (Experiment("v", ds.experiments[2].data, "validation", 0.005,
+                                                     ds.experiments[2].units),))
+    kw = dict(nu=0, ny=0, stride=1, max_points=80, pool=1000, pair_samples=300)
+    a = NSMEstimator(**kw).fit(mixed, YAW_RATE)
+    b = NSMEstimator(**kw).fit(Dataset(ds.experiments[:2]), YAW_RATE)
+    np.testing.assert_array_equal(a.points_, b.points_)
+    nx = len(YAW_RATE.states)
+    sa = _state_experiments(YAW_RATE, 0.9 * np.eye(nx), 0.01 * np.ones((nx, 5)), count=3, n=400)
+    sm = Dataset(sa.experiments[:2] + (Experiment("v", sa.experiments[2].data, "validation", 0.005,
+                                                  sa.experiments[2].units),))
+    np.testing.assert_array_equal(StateSpaceEstimator(speeds=1).fit(sm, YAW_RATE).A_,
+                                  StateSpaceEstimator(speeds=1).fit(Dataset(sa.experiments[:2]), YAW_RATE).A_)
