@@ -21,7 +21,10 @@ import pandas as pd
 from . import corrections as corr
 from . import linear as _linear  # noqa: F401  (registers the DVS structure types)
 from . import lpv as _lpv  # noqa: F401
+from . import nsm as _nsm  # noqa: F401
 from . import recursive as _recursive  # noqa: F401
+from . import statespace as _statespace  # noqa: F401
+from .twostep import yaw_filters as _yaw_filters  # noqa: F401  (the two-step filters load from specs too)
 from .dataset import Experiment
 from .features import FeatureError
 from .frontend import port_matrix
