@@ -126,7 +126,7 @@ def _check_ranges(args: argparse.Namespace) -> None:
 
 
 def _options(args: argparse.Namespace):  # -> RunOptions
-    from vsensor.cosim.catalog import RunOptions
+    from vsensor.cosim.scenarios.catalog import RunOptions
     _check_ranges(args)
     try:
         return RunOptions(speed_kmh=args.speed, amplitude=args.amplitude, A_deg=args.A,
@@ -148,8 +148,8 @@ def _fmus(args: argparse.Namespace, out: Path) -> Path:
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from vsensor.cosim.catalog import entry
-    from vsensor.cosim.run import run_scenario
+    from vsensor.cosim.scenarios.catalog import entry
+    from vsensor.cosim.run_scenario import run_scenario
     entry(args.scenario)              # an unknown name is refused before anything is built
     out = _folder("--out", args.out)
     options, setup = _options(args), _setup(args)
@@ -207,8 +207,8 @@ def headline(scenario: str, result: dict) -> list[str]:
 
 
 def _cmd_export_ssp(args: argparse.Namespace) -> int:
-    from vsensor.cosim.catalog import entry
-    from vsensor.cosim.run import export_system
+    from vsensor.cosim.scenarios.catalog import entry
+    from vsensor.cosim.run_scenario import export_system
     from vsensor.cosim.ssp import save_ssp
     entry(args.scenario)              # an unknown name is refused before anything is built
     target = Path(args.out)
@@ -230,7 +230,7 @@ def _cmd_demo(args: argparse.Namespace) -> int:
 
 
 def _scenario_options(p: argparse.ArgumentParser) -> None:
-    from vsensor.cosim.catalog import CATALOG
+    from vsensor.cosim.scenarios.catalog import CATALOG
     p.add_argument("scenario", metavar="SCENARIO", help="one of: " + ", ".join(CATALOG))
     p.add_argument("--speed", type=float, help="speed in km/h, in (0, 250] (default: the scenario's)")
     p.add_argument("--amplitude", type=float, default=6.5,
@@ -309,7 +309,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     from vsensor.cosim.master import FMUError
-    from vsensor.cosim.run import RunError
+    from vsensor.cosim.run_scenario import RunError
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args))

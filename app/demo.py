@@ -16,8 +16,8 @@ from pathlib import Path
 import numpy as np
 
 from vsensor.cosim.build import build_or_reuse
-from vsensor.cosim.catalog import DEG, RunOptions
-from vsensor.cosim.run import RunResult, characteristic_amplitude, run_scenario
+from vsensor.cosim.run_scenario import RunResult, characteristic_amplitude, run_scenario
+from vsensor.cosim.scenarios.catalog import DEG, RunOptions
 from vsensor.cosim.vehicle import SkyhookMode, VehicleSetup
 
 

@@ -49,7 +49,7 @@ from vsensor.cosim.build import build_fmu
 from vsensor.cosim.master import _Run, simulate
 from vsensor.cosim.plan import make_plan
 from vsensor.cosim.ssp import SspError, save_ssp, ssp_parameter_set
-from vsensor.cosim.scenarios import DEG, sine_with_dwell, straight_line
+from vsensor.cosim.scenarios.manoeuvres import DEG, sine_with_dwell, straight_line
 from vsensor.cosim.system import System, resolve
 from vsensor.cosim.vehicle import VehicleSetup, vehicle_system
 

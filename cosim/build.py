@@ -1,6 +1,7 @@
 """Build the vsensor FMUs: FMI 2.0 co-simulation archives with a Linux binary
 compiled by the system C compiler (warnings are errors) and the sources that
-let any other platform compile its own (a source FMU)."""
+let any other platform compile its own (a source FMU); and repackaging a built
+FMU (:func:`packaged_driver`: the Driver with a scenario's tables inside)."""
 
 from __future__ import annotations
 
@@ -14,12 +15,17 @@ import zipfile
 from dataclasses import dataclass
 from importlib import metadata, resources
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import fmpy
 from fmpy.validation import validate_fmu
 
 from .model_description import (load_source, render_model_description, render_vars_header,
                                 render_vars_source)
+
+if TYPE_CHECKING:
+    from .scenarios.spec import Scenario
+    from .system import Value
 
 #: Every FMU vsensor builds, in dependency-free order.
 FMU_NAMES = ("VehiclePlant", "Driver", "EspController", "SkyhookController", "FaultInjector")
@@ -191,3 +197,21 @@ def build_or_reuse(out_dir: str | os.PathLike[str], names: list[str] | None = No
             record.write_text(json.dumps({"inputs": inputs, "fmu": _file_hash(target)}, indent=1))
         done.append((BuildResult(name, target, read_guid(target)), reuse))
     return done
+
+
+def packaged_driver(driver_fmu: Path, scenario: Scenario, dest: Path) -> tuple[Path, dict[str, Value]]:
+    """A copy of Driver.fmu with the scenario's tables in its resources folder,
+    where the Driver finds them with its String parameters left empty (so a
+    System exported to SSP carries its scenario, and tools that cannot set
+    String parameters, such as fmpy.ssp.simulate_ssp, still run it).
+    Returns the FMU and the Driver parameters that remain."""
+    dest.mkdir(parents=True, exist_ok=True)
+    tables = scenario.write_tables(dest / "tables")
+    target = dest / "Driver.fmu"
+    with zipfile.ZipFile(driver_fmu) as src, zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as out:
+        for info in src.infolist():
+            if not info.filename.startswith("resources/"):
+                out.writestr(info, src.read(info))
+        for path in tables.values():
+            out.write(path, f"resources/{Path(path).name}")
+    return target, {"steering_mode": 1 if scenario.steering_mode == "path" else 0}

@@ -38,10 +38,11 @@ from tqdm import tqdm
 
 from .master import simulate
 from .metrics import ride
-from .scenario import Scenario
+from .metrics.views import plant_log
+from .scenarios import manoeuvres
+from .scenarios.spec import Scenario
 from .system import Value
-from .vehicle import SkyhookMode, VehicleSetup, plant_log, vehicle_system
-from . import scenarios
+from .vehicle import SkyhookMode, VehicleSetup, vehicle_system
 
 KMH = 1.0 / 3.6
 #: the body-motion quantities (plant truth) and their units
@@ -75,14 +76,14 @@ class RideCase:
 
 
 def road_case(road_class: str, speed_kmh: float, duration: float = 15.0, seed: int = 3) -> RideCase:
-    """An ISO 8608 road with correlated left/right tracks (:func:`scenarios.ride`)."""
-    sc = scenarios.ride(road_class, speed_kmh * KMH, duration=duration, seed=seed)
+    """An ISO 8608 road with correlated left/right tracks (:func:`manoeuvres.ride`)."""
+    sc = manoeuvres.ride(road_class, speed_kmh * KMH, duration=duration, seed=seed)
     return RideCase(f"{road_class.upper()} {speed_kmh:g} km/h", sc, float(sc.metadata["settle_time"]))
 
 
 def bump_case(speed_kmh: float = 60.0, height: float = 0.04) -> RideCase:
-    """A symmetric 1-cos bump on both tracks (:func:`scenarios.bump`); figures from 1 s before it."""
-    sc = scenarios.bump(speed_kmh * KMH, height=height)
+    """A symmetric 1-cos bump on both tracks (:func:`manoeuvres.bump`); figures from 1 s before it."""
+    sc = manoeuvres.bump(speed_kmh * KMH, height=height)
     return RideCase(f"bump {height * 1000:g} mm {speed_kmh:g} km/h", sc,
                     max(0.0, float(sc.metadata["bump_time"]) - 1.0))
 

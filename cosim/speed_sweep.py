@@ -14,8 +14,8 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
-from .catalog import RunOptions
-from .run import run_scenario
+from .run_scenario import run_scenario
+from .scenarios.catalog import RunOptions
 from .vehicle import VehicleSetup
 
 

@@ -22,15 +22,13 @@ the controllers step after it on its fresh outputs (Gauss-Seidel).
 from __future__ import annotations
 
 import math
-import zipfile
 from dataclasses import dataclass, field
 from enum import IntEnum
 from pathlib import Path
 from typing import Literal
 
-import pandas as pd
-
-from .scenario import Scenario
+from .build import packaged_driver
+from .scenarios.spec import Scenario
 from .system import System, Value
 
 CORNERS = ("fl", "fr", "rl", "rr")
@@ -199,31 +197,13 @@ def driver_parameters(scenario: Scenario, tables_dir: Path) -> dict[str, Value]:
     return params
 
 
-def packaged_driver(driver_fmu: Path, scenario: Scenario, dest: Path) -> tuple[Path, dict[str, Value]]:
-    """A copy of Driver.fmu with the scenario's tables in its resources folder,
-    where the Driver finds them with its String parameters left empty (so a
-    System exported to SSP carries its scenario, and tools that cannot set
-    String parameters, such as fmpy.ssp.simulate_ssp, still run it).
-    Returns the FMU and the Driver parameters that remain."""
-    dest.mkdir(parents=True, exist_ok=True)
-    tables = scenario.write_tables(dest / "tables")
-    target = dest / "Driver.fmu"
-    with zipfile.ZipFile(driver_fmu) as src, zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as out:
-        for info in src.infolist():
-            if not info.filename.startswith("resources/"):
-                out.writestr(info, src.read(info))
-        for path in tables.values():
-            out.write(path, f"resources/{Path(path).name}")
-    return target, {"steering_mode": 1 if scenario.steering_mode == "path" else 0}
-
-
 def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
                    setup: VehicleSetup = VehicleSetup(), embed_tables: bool = False) -> System:
     """The closed loop for one scenario, FMUs taken from fmu_dir.
 
     The Driver reads the scenario's tables from tables_dir, or, with
     embed_tables, from a copy of Driver.fmu that carries them (written to
-    tables_dir; see packaged_driver)."""
+    tables_dir; see :func:`vsensor.cosim.build.packaged_driver`)."""
     fmu_dir = Path(fmu_dir)
     # the run covers the scenario, rounded up to whole communication steps
     n_steps = math.ceil(float(scenario.stop_time) / setup.step_size - 1e-9)
@@ -275,20 +255,3 @@ def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
         if source.split(".")[0] in present:
             system.connect(source, target, cut=True)
     return system
-
-
-def plant_log(df: pd.DataFrame, instance: str = PLANT) -> pd.DataFrame:
-    """The plant's columns without the instance prefix, with ``time`` and the
-    steering-wheel angle the driver applied: the form the metrics read."""
-    prefix = instance + "."
-    cols = {c: c[len(prefix):] for c in df.columns if c.startswith(prefix)}
-    steer = f"{DRIVER}.steering_wheel_angle"
-    if steer in df.columns:
-        cols[steer] = "steering_wheel_angle"
-    out = df[list(cols)].rename(columns=cols)
-    time = df["time"] if "time" in df.columns else pd.Series(df.index, index=df.index)
-    out.insert(0, "time", time.to_numpy())
-    out = out.reset_index(drop=True)
-    units = df.attrs.get("units", {})
-    out.attrs["units"] = {"time": "s", **{v: units.get(k, "") for k, v in cols.items()}}
-    return out

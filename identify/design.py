@@ -15,8 +15,8 @@ import json
 from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass, field
 
-from vsensor.cosim import scenarios as lib
-from vsensor.cosim.scenario import Scenario
+from vsensor.cosim.scenarios import manoeuvres as lib
+from vsensor.cosim.scenarios.spec import Scenario
 
 from . import excitation as ex
 

@@ -1,6 +1,6 @@
 """Identification manoeuvres that the handling test catalogue does not have: band-limited random and
 multisine steering, braking and accelerating in a turn, one-sided bumps and potholes, rough roads in
-a turn. Each returns a :class:`vsensor.cosim.scenario.Scenario` (angles in rad, speeds in m/s)."""
+a turn. Each returns a :class:`vsensor.cosim.scenarios.spec.Scenario` (angles in rad, speeds in m/s)."""
 
 from __future__ import annotations
 
@@ -8,8 +8,8 @@ import numpy as np
 import pandas as pd
 from scipy import signal
 
-from vsensor.cosim.roads import RandomRoadSpec, RoadProfile, bump_1cos, fade_in_road, random_road
-from vsensor.cosim.scenario import Scenario, controls_table, flat_road
+from vsensor.cosim.scenarios.roads import RandomRoadSpec, RoadProfile, bump_1cos, fade_in_road, random_road
+from vsensor.cosim.scenarios.spec import Scenario, controls_table, flat_road
 
 KMH = 1.0 / 3.6
 CONTROL_SAMPLE = 0.01

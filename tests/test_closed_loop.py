@@ -10,13 +10,14 @@ import pandas as pd
 import pytest
 from scipy import signal
 
-from vsensor.cosim import scenarios
-from vsensor.cosim.catalog import RunOptions
 from vsensor.cosim.master import simulate
 from vsensor.cosim.metrics import fmvss126
 from vsensor.cosim.metrics.iso2631 import weighted_rms
-from vsensor.cosim.run import characteristic_amplitude
-from vsensor.cosim.vehicle import Fault, FaultType, VehicleSetup, YawRateSource, plant_log, vehicle_system
+from vsensor.cosim.metrics.views import plant_log
+from vsensor.cosim.run_scenario import characteristic_amplitude
+from vsensor.cosim.scenarios import manoeuvres
+from vsensor.cosim.scenarios.catalog import RunOptions
+from vsensor.cosim.vehicle import Fault, FaultType, VehicleSetup, YawRateSource, vehicle_system
 
 DEG = np.pi / 180.0
 
@@ -37,7 +38,7 @@ def A(fmus, tmp_path_factory) -> float:
 def _series(A: float, fmus, work, setup: VehicleSetup):
     results = []
     for direction in (1, -1):
-        for k, sc in enumerate(scenarios.sine_with_dwell_series(A, direction=direction)):
+        for k, sc in enumerate(manoeuvres.sine_with_dwell_series(A, direction=direction)):
             df = simulate(vehicle_system(sc, fmus, work / f"{direction:+d}_{k}", setup), progress=False)
             results.append(fmvss126.sine_with_dwell_result(plant_log(df), **dict(sc.metadata)))
     large = [r for r in results if r.amplitude >= 5 * A * (1 - 1e-9)]
@@ -77,7 +78,7 @@ def test_yaw_rate_sensor_fault_latches_limp_home(fmus, tmp_path):
     """A yaw-rate sensor stuck at zero on a step steer: with source auto the
     monitor declares it faulty and the ESP falls back (here to the plant's
     true yaw rate standing in for a virtual sensor)."""
-    sc = scenarios.step_steer(40 * DEG)
+    sc = manoeuvres.step_steer(40 * DEG)
     setup = VehicleSetup(yaw_rate_source=YawRateSource.AUTO,
                          faults=(Fault("esp.yaw_rate_sensor", FaultType.STUCK_VALUE, 1.2, 0.0, 0.0),),
                          extra_connections=(("plant.yaw_rate", "esp.yaw_rate_virtual"),))
@@ -104,7 +105,7 @@ def test_exported_ssp_runs_in_fmpy_and_matches_the_harness(A, fmus, tmp_path):
     delayed in both): the ESP acts on sensor values h = 5 ms older, so the yaw rate behaves as if
     the control came h later and differs by about h max|dr/dt|; we allow twice that."""
     from fmpy.ssp.simulation import simulate_ssp
-    from vsensor.cosim.run import export_system
+    from vsensor.cosim.run_scenario import export_system
     from vsensor.cosim.ssp import load_ssp, save_ssp, ssp_parameter_set
     options = RunOptions(A_deg=A / DEG, amplitude=6.5)
     ssp = save_ssp(export_system("sine-with-dwell", options, VehicleSetup(), fmus, tmp_path / "tables"),
@@ -169,8 +170,8 @@ def quarter_car(df: pd.DataFrame, corner: str, fmus, settle: float) -> tuple[flo
 
 def test_catalogue_scenarios_run_in_closed_loop(fmus, tmp_path):
     """Every scenario of `vsensor run` runs in the loop and gives sane metrics (A given: 22.7 deg)."""
-    from vsensor.cosim.run import run_scenario
-    from vsensor.cosim.catalog import CATALOG
+    from vsensor.cosim.run_scenario import run_scenario
+    from vsensor.cosim.scenarios.catalog import CATALOG
     setup, opts = VehicleSetup(), RunOptions(A_deg=22.7, duration=None)
     got, runs = {}, {}
     for name in CATALOG:

@@ -354,7 +354,7 @@ def test_valgrind_memcheck_clean(name, load_fmu, tmp_path):
     unzipped = ld.unzipdir
     if name == "Driver":
         # exercise the CSV loader and the path code too: the Driver finds tables in its resources
-        from vsensor.cosim.scenarios import lane_change
+        from vsensor.cosim.scenarios.manoeuvres import lane_change
         unzipped = Path(shutil.copytree(ld.unzipdir, tmp_path / "driver_fmu"))
         for p in lane_change().write_tables(unzipped / "resources").values():
             assert p.is_file()

@@ -7,7 +7,7 @@ import pandas as pd
 import pytest
 from scipy import optimize, signal
 
-from vsensor.cosim import scenarios as S
+from vsensor.cosim.scenarios import manoeuvres as S
 from vsensor.cosim.metrics import (
     Footprint,
     characteristic_amplitude,

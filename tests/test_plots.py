@@ -6,10 +6,11 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from vsensor.cosim import plots, scenarios
-from vsensor.cosim.catalog import RunOptions
+from vsensor.cosim import plots
 from vsensor.cosim.metrics.iso3888 import iso3888_2_course
-from vsensor.cosim.run import plot_context, run_scenario
+from vsensor.cosim.run_scenario import plot_context, run_scenario
+from vsensor.cosim.scenarios import manoeuvres
+from vsensor.cosim.scenarios.catalog import RunOptions
 from vsensor.cosim.vehicle import Fault, FaultType, SkyhookMode, VehicleSetup, YawRateSource
 
 
@@ -63,7 +64,7 @@ def test_sideslip_is_in_degrees_and_unwrapped_through_a_spin():
 
 
 def test_title_tells_runs_apart():
-    scn = scenarios.sine_with_dwell(0.4, 6.5)
+    scn = manoeuvres.sine_with_dwell(0.4, 6.5)
     off = plots.run_conditions(VehicleSetup(esp_enabled=False), scn)
     on = plots.run_conditions(VehicleSetup(), scn)
     auto = plots.run_conditions(VehicleSetup(yaw_rate_source=YawRateSource.AUTO, virtual_sensors="truth",
@@ -71,9 +72,9 @@ def test_title_tells_runs_apart():
     assert off.startswith("ESP off") and on.startswith("ESP on (yaw rate from the sensor)")
     assert "virtual sensor on a fault" in auto and "fault on esp.yaw_rate_sensor" in auto and "1.2 s" in auto
     assert "80 km/h" in on and "level road" in on
-    ride_c = plots.run_conditions(VehicleSetup(), scenarios.ride("C", 80 / 3.6, duration=2.0))
+    ride_c = plots.run_conditions(VehicleSetup(), manoeuvres.ride("C", 80 / 3.6, duration=2.0))
     sky_b = plots.run_conditions(VehicleSetup(skyhook_mode=SkyhookMode.ACCELEROMETERS),
-                                 scenarios.ride("B", 100 / 3.6, duration=2.0))
+                                 manoeuvres.ride("B", 100 / 3.6, duration=2.0))
     assert "passive dampers" in ride_c and "class C" in ride_c and "80 km/h" in ride_c
     assert "skyhook on the five accelerometers" in sky_b and "class B" in sky_b and "100 km/h" in sky_b
     fig = plots.handling_figure(_handling_log(), plots.PlotContext(scn.description, off))

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from vsensor.cosim.roads import (
+from vsensor.cosim.scenarios.roads import (
     ISO8608_GD_N0,
     N0,
     RandomRoadSpec,

@@ -8,10 +8,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from vsensor.cosim import scenarios as S
+from vsensor.cosim.scenarios import manoeuvres as S
 from vsensor.cosim.metrics.iso3888 import Footprint, cone_check, iso3888_2_course
-from vsensor.cosim.path_planning import PathPlan, PathPlanningError, body_yaw, plan_lane_change
-from vsensor.cosim.scenario import Scenario, ScenarioError, controls_table, flat_road, path_table
+from vsensor.cosim.scenarios.path_planning import PathPlan, PathPlanningError, body_yaw, plan_lane_change
+from vsensor.cosim.scenarios.spec import Scenario, ScenarioError, controls_table, flat_road, path_table
 
 DEG = np.pi / 180.0
 

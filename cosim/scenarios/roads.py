@@ -25,7 +25,7 @@ import numpy as np
 import pandas as pd
 from scipy import fft
 
-from .scenario import road_table
+from .spec import road_table
 
 N0 = 0.1
 """Reference spatial frequency n0 of ISO 8608 [cycle/m]."""

@@ -8,23 +8,22 @@ replaces the outputs of an earlier run in the same folder."""
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
 
-import numpy as np
 import pandas as pd
 
-from .catalog import DEG, RunOptions, entry
 from .master import FMUError, simulate
 from .metrics import fmvss126
 from .metrics.iso3888 import iso3888_2_course
+from .metrics.views import json_safe, plant_log
 from .plots import PlotContext, handling_plot, ride_plot, run_conditions, sine_with_dwell_marks
-from .scenario import Scenario
-from .scenarios import slowly_increasing_steer
+from .scenarios.catalog import DEG, RunOptions, entry
+from .scenarios.manoeuvres import slowly_increasing_steer
+from .scenarios.spec import Scenario
 from .system import System
-from .vehicle import VehicleSetup, plant_log, vehicle_system
+from .vehicle import VehicleSetup, vehicle_system
 
 Format = Literal["parquet", "csv"]
 RIDE_SCENARIOS = ("ride", "bump")
@@ -36,20 +35,6 @@ class RunResult:
     results: pd.DataFrame
     metrics: dict[str, Any]
     files: dict[str, Path]
-
-
-def _json_safe(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {str(k): _json_safe(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_json_safe(v) for v in value]
-    if isinstance(value, (np.floating, float)):
-        return None if not math.isfinite(float(value)) else float(value)
-    if isinstance(value, np.integer):
-        return int(value)
-    if isinstance(value, np.bool_):
-        return bool(value)
-    return value
 
 
 def _replace_atomically(target: Path, write: Any) -> Path:
@@ -193,7 +178,7 @@ def run_scenario(name: str, options: RunOptions, setup: VehicleSetup, fmu_dir: P
     except Exception as exc:  # noqa: BLE001  (any failure of a metric: keep the results, say so)
         raise _fail(out, files, f"evaluating the {name} metrics failed: {type(exc).__name__}: {exc}") from exc
     files["metrics"] = out / "metrics.json"
-    files["metrics"].write_text(json.dumps(_json_safe(metrics), indent=1))
+    files["metrics"].write_text(json.dumps(json_safe(metrics), indent=1))
     if plots:
         plot = ride_plot if name in RIDE_SCENARIOS else handling_plot
         try:

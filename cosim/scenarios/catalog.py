@@ -4,15 +4,16 @@ options, and which metrics judge it."""
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, is_dataclass
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from . import scenarios
-from .metrics import fmvss126, iso3888, iso4138, iso7401, ride
-from .scenario import Scenario
+from . import manoeuvres
+from ..metrics import fmvss126, iso3888, iso4138, iso7401, ride
+from ..metrics.views import as_dict
+from .spec import Scenario
 
 KMH = 1.0 / 3.6
 DEG = np.pi / 180.0
@@ -63,20 +64,8 @@ class Entry:
     needs_A: bool = False
 
 
-def as_dict(result: Any) -> dict[str, Any]:
-    """A metrics dataclass as plain JSON-able data, with its units."""
-    if hasattr(result, "to_dict"):          # a result's own view (e.g. with derived verdicts)
-        data = result.to_dict()
-    else:
-        data = asdict(result) if is_dataclass(result) else dict(result)
-    units = getattr(result, "UNITS", None)
-    if units:
-        data["units"] = dict(units)
-    return data
-
-
 def _sine_with_dwell(o: RunOptions, A: AProvider) -> Scenario:
-    return scenarios.sine_with_dwell(A(), o.amplitude, o.direction, o.speed(80.0), friction=o.friction)
+    return manoeuvres.sine_with_dwell(A(), o.amplitude, o.direction, o.speed(80.0), friction=o.friction)
 
 
 def _eval_sine_with_dwell(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, Any]:
@@ -84,7 +73,7 @@ def _eval_sine_with_dwell(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict
 
 
 def _sis(o: RunOptions, A: AProvider) -> Scenario:
-    return scenarios.slowly_increasing_steer(o.speed(80.0), direction=o.direction, friction=o.friction)
+    return manoeuvres.slowly_increasing_steer(o.speed(80.0), direction=o.direction, friction=o.friction)
 
 
 def _eval_sis(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, Any]:
@@ -93,12 +82,12 @@ def _eval_sis(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, Any]:
 
 
 def _step(o: RunOptions, A: AProvider) -> Scenario:
-    return scenarios.step_steer(o.direction * scenarios.step_steer_angle(A()), o.speed(80.0),
+    return manoeuvres.step_steer(o.direction * manoeuvres.step_steer_angle(A()), o.speed(80.0),
                                 friction=o.friction)
 
 
 def _reversal(o: RunOptions, A: AProvider) -> Scenario:
-    return scenarios.reversal_steer(o.direction * scenarios.step_steer_angle(A()), o.speed(80.0),
+    return manoeuvres.reversal_steer(o.direction * manoeuvres.step_steer_angle(A()), o.speed(80.0),
                                     friction=o.friction)
 
 
@@ -117,7 +106,7 @@ def _eval_reversal(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, A
 
 
 def _lane_change(o: RunOptions, A: AProvider) -> Scenario:
-    return scenarios.lane_change(o.speed(60.0), friction=o.friction)
+    return manoeuvres.lane_change(o.speed(60.0), friction=o.friction)
 
 
 def _eval_lane_change(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, Any]:
@@ -126,7 +115,7 @@ def _eval_lane_change(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str
 
 
 def _circle(o: RunOptions, A: AProvider) -> Scenario:
-    return scenarios.steady_state_circle(direction=o.direction, friction=o.friction,
+    return manoeuvres.steady_state_circle(direction=o.direction, friction=o.friction,
                                          duration=o.duration or 120.0)
 
 
@@ -135,7 +124,7 @@ def _eval_circle(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, Any
 
 
 def _straight(o: RunOptions, A: AProvider) -> Scenario:
-    return scenarios.straight_line(o.speed(80.0), o.duration or 10.0)
+    return manoeuvres.straight_line(o.speed(80.0), o.duration or 10.0)
 
 
 def _eval_straight(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, Any]:
@@ -152,8 +141,8 @@ BANK_RAMP = (30.0, 20.0)
 
 
 def _banked(o: RunOptions, A: AProvider) -> Scenario:
-    return scenarios.straight_line(o.speed(80.0), o.duration or 10.0, hold_lane=True,
-                                   bank=scenarios.cross_slope_ramp(BANK_SLOPE, *BANK_RAMP))
+    return manoeuvres.straight_line(o.speed(80.0), o.duration or 10.0, hold_lane=True,
+                                   bank=manoeuvres.cross_slope_ramp(BANK_SLOPE, *BANK_RAMP))
 
 
 def _eval_banked(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, Any]:
@@ -174,7 +163,7 @@ def _eval_banked(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, Any
 
 
 def _split_mu(o: RunOptions, A: AProvider) -> Scenario:
-    return scenarios.split_mu_braking(o.speed(80.0))
+    return manoeuvres.split_mu_braking(o.speed(80.0))
 
 
 def _eval_split_mu(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, Any]:
@@ -186,7 +175,7 @@ def _eval_split_mu(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, A
 
 
 def _ride(o: RunOptions, A: AProvider) -> Scenario:
-    return scenarios.ride(o.road_class, o.speed(80.0), duration=o.duration or 20.0, seed=o.seed)
+    return manoeuvres.ride(o.road_class, o.speed(80.0), duration=o.duration or 20.0, seed=o.seed)
 
 
 def _eval_ride(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, Any]:
@@ -194,7 +183,7 @@ def _eval_ride(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, Any]:
 
 
 def _bump(o: RunOptions, A: AProvider) -> Scenario:
-    return scenarios.bump(o.speed(80.0), height=o.bump_height)
+    return manoeuvres.bump(o.speed(80.0), height=o.bump_height)
 
 
 def _eval_bump(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, Any]:

@@ -18,7 +18,7 @@ from functools import lru_cache
 import numpy as np
 from scipy import optimize, sparse
 
-from .metrics.iso3888 import Footprint, LaneChangeCourse
+from ..metrics.iso3888 import Footprint, LaneChangeCourse
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,4 @@
-"""The scenario library: one function per manoeuvre, each returning a :class:`Scenario`.
+"""The manoeuvre library: one function per manoeuvre, each returning a :class:`Scenario`.
 
 All angles are in rad, speeds in m/s, times in s, distances in m. Steps in the control tables are
 short linear ramps of ``STEP`` seconds (the Driver interpolates linearly between rows).
@@ -12,10 +12,10 @@ from collections.abc import Sequence
 import numpy as np
 import pandas as pd
 
-from .metrics.iso3888 import iso3888_2_course
+from ..metrics.iso3888 import iso3888_2_course
 from .path_planning import PathPlan, plan_lane_change
 from .roads import RandomRoadSpec, bump_road, fade_in_road, random_road
-from .scenario import Bank, Scenario, banked_road, controls_table, flat_road, path_table
+from .spec import Bank, Scenario, banked_road, controls_table, flat_road, path_table
 
 KMH = 1.0 / 3.6
 """One km/h in m/s."""
@@ -329,7 +329,7 @@ def ride(road_class: str, speed: float, duration: float = 20.0, seed: int = 0, f
          track: float = 1.5, coherence_decay: float = 2.0, bank: Bank = 0.0) -> Scenario:
     """Straight ahead at ``speed`` [m/s] for ``duration`` [s] on an ISO 8608 road of ``road_class``.
 
-    The road (see :mod:`vsensor.cosim.roads`) is faded in over the first ``fade_in`` [m] so the car
+    The road (see :mod:`vsensor.cosim.scenarios.roads`) is faded in over the first ``fade_in`` [m] so the car
     starts on level ground; left/right tracks ``track`` [m] apart, partly coherent; ``bank`` is the
     road's cross-slope profile (see :func:`on_bank`).
     """
