@@ -29,7 +29,8 @@ import numpy as np
 from ..dataset import Dataset, Experiment
 from ..signals import SensorKind, kind as sensor_kind
 from ..structures import register
-from . import kalman
+from . import ekf, kalman
+from .ekf import TyreCurve
 from .measure import YawSignals, yaw_signals
 from .single_track import SingleTrack, identify
 from .vehicle import CORNERS, axle_cornering_stiffness, ay_sensor_gain, chassis, plant_defaults, plant_parameters
@@ -51,6 +52,7 @@ class YawNoise:
     q_ay_bias: float = 1e-4     # (m/s2)^2/s: accelerometer offset
     r_ay: float = 0.06 ** 2     # (m/s2)^2
     r_kin: float = 0.0065 ** 2  # (rad/s)^2
+    q_mu: float = 1e-3          # 1/s: road friction (EKF only)
 
     def scaled(self, **factors: float) -> YawNoise:
         return replace(self, **{k: getattr(self, k) * f for k, f in factors.items()})
@@ -74,13 +76,40 @@ class FilterSetup:
     track_front: float
     track_rear: float
     yaw_sensor_offset: float = 0.0
+    tyre: TyreCurve | None = None
+    friction: float = 1.0           # the EKF's first guess of the road friction
+
+
+GENERIC_TYRE = (1.19, -1.0)
+"""Shape and curvature of a generic car tyre's lateral magic formula (Pacejka 2006, Table A3.1,
+205/60R15): what the identified EKF assumes, knowing nothing of the plant's tyre."""
+
+
+def tyre_curve(p: Mapping[str, float], shape: float, curvature: float, exact_friction: bool) -> TyreCurve:
+    """Each axle's peak force per unit road friction at the static loads of parameters ``p``: with the
+    plant's friction coefficients and their load sensitivity when ``exact_friction``, else 1 per N."""
+    ch = chassis(p)
+    peaks = []
+    for axle, fz in (("front", ch.fz0[:2]), ("rear", ch.fz0[2:])):
+        if exact_friction:
+            f = np.asarray(fz) / p["tyre_nominal_load"]
+            mu = np.maximum(1.0 - p["tyre_friction_load_sensitivity"] * (f - 1.0), 0.2) * p[f"tyre_friction_{axle}"]
+            peaks.append(float(np.sum(mu * np.asarray(fz))))
+        else:
+            peaks.append(float(np.sum(fz)))
+    return TyreCurve(shape=shape, curvature=curvature, peak_front=peaks[0], peak_rear=peaks[1])
 
 
 def _setup_exact(experiment: Experiment | None) -> FilterSetup:
     p = plant_parameters(experiment)
+    friction = 1.0
+    if experiment is not None:
+        friction = float(experiment.scenario.get("args", {}).get("friction", 1.0))
     return FilterSetup(model=nominal_model(p), radii=tuple(p[f"rolling_radius_{c}"] for c in CORNERS),
                        track_front=p["track_front"], track_rear=p["track_rear"],
-                       yaw_sensor_offset=p["yaw_rate_sensor_bias"])
+                       yaw_sensor_offset=p["yaw_rate_sensor_bias"],
+                       tyre=tyre_curve(p, p["tyre_shape_lateral"], p["tyre_curvature_lateral"], True),
+                       friction=friction)
 
 
 def _plant(model: SingleTrack, with_ay: bool):
@@ -143,6 +172,10 @@ class SingleTrackKalman:
     ``parameters``: ``"identified"`` or ``"exact"``; ``noise``: a fixed :class:`YawNoise` (else tuned on
     the validation split when ``tune``); ``warm_up`` [s]: time-varying start of the filter."""
 
+    TYPE = "kf_single_track"
+    #: noise intensities the validation search tunes
+    TUNED: tuple[str, ...] = ("q_vy", "q_r", "q_bias", "q_ay_bias", "r_ay")
+
     def __init__(self, parameters: str = "identified", noise: YawNoise | None = None, tune: bool = True,
                  warm_up: float = 1.0, speeds: tuple[float, ...] = SPEEDS) -> None:
         if parameters not in PARAMETERS:
@@ -156,7 +189,7 @@ class SingleTrackKalman:
     # ---- fitting ---------------------------------------------------------------------------------
     def fit(self, dataset: Dataset, kind: SensorKind) -> SingleTrackKalman:
         if kind.name not in ("yaw-rate", "yaw-rate-no-ay"):
-            raise ValueError(f"kf_single_track estimates the yaw rate, not {kind.name!r}")
+            raise ValueError(f"{self.TYPE} estimates the yaw rate, not {kind.name!r}")
         self.kind_ = kind.name
         self.with_ay_ = bool(kind.y)
         self.sample_time_ = dataset.sample_time
@@ -171,7 +204,8 @@ class SingleTrackKalman:
             self.model_ = model
             self.identification_ = report
             self.setup_ = FilterSetup(model=model, radii=radii, track_front=p["track_front"],
-                                      track_rear=p["track_rear"], yaw_sensor_offset=report["yaw_rate_sensor_offset"])
+                                      track_rear=p["track_rear"], yaw_sensor_offset=report["yaw_rate_sensor_offset"],
+                                      tyre=tyre_curve(p, *GENERIC_TYRE, exact_friction=False))
         else:
             self.model_ = None
             self.identification_ = {}
@@ -215,7 +249,7 @@ class SingleTrackKalman:
             err = [np.square(self._run(e, nz)[settle:, 1] - ref[settle:]) for e, ref in refs]
             return float(np.sqrt(np.mean(np.concatenate(err))))
 
-        names = ["q_vy", "q_r", "q_bias"] + (["q_ay_bias", "r_ay"] if self.with_ay_ else [])
+        names = [k for k in self.TUNED if self.with_ay_ or k not in ("q_ay_bias", "r_ay")]
         best, best_cost = noise, cost(noise)
         step = 10.0
         for _ in range(2):
@@ -236,7 +270,7 @@ class SingleTrackKalman:
     def predict(self, experiment: Experiment) -> np.ndarray:
         """The yaw-rate estimate [rad/s], shape (n, 1)."""
         if not hasattr(self, "noise_"):
-            raise RuntimeError("kf_single_track: call fit before predict")
+            raise RuntimeError(f"{self.TYPE}: call fit before predict")
         return self._run(experiment, self.noise_)[:, 1:2]
 
     def states(self, experiment: Experiment) -> np.ndarray:
@@ -245,14 +279,15 @@ class SingleTrackKalman:
 
     # ---- structure -------------------------------------------------------------------------------
     def to_structure(self) -> dict[str, Any]:
-        return {"type": "kf_single_track", "parameters": self.parameters, "kind": self.kind_,
+        return {"type": self.TYPE, "parameters": self.parameters, "kind": self.kind_,
                 "sample_time": self.sample_time_, "warm_up": self.warm_up, "speeds": list(self.speeds),
                 "noise": asdict(self.noise_),
                 "model": None if self.model_ is None else self.model_.to_dict(),
                 "radii": None if self.parameters == "exact" else list(self.setup_.radii),
                 "tracks": None if self.parameters == "exact" else [self.setup_.track_front, self.setup_.track_rear],
                 "yaw_sensor_offset": None if self.parameters == "exact" else self.setup_.yaw_sensor_offset,
-                "identification": self.identification_}
+                "identification": self.identification_,
+                "tyre": None if self.parameters == "exact" else self.setup_.tyre.to_dict()}
 
     @classmethod
     def from_structure(cls, d: Mapping[str, Any]) -> SingleTrackKalman:
@@ -268,9 +303,33 @@ class SingleTrackKalman:
                 est.model_ = SingleTrack.from_dict(d["model"])
                 est.setup_ = FilterSetup(model=est.model_, radii=tuple(float(r) for r in d["radii"]),
                                          track_front=float(d["tracks"][0]), track_rear=float(d["tracks"][1]),
-                                         yaw_sensor_offset=float(d["yaw_sensor_offset"]))
+                                         yaw_sensor_offset=float(d["yaw_sensor_offset"]),
+                                         tyre=TyreCurve(**{k: float(v) for k, v in d["tyre"].items()}))
             else:
                 est.model_ = None
         except (KeyError, TypeError, IndexError) as exc:
-            raise ValueError(f"kf_single_track structure: missing or malformed field {exc}") from exc
+            raise ValueError(f"{cls.TYPE} structure: missing or malformed field {exc}") from exc
         return est
+
+
+@register("ekf_single_track")
+class SingleTrackEKF(SingleTrackKalman):
+    """Single-track model with saturating tyres and the road friction as a state, extended Kalman
+    filter (:mod:`.ekf`), same measurements as :class:`SingleTrackKalman`. Identified: the linear
+    filter's identified model with a generic tyre curve (:data:`GENERIC_TYRE`) and axle peaks from
+    the nominal static loads; exact: the plant's tyre curve, friction coefficients and loads, the
+    friction first guessed from the experiment's road."""
+
+    TYPE = "ekf_single_track"
+    TUNED = ("q_vy", "q_r", "q_mu", "q_bias", "q_ay_bias")
+
+    def _run(self, experiment: Experiment, noise: YawNoise) -> np.ndarray:
+        setup = self._setup(experiment)
+        s = yaw_signals(experiment, setup.model.steering_ratio, setup.radii, setup.track_front,
+                        setup.track_rear, with_ay=self.with_ay_)
+        Q, R = _covariances(noise, self.with_ay_)
+        x0, P0 = _prior(self.with_ay_)
+        q = np.r_[np.diag(Q), noise.q_mu]
+        x0 = np.r_[x0, setup.friction]
+        P0 = np.diag(np.r_[np.diag(P0), 0.1 ** 2])
+        return ekf.run(setup.model, setup.tyre, s, self.with_ay_, q, np.diag(R), x0, P0, experiment.sample_time)
