@@ -18,7 +18,7 @@ from vsensor.identify.structures import from_structure
 from vsensor.identify.twostep.measure import YawSignals
 from vsensor.identify.twostep.single_track import simulate
 from vsensor.identify.twostep.vehicle import axle_cornering_stiffness, plant_defaults
-from vsensor.identify.twostep.yaw_filters import SingleTrackKalman, YawNoise, design_gains, filter_run, nominal_model
+from vsensor.identify.twostep.yaw_filters import SingleTrackEKF, SingleTrackKalman, YawNoise, design_gains, filter_run, nominal_model
 
 H = 0.005
 DEG = np.pi / 180
@@ -111,13 +111,67 @@ def _experiment_from(sig: YawSignals, model, x: np.ndarray, split: str, name: st
                       tags=("yaw-rate",))
 
 
+@pytest.mark.parametrize("cls", [SingleTrackKalman, SingleTrackEKF], ids=lambda c: c.TYPE)
 @pytest.mark.parametrize("kind", [YAW_RATE, YAW_RATE_NO_AY], ids=lambda k: k.name)
-def test_structure_round_trip(kind) -> None:
+def test_structure_round_trip(kind, cls) -> None:
     model, sig, x, noise = _synthetic(1200, 5, 0.001, 0.0, 0.0)
     exp = _experiment_from(sig, model, x, "train", "syn")
-    est = SingleTrackKalman(parameters="exact", noise=noise).fit(Dataset((exp,)), kind)
+    est = cls(parameters="exact", noise=noise).fit(Dataset((exp,)), kind)
+    err = est.predict(exp)[200:, 0] - x[200:, 1]
+    assert np.sqrt(np.mean(err ** 2)) < 0.3 * DEG
     back = from_structure(est.to_structure())
     np.testing.assert_allclose(back.predict(exp), est.predict(exp), rtol=0, atol=1e-12)
     assert est.predict(exp).shape == (1200, 1)
     with pytest.raises(ValueError, match="parameters"):
-        SingleTrackKalman(parameters="perfect")
+        cls(parameters="perfect")
+
+
+# ---- the modal (ride) filter ------------------------------------------------------------------------
+
+def _ride_run(n: int, seed: int):
+    """A synthetic run of the ride model itself (1 ms steps, the damper map on the true stroke
+    velocities, random-walk roads, random currents), strokes sampled at 5 ms with the sensor's noise."""
+    from scipy.linalg import expm
+
+    from vsensor.identify.twostep.ride import NX, ride_model, valve_current
+    rng = np.random.default_rng(seed)
+    model = ride_model(plant_defaults())
+    sub = 5
+    dt = H / sub
+    Ad = expm(model.A * dt)
+    Bd = np.linalg.solve(model.A, (Ad - np.eye(NX)) @ model.B)
+    currents = np.clip(0.9 + 0.4 * rng.standard_normal((n, 4)), 0.3, 1.6)
+    cur = valve_current(currents, model.tau_valve, H, model.damper)
+    x = np.zeros(NX)
+    truth = np.empty((n, NX))
+    road_rate = 0.05 * rng.standard_normal((n, 4))     # road rate (m/s): ISO class C-like at 70 km/h
+    for k in range(n):
+        truth[k] = x
+        for _ in range(sub):
+            sd = model.S @ x
+            x = Ad @ x + Bd @ (model.damper.force(cur[k], sd) - model.c_eq * sd)
+            x[14:] += road_rate[k] * dt
+    strokes = truth @ model.C.T + 1e-4 * rng.standard_normal((n, 4))
+    return model, strokes, currents, truth
+
+
+def test_ride_filter_on_synthetic_ride_model() -> None:
+    from vsensor.identify.scores import fit_percent, highpass
+    from vsensor.identify.twostep.ride import OUTPUT_STATES, RideNoise, gains, run
+    n = 3000
+    model, strokes, currents, truth = _ride_run(n, 7)
+    noise = RideNoise(q_body=1e-4, q_wheel=10.0, q_road=1e-3, r_stroke=1e-8)
+    Ad, Bd, M = gains(model, noise, H)
+    est = run(model, Ad, Bd, M, strokes, currents, H)
+    fits = [fit_percent(highpass(est[200:, j], H), highpass(truth[200:, j], H)) for j in OUTPUT_STATES]
+    print(f"synthetic ride: fit heave {fits[0]:.1f} %, roll {fits[1]:.1f} %, pitch {fits[2]:.1f} %")
+    # strokes do not see what the body and the road share (below the body's resonance the body rides
+    # on the road): even on its own model the filter recovers only part of the motion, roll least
+    assert fits[0] > 70.0 and fits[1] > 45.0 and fits[2] > 60.0
+    # the damper map matters: a filter that takes the dampers for their mid-current slope does worse
+    from dataclasses import replace
+    lin = replace(model, damper=replace(model.damper, scale=0.0), c_eq=0.0)
+    est_lin = run(lin, Ad, Bd, M, strokes, currents, H)
+    fits_lin = [fit_percent(highpass(est_lin[200:, j], H), highpass(truth[200:, j], H)) for j in OUTPUT_STATES]
+    print(f"  without the map's departure from c_eq: {np.round(fits_lin, 1)}")
+    assert np.mean(fits_lin) < np.mean(fits)

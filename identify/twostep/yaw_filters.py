@@ -32,6 +32,7 @@ from ..structures import register
 from . import ekf, kalman
 from .ekf import TyreCurve
 from .measure import YawSignals, yaw_signals
+from .tuning import coordinate_search
 from .single_track import SingleTrack, identify
 from .vehicle import CORNERS, axle_cornering_stiffness, ay_sensor_gain, chassis, plant_defaults, plant_parameters
 
@@ -250,19 +251,7 @@ class SingleTrackKalman:
             return float(np.sqrt(np.mean(np.concatenate(err))))
 
         names = [k for k in self.TUNED if self.with_ay_ or k not in ("q_ay_bias", "r_ay")]
-        best, best_cost = noise, cost(noise)
-        step = 10.0
-        for _ in range(2):
-            for name in names:
-                for f in (step, 1.0 / step):
-                    while True:
-                        cand = best.scaled(**{name: f})
-                        c = cost(cand)
-                        if c < best_cost * (1 - 1e-3):
-                            best, best_cost = cand, c
-                        else:
-                            break
-            step = np.sqrt(step)
+        best, best_cost = coordinate_search(noise, names, cost)
         self.tuning_cost_ = best_cost
         return best
 
