@@ -50,11 +50,15 @@ def spec_label(spec: ObserverSpec, path: Path | None = None) -> str:
 def two_step_estimators(kind: SensorKind) -> dict[str, object]:
     """The two-step baselines (model + Kalman filter) for ``kind``: identified, and with the plant's
     exact parameters (the perfect-model filter)."""
-    from .twostep.yaw_filters import SingleTrackKalman
+    from .twostep.ride import RideKalman
+    from .twostep.yaw_filters import SingleTrackEKF, SingleTrackKalman
     if kind is MODAL or kind.name == MODAL.name:
-        return {}
+        return {"two-step ride KF (data sheet)": RideKalman("identified"),
+                "perfect-model ride KF (exact)": RideKalman("exact")}
     return {"two-step KF (identified)": SingleTrackKalman("identified"),
-            "perfect-model KF (exact)": SingleTrackKalman("exact")}
+            "perfect-model KF (exact)": SingleTrackKalman("exact"),
+            "two-step EKF (identified)": SingleTrackEKF("identified"),
+            "perfect-model EKF (exact)": SingleTrackEKF("exact")}
 
 
 def two_step_predictors(kind: SensorKind, dataset: Dataset) -> dict[str, Predictor]:
