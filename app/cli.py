@@ -13,11 +13,12 @@ from pathlib import Path
 
 from vsensor import __version__
 from vsensor.cosim.build import FMU_NAMES, BuildError, BuildResult, build_or_reuse
+from vsensor.cosim.enums import FaultType, SkyhookMode, YawRateSource, cli_choices
 
-YAW_SOURCES = {"sensor": 0, "virtual": 1, "auto": 2}
-SKYHOOK_MODES = {"passive": 0, "accelerometers": 1, "external": 2}
-FAULT_TYPES = ("none", "stuck-value", "stuck-last", "offset", "drift", "gain", "noise", "dropout",
-               "delay", "nan")
+# the choices come from the FMUs' Enumeration types (modelDescription/*.xml)
+YAW_SOURCES = cli_choices(YawRateSource)
+SKYHOOK_MODES = cli_choices(SkyhookMode)
+FAULT_TYPES = cli_choices(FaultType)
 
 
 class UsageError(ValueError):
@@ -71,7 +72,7 @@ def _parse_value(text: str) -> float | int | bool | str:
 
 
 def _parse_fault(text: str):  # -> Fault
-    from vsensor.cosim.vehicle import Fault, FaultType
+    from vsensor.cosim.vehicle import Fault
     parts = text.split(":")
     if len(parts) < 2 or len(parts) > 5:
         raise UsageError(f"--fault {text!r}: expected TARGET:TYPE[:START[:DURATION[:MAGNITUDE]]], "
@@ -85,13 +86,13 @@ def _parse_fault(text: str):  # -> Fault
         raise UsageError(f"--fault {text!r}: START, DURATION and MAGNITUDE must be numbers") from None
     nums += [0.0] * (3 - len(nums))
     try:
-        return Fault(target, FaultType(FAULT_TYPES.index(kind)), nums[0], nums[1], nums[2])
+        return Fault(target, FAULT_TYPES[kind], nums[0], nums[1], nums[2])
     except ValueError as exc:
         raise UsageError(f"--fault {text!r}: {exc}") from None
 
 
 def _setup(args: argparse.Namespace):  # -> VehicleSetup
-    from vsensor.cosim.vehicle import SkyhookMode, VehicleSetup, YawRateSource
+    from vsensor.cosim.vehicle import VehicleSetup
     overrides: dict[str, dict] = {"plant": {}, "driver": {}, "esp": {}, "skyhook": {}}
     for item in args.set or []:
         key, eq, value = item.partition("=")
@@ -100,8 +101,8 @@ def _setup(args: argparse.Namespace):  # -> VehicleSetup
             raise UsageError(f"--set {item!r}: expected INSTANCE.VARIABLE=VALUE with INSTANCE one of "
                              f"{', '.join(overrides)}")
         overrides[inst][var] = _parse_value(value)
-    return VehicleSetup(esp_enabled=args.esp == "on", yaw_rate_source=YawRateSource(YAW_SOURCES[args.yaw_source]),
-                        skyhook_mode=SkyhookMode(SKYHOOK_MODES[args.skyhook]), step_size=args.step,
+    return VehicleSetup(esp_enabled=args.esp == "on", yaw_rate_source=YAW_SOURCES[args.yaw_source],
+                        skyhook_mode=SKYHOOK_MODES[args.skyhook], step_size=args.step,
                         faults=tuple(_parse_fault(f) for f in args.fault or []),
                         virtual_sensors=args.virtual_sensors, **overrides)
 

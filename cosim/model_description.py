@@ -3,7 +3,13 @@ modelDescription.xml and the generated C tables (model_vars.h, model_vars.c).
 
 The source XML is the one place where an FMU's variables are declared; see
 modelDescription/README.md for what the build derives (guid, value
-references, units, CoSimulation, LogCategories, ModelStructure).
+references, units, CoSimulation, LogCategories, ModelStructure, version and
+generation time) and for the three things a source declares once for every
+consumer: enumerations (a C enum in model_vars.h, a Python IntEnum through
+vsensor.cosim.enums), parameter groups shared by several FMUs (a
+``<ParameterGroup ref="..."/>`` expanded from modelDescription/<group>.xml)
+and parameter ranges (``min``/``max``, strict with ``minExclusive``/
+``maxExclusive``, checked by generated C code before model_initialize).
 """
 
 from __future__ import annotations
@@ -11,14 +17,20 @@ from __future__ import annotations
 import copy
 import hashlib
 import math
+import os
 import re
+import time
 import uuid
 from dataclasses import dataclass, field
-from importlib import resources
+from importlib import metadata, resources
 from pathlib import Path
 from xml.etree import ElementTree as ET
 
 TYPES = ("Real", "Integer", "Boolean", "String")
+#: The element a ScalarVariable may hold: the four types, and an Enumeration (stored as an Integer).
+ELEMENTS = TYPES + ("Enumeration",)
+#: Author written into every model description that does not name its own.
+AUTHOR = "vsensor project"
 CAUSALITIES = ("parameter", "calculatedParameter", "input", "output", "local", "independent")
 VARIABILITIES = ("constant", "fixed", "tunable", "discrete", "continuous")
 LOG_CATEGORIES = (
@@ -51,6 +63,34 @@ class Variable:
     description: str
     value_reference: int
     index: int  # 1-based position in ModelVariables
+    #: the Enumeration's declaredType (type is then "Integer", as the FMI API exchanges it)
+    declared_type: str | None = None
+    #: declared range (min, max; None where open) and whether each bound is strict
+    minimum: str | None = None
+    maximum: str | None = None
+    min_exclusive: bool = False
+    max_exclusive: bool = False
+
+
+@dataclass(frozen=True)
+class EnumItem:
+    name: str
+    value: int
+    description: str
+
+
+@dataclass(frozen=True)
+class Enumeration:
+    """A <SimpleType> with an <Enumeration> of named items."""
+
+    name: str
+    description: str
+    items: tuple[EnumItem, ...]
+
+    @property
+    def c_prefix(self) -> str:
+        """FaultType -> FAULT_TYPE (the items are FAULT_TYPE_<ITEM> in C)."""
+        return re.sub(r"(?<=[a-z0-9])(?=[A-Z])", "_", self.name).upper()
 
 
 @dataclass
@@ -61,6 +101,9 @@ class ModelSource:
     path: Path
     root: ET.Element
     variables: list[Variable] = field(default_factory=list)
+    enumerations: dict[str, Enumeration] = field(default_factory=dict)
+    #: parameter groups expanded into ModelVariables: group name -> variable names in order
+    groups: dict[str, tuple[str, ...]] = field(default_factory=dict)
 
     def by_type(self, type_: str) -> list[Variable]:
         return [v for v in self.variables if v.type == type_]
@@ -95,9 +138,10 @@ def load_source(model_name: str, directory: Path | None = None) -> ModelSource:
     if root.get("modelName") != model_name:
         raise ModelDescriptionError(
             f"{path}: modelName={root.get('modelName')!r} differs from the file name {model_name!r}")
-    for forbidden in ("guid",):
+    for forbidden in ("guid", "version", "generationDateAndTime", "generationTool"):
         if root.get(forbidden) is not None:
             raise ModelDescriptionError(f"{path}: attribute {forbidden!r} is derived by the build; remove it")
+    _check_default_experiment(path, root.find("DefaultExperiment"))
     for child in ("CoSimulation", "ModelExchange", "UnitDefinitions", "LogCategories", "ModelStructure"):
         if root.find(child) is not None:
             raise ModelDescriptionError(f"{path}: <{child}> is derived by the build; remove it")
@@ -105,6 +149,8 @@ def load_source(model_name: str, directory: Path | None = None) -> ModelSource:
     if mv is None or len(mv) == 0:
         raise ModelDescriptionError(f"{path}: <ModelVariables> is missing or empty")
     src = ModelSource(model_name=model_name, path=path, root=root)
+    src.groups = _expand_groups(path, mv, directory)
+    src.enumerations = _load_enumerations(path, root.find("TypeDefinitions"))
     counters = dict.fromkeys(TYPES, 0)
     seen: set[str] = set()
     for index, sv in enumerate(mv, start=1):
@@ -118,9 +164,9 @@ def load_source(model_name: str, directory: Path | None = None) -> ModelSource:
         seen.add(name)
         if sv.get("valueReference") is not None:
             raise ModelDescriptionError(f"{where}: valueReference is derived by the build; remove it")
-        if len(sv) != 1 or sv[0].tag not in TYPES:
-            raise ModelDescriptionError(f"{where}: needs exactly one of <{'>, <'.join(TYPES)}>")
-        typ = sv[0].tag
+        if len(sv) != 1 or sv[0].tag not in ELEMENTS:
+            raise ModelDescriptionError(f"{where}: needs exactly one of <{'>, <'.join(ELEMENTS)}>")
+        typ = "Integer" if sv[0].tag == "Enumeration" else sv[0].tag
         causality = sv.get("causality", "local")
         if causality not in CAUSALITIES:
             raise ModelDescriptionError(f"{where}: causality {causality!r} is not one of {CAUSALITIES}")
@@ -139,12 +185,175 @@ def load_source(model_name: str, directory: Path | None = None) -> ModelSource:
             _check_start(where, typ, start)
         if not sv.get("description"):
             raise ModelDescriptionError(f"{where}: needs a description")
-        src.variables.append(Variable(
+        declared = _check_enumeration(where, sv[0], causality, start, src.enumerations)
+        var = Variable(
             name=name, type=typ, causality=causality, variability=variability, start=start,
             unit=sv[0].get("unit"), description=sv.get("description", ""),
-            value_reference=counters[typ], index=index))
+            value_reference=counters[typ], index=index, declared_type=declared,
+            minimum=sv[0].get("min"), maximum=sv[0].get("max"),
+            min_exclusive=_flag(where, sv[0], "minExclusive"),
+            max_exclusive=_flag(where, sv[0], "maxExclusive"))
+        _check_range(where, var)
+        src.variables.append(var)
         counters[typ] += 1
+    used = {v.declared_type for v in src.variables}
+    unused = [e for e in src.enumerations if e not in used]
+    if unused:
+        raise ModelDescriptionError(f"{path}: enumeration types {unused} are declared but no variable uses them")
     return src
+
+
+def _expand_groups(path: Path, mv: ET.Element, directory: Path | None) -> dict[str, tuple[str, ...]]:
+    """Replace every <ParameterGroup ref="g"/> in ModelVariables by the variables of
+    <g>.xml (looked up beside the source, then among the packaged descriptions)."""
+    groups: dict[str, tuple[str, ...]] = {}
+    for k, child in reversed(list(enumerate(mv))):
+        if child.tag != "ParameterGroup":
+            continue
+        ref = child.get("ref", "")
+        if not _C_IDENT.match(ref):
+            raise ModelDescriptionError(f"{path}: <ParameterGroup ref={ref!r}> does not name a group")
+        if ref in groups:
+            raise ModelDescriptionError(f"{path}: parameter group {ref!r} included twice")
+        members = load_group(ref, directory)
+        mv.remove(child)
+        for j, sv in enumerate(members):
+            mv.insert(k + j, copy.deepcopy(sv))
+        groups[ref] = tuple(sv.get("name", "") for sv in members)
+    return dict(reversed(list(groups.items())))
+
+
+def load_group(name: str, directory: Path | None = None) -> list[ET.Element]:
+    """The ScalarVariables of the shared parameter group modelDescription/<name>.xml."""
+    candidates = [d / f"{name}.xml" for d in (directory, source_dir()) if d is not None]
+    path = next((p for p in candidates if p.is_file()), None)
+    if path is None:
+        raise ModelDescriptionError(f"parameter group {name!r}: no {name}.xml in {', '.join(map(str, candidates))}")
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise ModelDescriptionError(f"{path}: not well-formed XML: {exc}") from exc
+    if root.tag != "ParameterGroup" or root.get("name") != name:
+        raise ModelDescriptionError(f'{path}: root must be <ParameterGroup name="{name}">')
+    members = list(root)
+    bad = [sv.get("name") for sv in members if sv.tag != "ScalarVariable" or sv.get("causality") != "parameter"]
+    if not members or bad:
+        raise ModelDescriptionError(f"{path}: a parameter group holds parameters only (not {bad})")
+    return members
+
+
+def group_parameters(name: str) -> tuple[str, ...]:
+    """The names of the parameters of a shared group, in their order (e.g. the damper map)."""
+    return tuple(sv.get("name", "") for sv in load_group(name))
+
+
+def _load_enumerations(path: Path, td: ET.Element | None) -> dict[str, Enumeration]:
+    out: dict[str, Enumeration] = {}
+    for st in (td if td is not None else []):
+        name = st.get("name", "")
+        where = f"{path}: SimpleType {name!r}"
+        en = st.find("Enumeration")
+        if st.tag != "SimpleType" or len(st) != 1 or en is None:
+            raise ModelDescriptionError(f"{where}: only <SimpleType> with one <Enumeration> is supported")
+        if not _C_IDENT.match(name) or name in out:
+            raise ModelDescriptionError(f"{where}: the name must be a unique C identifier")
+        items: list[EnumItem] = []
+        for it in en:
+            iname, value = it.get("name", ""), it.get("value", "")
+            if it.tag != "Item" or not re.match(r"^[a-z][a-z0-9_]*$", iname):
+                raise ModelDescriptionError(f"{where}: item {iname!r} must be <Item> named in lower_snake_case")
+            if not _INT_TEXT.match(value) or not _INT32[0] <= int(value) <= _INT32[1]:
+                raise ModelDescriptionError(f"{where}: item {iname!r} has value {value!r}, not a 32-bit integer")
+            if not it.get("description"):
+                raise ModelDescriptionError(f"{where}: item {iname!r} needs a description")
+            items.append(EnumItem(iname, int(value), it.get("description", "")))
+        if not items:
+            raise ModelDescriptionError(f"{where}: has no items")
+        for attr in ("name", "value"):
+            seen = [getattr(i, attr) for i in items]
+            if len(set(seen)) != len(seen):
+                raise ModelDescriptionError(f"{where}: two items with the same {attr}")
+        out[name] = Enumeration(name, st.get("description", ""), tuple(items))
+    return out
+
+
+def _check_enumeration(where: str, el: ET.Element, causality: str, start: str | None,
+                       enumerations: dict[str, Enumeration]) -> str | None:
+    if el.tag != "Enumeration":
+        return None
+    declared = el.get("declaredType", "")
+    if declared not in enumerations:
+        raise ModelDescriptionError(f"{where}: declaredType {declared!r} is not a SimpleType of this description")
+    if causality != "parameter":
+        raise ModelDescriptionError(f"{where}: Enumeration variables are parameters here (the check is generated)")
+    if el.get("min") is not None or el.get("max") is not None:
+        raise ModelDescriptionError(f"{where}: an Enumeration's range is its items; remove min/max")
+    values = [i.value for i in enumerations[declared].items]
+    if start is not None and int(start) not in values:
+        raise ModelDescriptionError(f"{where}: start={start} is not an item of {declared} ({values})")
+    return declared
+
+
+def _flag(where: str, el: ET.Element, attr: str) -> bool:
+    value = el.get(attr)
+    if value not in (None, "true", "false"):
+        raise ModelDescriptionError(f"{where}: {attr}={value!r} is not true or false")
+    return value == "true"
+
+
+def _check_range(where: str, v: Variable) -> None:
+    """min/max: on Real and Integer parameters only (the generated C check enforces them at
+    initialisation); the start must lie in the range; a strict bound needs the bound."""
+    if v.minimum is None and v.maximum is None and not (v.min_exclusive or v.max_exclusive):
+        return
+    if v.causality != "parameter" or v.type not in ("Real", "Integer"):
+        raise ModelDescriptionError(f"{where}: min/max are declared on Real and Integer parameters only "
+                                    "(they are enforced, not advisory)")
+    for bound, strict, attr in ((v.minimum, v.min_exclusive, "min"), (v.maximum, v.max_exclusive, "max")):
+        if strict and bound is None:
+            raise ModelDescriptionError(f"{where}: {attr}Exclusive without {attr}")
+        if bound is not None:
+            _check_start(f"{where} ({attr})", v.type, bound)
+    lo = float(v.minimum) if v.minimum is not None else -math.inf
+    hi = float(v.maximum) if v.maximum is not None else math.inf
+    if not lo <= hi:
+        raise ModelDescriptionError(f"{where}: min={v.minimum} exceeds max={v.maximum}")
+    if v.start is not None and _violated(v, float(v.start)):
+        raise ModelDescriptionError(f"{where}: start={v.start} {_rule_text(v)}")
+
+
+def _violated(v: Variable, x: float) -> bool:
+    if v.minimum is not None and not (x > float(v.minimum) if v.min_exclusive else x >= float(v.minimum)):
+        return True
+    return v.maximum is not None and not (x < float(v.maximum) if v.max_exclusive else x <= float(v.maximum))
+
+
+def _rule_text(v: Variable) -> str:
+    """What the generated check says: 'must be > 0', 'must lie in [0, 1)'."""
+    if v.minimum is not None and v.maximum is not None:
+        return (f"must lie in {'(' if v.min_exclusive else '['}{_num(v.minimum)}, "
+                f"{_num(v.maximum)}{')' if v.max_exclusive else ']'}")
+    if v.minimum is not None:
+        return f"must be {'>' if v.min_exclusive else '>='} {_num(v.minimum)}"
+    return f"must be {'<' if v.max_exclusive else '<='} {_num(v.maximum)}"
+
+
+def _num(text: str | None) -> str:
+    return f"{float(text or 0):g}"
+
+
+def _check_default_experiment(path: Path, de: ET.Element | None) -> None:
+    if de is None:
+        return
+    for attr in ("startTime", "stopTime", "stepSize", "tolerance"):
+        value = de.get(attr)
+        try:
+            ok = value is None or (math.isfinite(float(value)) and (attr == "startTime" or float(value) > 0))
+        except ValueError:
+            ok = False
+        if not ok:
+            raise ModelDescriptionError(f"{path}: DefaultExperiment {attr}={value!r} is not a finite number"
+                                        + (" > 0" if attr != "startTime" else ""))
 
 
 #: The causality / variability combinations of FMI 2.0 (section 2.2.7) that the build supports:
@@ -197,15 +406,35 @@ def load_units() -> dict[str, ET.Element]:
     return {u.get("name", ""): u for u in root.findall("Unit")}
 
 
+def package_version() -> str:
+    """The installed vsensor's version (written into every model description)."""
+    try:
+        return metadata.version("vsensor")
+    except metadata.PackageNotFoundError:
+        return "0+unknown"
+
+
+def generation_time() -> str:
+    """generationDateAndTime: SOURCE_DATE_EPOCH when set (reproducible builds), else now (UTC).
+    It is not part of the guid hash, so the guid does not change from one build to the next."""
+    epoch = os.environ.get("SOURCE_DATE_EPOCH")
+    try:
+        seconds = int(epoch) if epoch else int(time.time())
+    except ValueError:
+        raise ModelDescriptionError(f"SOURCE_DATE_EPOCH={epoch!r} is not an integer number of seconds") from None
+    return time.strftime("%Y-%m-%dT%H:%M:%SZ", time.gmtime(seconds))
+
+
 def render_model_description(src: ModelSource, source_files: list[str]) -> tuple[str, str]:
     """Return (guid, modelDescription.xml text) for the model."""
     units = load_units()
     root = copy.deepcopy(src.root)
     root.attrib = {"fmiVersion": "2.0", **{k: v for k, v in root.attrib.items() if k != "fmiVersion"}}
     root.set("guid", "{00000000-0000-0000-0000-000000000000}")
+    root.set("author", root.get("author") or AUTHOR)
+    root.set("version", package_version())
     root.set("variableNamingConvention", "flat")
     root.set("numberOfEventIndicators", "0")
-    root.set("generationTool", "vsensor build")
 
     cs = ET.Element("CoSimulation", {
         "modelIdentifier": src.model_name,
@@ -250,6 +479,8 @@ def render_model_description(src: ModelSource, source_files: list[str]) -> tuple
         elif sv.get("initial") is not None:
             attrs["initial"] = sv.get("initial", "")
         sv.attrib = attrs
+        for source_only in ("minExclusive", "maxExclusive"):   # FMI has inclusive bounds only
+            sv[0].attrib.pop(source_only, None)
 
     ms = ET.Element("ModelStructure")
     outs = ET.SubElement(ms, "Outputs")
@@ -279,6 +510,8 @@ def render_model_description(src: ModelSource, source_files: list[str]) -> tuple
     text = ET.tostring(root, encoding="unicode")
     guid = "{" + str(uuid.uuid5(_GUID_NAMESPACE, hashlib.sha256(text.encode()).hexdigest())) + "}"
     root.set("guid", guid)
+    root.set("generationTool", "vsensor build")
+    root.set("generationDateAndTime", generation_time())
     xml = '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
     return guid, xml
 
@@ -314,13 +547,64 @@ def render_vars_header(src: ModelSource, guid: str) -> str:
     for v in src.variables:
         text = " ".join(v.description.split()).replace("*/", "* /")
         lines.append(f"#define VR_{v.name} {v.value_reference} /* {v.type} {v.causality}: {text} */")
+    for en in src.enumerations.values():
+        lines += ["", f"/* {en.name}: {_comment(en.description)} */", "typedef enum {"]
+        lines += [f"    {en.c_prefix}_{i.name.upper()} = {i.value},  /* {_comment(i.description)} */"
+                  for i in en.items]
+        lines.append(f"}} {en.name};")
+    for group, names in src.groups.items():
+        lines += ["", f"/* Parameter group {group} (modelDescription/{group}.xml), in its order. */",
+                  f"#define VS_GROUP_{group.upper()}_N {len(names)}",
+                  f"#define VS_GROUP_{group.upper()} {{{', '.join('VR_' + n for n in names)}}}"]
     lines += ["", "#endif", ""]
     return "\n".join(lines)
+
+
+def _comment(text: str) -> str:
+    return " ".join(text.split()).replace("*/", "* /")
+
+
+def render_parameter_checks(src: ModelSource) -> str:
+    """vs_check_parameters(): the ranges and enumerations of the parameters, as declared.
+    The FMI layer calls it before model_initialize; the first violation is the error."""
+    out = ["/* The parameter checks declared in the model description (min/max, minExclusive/",
+           " * maxExclusive, Enumeration items); called by the FMI layer before model_initialize. */",
+           "fmi2Status vs_check_parameters(VsInstance *c)", "{",
+           "    int vr;",
+           "    for (vr = 0; vr < VS_NR; vr++)   /* every Real parameter is finite */",
+           "        if (vs_real_vars.causality[vr] == VS_CAUS_PARAMETER && !isfinite(c->st.r[vr]))",
+           '            return vs_error(c, "parameter %s = %g must be finite", vs_real_vars.name[vr], c->st.r[vr]);']
+    body: list[str] = []
+    for v in src.variables:
+        if v.causality != "parameter":
+            continue
+        if v.declared_type is not None:
+            en = src.enumerations[v.declared_type]
+            cases = " ".join(f"case {en.c_prefix}_{i.name.upper()}:" for i in en.items)
+            names = ", ".join(f"{i.value} ({i.name})" for i in en.items)
+            body += [f"    switch (I({v.name})) {{",
+                     f"    {cases} break;",
+                     f'    default: return vs_error(c, "parameter {v.name} = %d is not one of {names}",',
+                     f"                             (int)I({v.name}));", "    }"]
+        elif v.minimum is not None or v.maximum is not None:
+            acc, fmt, cast = ("R", "%g", "") if v.type == "Real" else ("I", "%d", "(int)")
+            conds = []
+            for bound, strict, op in ((v.minimum, v.min_exclusive, (">", ">=")),
+                                      (v.maximum, v.max_exclusive, ("<", "<="))):
+                if bound is not None:
+                    lit = repr(float(bound)) if v.type == "Real" else str(int(bound))
+                    conds.append(f"{acc}({v.name}) {op[0] if strict else op[1]} {lit}")
+            body.append(f"    if (!({' && '.join(conds)}))")
+            body.append(f'        return vs_error(c, "parameter {v.name} = {fmt} {_rule_text(v)}", '
+                        f"{cast}{acc}({v.name}));")
+    out += body + ["    return fmi2OK;", "}", ""]
+    return "\n".join(out)
 
 
 def render_vars_source(src: ModelSource) -> str:
     out = [
         f"/* Generated by vsensor build from modelDescription/{src.model_name}.xml: do not edit. */",
+        "#include <math.h>",
         '#include "vs_fmu.h"',
         "",
     ]
@@ -340,4 +624,5 @@ def render_vars_source(src: ModelSource) -> str:
         else:
             out.append(f"const {ctype} vs_{tag}_start[{('VS_NR', 'VS_NI', 'VS_NB')[TYPES.index(typ)]} + 1] = {{{starts}}};")
         out.append("")
+    out.append(render_parameter_checks(src))
     return "\n".join(out)

@@ -26,8 +26,7 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from .metrics.iso3888 import Footprint, LaneChangeCourse, cone_check  # noqa: E402
 
-DEG = 180.0 / np.pi
-KMH = 3.6
+from .units import MS_TO_KMH, RAD_TO_DEG  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -49,15 +48,15 @@ class Quantity:
         return f"{self.name} [{self.unit}]"
 
 
-STEERING = Quantity("steering-wheel angle", "deg", 10.0, DEG)
-YAW_RATE = Quantity("yaw rate", "deg/s", 5.0, DEG)
+STEERING = Quantity("steering-wheel angle", "deg", 10.0, RAD_TO_DEG)
+YAW_RATE = Quantity("yaw rate", "deg/s", 5.0, RAD_TO_DEG)
 LATERAL_ACCELERATION = Quantity("lateral acceleration", "m/s²", 1.0)
-SIDESLIP = Quantity("sideslip angle", "deg", 2.0, DEG)
+SIDESLIP = Quantity("sideslip angle", "deg", 2.0, RAD_TO_DEG)
 BRAKE_TORQUE = Quantity("brake torque", "N·m", 100.0, nonnegative=True)
 BODY_ACCELERATION = Quantity("vertical body acceleration", "m/s²", 0.5)
 HEAVE_VELOCITY = Quantity("heave velocity", "m/s", 0.05)
-ROLL_RATE = Quantity("roll rate", "deg/s", 1.0, DEG)
-PITCH_RATE = Quantity("pitch rate", "deg/s", 1.0, DEG)
+ROLL_RATE = Quantity("roll rate", "deg/s", 1.0, RAD_TO_DEG)
+PITCH_RATE = Quantity("pitch rate", "deg/s", 1.0, RAD_TO_DEG)
 DAMPER_CURRENT = Quantity("damper current", "A", 0.2, nonnegative=True)
 
 
@@ -132,7 +131,7 @@ def run_conditions(setup: Any, scenario: Any) -> str:
         road = "level road"
     mu_l, mu_r = (float(scenario.road[c].iloc[0]) for c in ("friction_left", "friction_right"))
     road += f", μ = {mu_l:g}" if mu_l == mu_r else f", μ = {mu_l:g} left / {mu_r:g} right"
-    parts = [esp, dampers, f"{road}, {scenario.initial_speed * KMH:.0f} km/h"]
+    parts = [esp, dampers, f"{road}, {scenario.initial_speed * MS_TO_KMH:.0f} km/h"]
     if setup.virtual_sensors != "none" or setup.extra_connections:
         parts.append(f"virtual sensors: {setup.virtual_sensors if setup.virtual_sensors != 'none' else 'extra'}")
     for f in setup.faults:

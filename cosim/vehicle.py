@@ -23,47 +23,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from enum import IntEnum
 from pathlib import Path
 from typing import Literal
 
 from .build import packaged_driver
+from .enums import FaultType, MonitorReference, SkyhookMode, SteeringMode, YawRateSource
+from .model_description import group_parameters
 from .scenarios.spec import Scenario
 from .system import System, Value
 
 CORNERS = ("fl", "fr", "rl", "rr")
 PLANT, DRIVER, ESP, SKYHOOK = "plant", "driver", "esp", "skyhook"
-
-
-class FaultType(IntEnum):
-    """The FaultInjector's fault_type values."""
-
-    NONE = 0
-    STUCK_VALUE = 1
-    STUCK_LAST = 2
-    OFFSET = 3
-    DRIFT = 4
-    GAIN = 5
-    NOISE = 6
-    DROPOUT = 7
-    DELAY = 8
-    NAN = 9
-
-
-class YawRateSource(IntEnum):
-    """EspController.yaw_rate_source."""
-
-    SENSOR = 0
-    VIRTUAL = 1
-    AUTO = 2
-
-
-class SkyhookMode(IntEnum):
-    """SkyhookController.mode."""
-
-    PASSIVE = 0
-    ACCELEROMETERS = 1
-    EXTERNAL = 2
 
 
 @dataclass(frozen=True)
@@ -133,11 +103,9 @@ TRUTH_VIRTUAL_SENSORS = (
     (f"{PLANT}.roll_rate", f"{SKYHOOK}.roll_rate_in"),
     (f"{PLANT}.pitch_rate", f"{SKYHOOK}.pitch_rate_in"),
 )
-#: Plant parameters of the damper map that the skyhook's inverse map must share.
-DAMPER_MAP_PARAMETERS = ("damper_current_min", "damper_current_max", "damper_reference_velocity",
-                         "damper_force_soft_rebound", "damper_force_hard_rebound",
-                         "damper_force_soft_compression", "damper_force_hard_compression",
-                         "damper_knee_velocity", "damper_digressivity")
+#: Plant parameters of the damper map that the skyhook's inverse map must share
+#: (the parameter group modelDescription/damper_map.xml that both FMUs include).
+DAMPER_MAP_PARAMETERS = group_parameters("damper_map")
 
 
 def _virtual_connections(setup: VehicleSetup) -> list[tuple[str, str]]:
@@ -184,13 +152,17 @@ def controllers_to_plant() -> list[tuple[str, str]]:
     return pairs
 
 
+def _steering_mode(scenario: Scenario) -> SteeringMode:
+    return SteeringMode.PATH_FOLLOWER if scenario.steering_mode == "path" else SteeringMode.OPEN_LOOP
+
+
 def driver_parameters(scenario: Scenario, tables_dir: Path) -> dict[str, Value]:
     """Write the scenario's tables and return the Driver's parameters for them."""
     paths = scenario.write_tables(tables_dir)
     params: dict[str, Value] = {
         "scenario_file": str(Path(paths["controls"]).resolve()),
         "road_file": str(Path(paths["road"]).resolve()),
-        "steering_mode": 1 if scenario.steering_mode == "path" else 0,
+        "steering_mode": int(_steering_mode(scenario)),
     }
     if "path" in paths:
         params["path_file"] = str(Path(paths["path"]).resolve())
@@ -219,7 +191,7 @@ def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
     esp = dict(setup.esp)
     if f"{ESP}.yaw_rate_virtual" not in {t for _, t in virtual}:
         # nothing feeds the virtual yaw rate: monitor the sensor against the wheel-speed kinematics
-        esp.setdefault("monitor_reference", 1)
+        esp.setdefault("monitor_reference", int(MonitorReference.KINEMATIC))
     system.add(ESP, fmu_dir / "EspController.fmu", enabled=bool(setup.esp_enabled),
                yaw_rate_source=int(setup.yaw_rate_source), **esp)
     if setup.with_skyhook:

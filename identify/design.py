@@ -17,11 +17,9 @@ from dataclasses import asdict, dataclass, field
 
 from vsensor.cosim.scenarios import manoeuvres as lib
 from vsensor.cosim.scenarios.spec import Scenario
+from vsensor.cosim.units import DEG, KMH
 
 from . import excitation as ex
-
-KMH = 1.0 / 3.6
-DEG = 3.141592653589793 / 180.0
 
 BUILDERS: Mapping[str, Callable[..., Scenario]] = {
     "random_steer": ex.random_steer,

@@ -10,8 +10,8 @@ from scipy import signal
 
 from vsensor.cosim.scenarios.roads import RandomRoadSpec, RoadProfile, bump_1cos, fade_in_road, random_road
 from vsensor.cosim.scenarios.spec import Scenario, controls_table, flat_road
+from vsensor.cosim.units import KMH
 
-KMH = 1.0 / 3.6
 CONTROL_SAMPLE = 0.01
 """Row spacing of the generated steering tables [s]."""
 

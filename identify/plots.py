@@ -11,12 +11,13 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from vsensor.cosim.units import RAD_TO_DEG  # noqa: E402
+
 from .dataset import Experiment  # noqa: E402
 from .regressors import signal_matrix  # noqa: E402
 from .scores import highpass  # noqa: E402
 from .signals import SensorKind  # noqa: E402
 
-RAD_TO_DEG = 180.0 / np.pi
 _QUANTITY = {"yaw_rate_virtual": "Yaw rate", "heave_velocity_virtual": "Heave velocity",
              "roll_rate_virtual": "Roll rate", "pitch_rate_virtual": "Pitch rate"}
 

@@ -1,7 +1,14 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="Driver"
-  description="Scenario playback (steering, speed target, brake) with a PI speed controller, an optional pure-pursuit path follower, and the road profile, friction and bank angle under each wheel by distance travelled"
-  author="vsensor" version="0.1.0">
+  description="Scenario playback (steering, speed target, brake) with a PI speed controller, an optional pure-pursuit path follower, and the road profile, friction and bank angle under each wheel by distance travelled">
+  <TypeDefinitions>
+    <SimpleType name="SteeringMode" description="Where the Driver's steering-wheel angle comes from">
+      <Enumeration>
+        <Item name="open_loop" value="0" description="The scenario table's steering_wheel_angle"/>
+        <Item name="path_follower" value="1" description="Pure pursuit on path_file"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.001"/>
   <ModelVariables>
     <!-- inputs: from the vehicle -->
@@ -31,7 +38,7 @@
     <ScalarVariable name="path_file" causality="parameter" variability="fixed" description="path.csv (x,y) reference path for steering_mode 1: absolute path, or relative to the FMU's resources folder; empty: path.csv in the resources folder if there"><String start=""/></ScalarVariable>
     <ScalarVariable name="road_file" causality="parameter" variability="fixed" description="road.csv (distance [m], height_left, height_right [m], friction_left, friction_right [-], and optionally bank_angle [rad, left edge higher positive, within +-0.5; 0 when the column is missing]): absolute path, or relative to the FMU's resources folder; empty: road.csv in the resources folder if there, else a flat road, friction 1"><String start=""/></ScalarVariable>
     <!-- parameters: steering -->
-    <ScalarVariable name="steering_mode" causality="parameter" variability="fixed" description="0 open loop: steering_wheel_angle from the scenario table; 1 path follower on path_file (path_controller: pure pursuit or preview)"><Integer start="0"/></ScalarVariable>
+    <ScalarVariable name="steering_mode" causality="parameter" variability="fixed" description="Open loop (steering_wheel_angle from the scenario table) or path follower on path_file (path_controller: pure pursuit or preview); see SteeringMode"><Enumeration declaredType="SteeringMode" start="0"/></ScalarVariable>
     <ScalarVariable name="preview_distance" causality="parameter" variability="fixed" description="Path follower: look-ahead distance at standstill (the look-ahead is preview_distance + preview_time * vx)"><Real unit="m" start="1.25"/></ScalarVariable>
     <ScalarVariable name="preview_time" causality="parameter" variability="fixed" description="Path follower: look-ahead time (look-ahead distance grows with speed)"><Real unit="s" start="0.1"/></ScalarVariable>
     <ScalarVariable name="steering_ratio" causality="parameter" variability="fixed" description="Steering-wheel angle over road-wheel angle (path follower)"><Real unit="1" start="15"/></ScalarVariable>

@@ -1,7 +1,22 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="EspController"
-  description="Yaw stability control (ESP): reference yaw rate from a single-track model, PI yaw-moment control with a dead band and activation hysteresis, differential braking, and a yaw-rate sensor monitor with limp-home on the virtual sensor"
-  author="vsensor" version="0.1.0">
+  description="Yaw stability control (ESP): reference yaw rate from a single-track model, PI yaw-moment control with a dead band and activation hysteresis, differential braking, and a yaw-rate sensor monitor with limp-home on the virtual sensor">
+  <TypeDefinitions>
+    <SimpleType name="MonitorReference" description="Signal the sensor monitor compares the yaw-rate sensor with">
+      <Enumeration>
+        <Item name="virtual" value="0" description="yaw_rate_virtual, the virtual sensor"/>
+        <Item name="kinematic" value="1" description="The kinematic yaw rate from the rear wheel speeds"/>
+        <Item name="lateral_acceleration" value="2" description="ay_sensor / v"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="YawRateSource" description="Yaw rate the ESP controller uses">
+      <Enumeration>
+        <Item name="sensor" value="0" description="The yaw-rate sensor"/>
+        <Item name="virtual" value="1" description="The virtual sensor (yaw_rate_virtual)"/>
+        <Item name="auto" value="2" description="The sensor, falling back (latched limp_home) to the virtual sensor when the monitor declares the sensor faulty"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.002"/>
   <ModelVariables>
     <!-- inputs -->
@@ -33,39 +48,39 @@
     <ScalarVariable name="fault_code" causality="output" description="Conditions the monitor currently sees, a sum of: 1 not finite or out of range, 2 stuck, 4 residual beyond the threshold"><Integer/></ScalarVariable>
     <!-- parameters: function -->
     <ScalarVariable name="enabled" causality="parameter" variability="fixed" description="Stability control on; false: the brake torques are the driver's demand only (the monitor still runs)"><Boolean start="true"/></ScalarVariable>
-    <ScalarVariable name="yaw_rate_source" causality="parameter" variability="fixed" description="Yaw rate for the controller: 0 the sensor, 1 the virtual sensor, 2 auto: the sensor, falling back (latched limp_home) to the virtual sensor when the monitor declares the sensor faulty"><Integer start="0"/></ScalarVariable>
+    <ScalarVariable name="yaw_rate_source" causality="parameter" variability="fixed" description="Yaw rate for the controller (see YawRateSource): the sensor, the virtual sensor, or auto: the sensor, falling back (latched limp_home) to the virtual sensor when the monitor declares the sensor faulty"><Enumeration declaredType="YawRateSource" start="0"/></ScalarVariable>
     <!-- parameters: vehicle -->
-    <ScalarVariable name="steering_ratio" causality="parameter" variability="fixed" description="Steering-wheel angle over road-wheel angle"><Real unit="1" start="15"/></ScalarVariable>
-    <ScalarVariable name="wheelbase" causality="parameter" variability="fixed" description="Wheelbase L of the reference model"><Real unit="m" start="2.6"/></ScalarVariable>
-    <ScalarVariable name="track" causality="parameter" variability="fixed" description="Track width: lever arm t/2 of a braked wheel's force about the centre of gravity"><Real unit="m" start="1.5"/></ScalarVariable>
-    <ScalarVariable name="track_rear" causality="parameter" variability="fixed" description="Rear track width, for the kinematic yaw rate"><Real unit="m" start="1.48"/></ScalarVariable>
-    <ScalarVariable name="understeer_gradient" causality="parameter" variability="fixed" description="Understeer gradient K_us of the reference model [rad/(m/s2)]; the default is m/L (lr/C_f - lf/C_r) of the VehiclePlant defaults"><Real unit="rad.s2/m" start="0.0029"/></ScalarVariable>
-    <ScalarVariable name="rolling_radius" causality="parameter" variability="fixed" description="Effective rolling radius of the wheels (speed and kinematic yaw rate from wheel speeds; brake torque from brake force)"><Real unit="m" start="0.3"/></ScalarVariable>
-    <ScalarVariable name="reference_time_constant" causality="parameter" variability="fixed" description="First-order lag of the reference yaw rate, standing for the car's yaw response time (0: the steady-state reference itself)"><Real unit="s" start="0.1"/></ScalarVariable>
-    <ScalarVariable name="mu_estimate" causality="parameter" variability="fixed" description="Tyre-road friction assumed by the reference model: |yaw_rate_reference| is limited to mu_estimate g / v"><Real unit="1" start="1"/></ScalarVariable>
+    <ScalarVariable name="steering_ratio" causality="parameter" variability="fixed" description="Steering-wheel angle over road-wheel angle"><Real min="0" minExclusive="true" unit="1" start="15"/></ScalarVariable>
+    <ScalarVariable name="wheelbase" causality="parameter" variability="fixed" description="Wheelbase L of the reference model"><Real min="0" minExclusive="true" unit="m" start="2.6"/></ScalarVariable>
+    <ScalarVariable name="track" causality="parameter" variability="fixed" description="Track width: lever arm t/2 of a braked wheel's force about the centre of gravity"><Real min="0" minExclusive="true" unit="m" start="1.5"/></ScalarVariable>
+    <ScalarVariable name="track_rear" causality="parameter" variability="fixed" description="Rear track width, for the kinematic yaw rate"><Real min="0" minExclusive="true" unit="m" start="1.48"/></ScalarVariable>
+    <ScalarVariable name="understeer_gradient" causality="parameter" variability="fixed" description="Understeer gradient K_us of the reference model [rad/(m/s2)]; the default is m/L (lr/C_f - lf/C_r) of the VehiclePlant defaults"><Real min="0" unit="rad.s2/m" start="0.0029"/></ScalarVariable>
+    <ScalarVariable name="rolling_radius" causality="parameter" variability="fixed" description="Effective rolling radius of the wheels (speed and kinematic yaw rate from wheel speeds; brake torque from brake force)"><Real min="0" minExclusive="true" unit="m" start="0.3"/></ScalarVariable>
+    <ScalarVariable name="reference_time_constant" causality="parameter" variability="fixed" description="First-order lag of the reference yaw rate, standing for the car's yaw response time (0: the steady-state reference itself)"><Real min="0" unit="s" start="0.1"/></ScalarVariable>
+    <ScalarVariable name="mu_estimate" causality="parameter" variability="fixed" description="Tyre-road friction assumed by the reference model: |yaw_rate_reference| is limited to mu_estimate g / v"><Real min="0" minExclusive="true" unit="1" start="1"/></ScalarVariable>
     <!-- parameters: controller -->
-    <ScalarVariable name="yaw_kp" causality="parameter" variability="fixed" description="Yaw-moment controller: proportional gain on the yaw-rate error beyond the dead band"><Real unit="N.m.s/rad" start="10000"/></ScalarVariable>
-    <ScalarVariable name="yaw_ki" causality="parameter" variability="fixed" description="Yaw-moment controller: integral gain (the integral is reset when the controller deactivates)"><Real unit="N.m/rad" start="20000"/></ScalarVariable>
-    <ScalarVariable name="dead_band" causality="parameter" variability="fixed" description="Yaw-rate error ignored by the controller: it acts on sign(e) max(|e| - dead_band, 0)"><Real unit="rad/s" start="0.035" displayUnit="deg/s"/></ScalarVariable>
-    <ScalarVariable name="activation_threshold" causality="parameter" variability="fixed" description="The controller activates when |yaw-rate error| exceeds this"><Real unit="rad/s" start="0.05" displayUnit="deg/s"/></ScalarVariable>
-    <ScalarVariable name="deactivation_threshold" causality="parameter" variability="fixed" description="The controller deactivates when |yaw-rate error| falls below this (hysteresis: at most activation_threshold)"><Real unit="rad/s" start="0.035" displayUnit="deg/s"/></ScalarVariable>
+    <ScalarVariable name="yaw_kp" causality="parameter" variability="fixed" description="Yaw-moment controller: proportional gain on the yaw-rate error beyond the dead band"><Real min="0" unit="N.m.s/rad" start="10000"/></ScalarVariable>
+    <ScalarVariable name="yaw_ki" causality="parameter" variability="fixed" description="Yaw-moment controller: integral gain (the integral is reset when the controller deactivates)"><Real min="0" unit="N.m/rad" start="20000"/></ScalarVariable>
+    <ScalarVariable name="dead_band" causality="parameter" variability="fixed" description="Yaw-rate error ignored by the controller: it acts on sign(e) max(|e| - dead_band, 0)"><Real min="0" unit="rad/s" start="0.035" displayUnit="deg/s"/></ScalarVariable>
+    <ScalarVariable name="activation_threshold" causality="parameter" variability="fixed" description="The controller activates when |yaw-rate error| exceeds this"><Real min="0" unit="rad/s" start="0.05" displayUnit="deg/s"/></ScalarVariable>
+    <ScalarVariable name="deactivation_threshold" causality="parameter" variability="fixed" description="The controller deactivates when |yaw-rate error| falls below this (hysteresis: at most activation_threshold)"><Real min="0" unit="rad/s" start="0.035" displayUnit="deg/s"/></ScalarVariable>
     <ScalarVariable name="abs_enabled" causality="parameter" variability="fixed" description="Anti-lock braking on the brake torques (driver and stability braking); active above min_speed"><Boolean start="true"/></ScalarVariable>
-    <ScalarVariable name="abs_slip_release" causality="parameter" variability="fixed" description="Anti-lock braking: a wheel whose longitudinal slip (v - w R) / v exceeds this is released"><Real unit="1" start="0.15"/></ScalarVariable>
-    <ScalarVariable name="abs_slip_apply" causality="parameter" variability="fixed" description="Anti-lock braking: the brake torque of a released wheel is re-applied once its slip is below this"><Real unit="1" start="0.08"/></ScalarVariable>
-    <ScalarVariable name="abs_release_rate" causality="parameter" variability="fixed" description="Anti-lock braking: rate at which the share of brake torque let through falls while a wheel is released"><Real unit="1/s" start="25"/></ScalarVariable>
-    <ScalarVariable name="abs_apply_rate" causality="parameter" variability="fixed" description="Anti-lock braking: rate at which the share of brake torque let through rises again"><Real unit="1/s" start="5"/></ScalarVariable>
-    <ScalarVariable name="min_speed" causality="parameter" variability="fixed" description="No stability braking below this vehicle speed"><Real unit="m/s" start="5"/></ScalarVariable>
-    <ScalarVariable name="yaw_moment_max" causality="parameter" variability="fixed" description="Largest corrective yaw moment"><Real unit="N.m" start="5000"/></ScalarVariable>
-    <ScalarVariable name="brake_torque_max" causality="parameter" variability="fixed" description="Largest brake torque on one wheel (driver plus stability braking)"><Real unit="N.m" start="3000"/></ScalarVariable>
-    <ScalarVariable name="brake_balance" causality="parameter" variability="fixed" description="Share of the driver's brake demand on the front axle (split equally left and right)"><Real unit="1" start="0.65"/></ScalarVariable>
-    <ScalarVariable name="braking_threshold" causality="parameter" variability="fixed" description="Driver brake demand above which the car counts as braking (vehicle speed from the faster rear wheel)"><Real unit="N.m" start="10"/></ScalarVariable>
+    <ScalarVariable name="abs_slip_release" causality="parameter" variability="fixed" description="Anti-lock braking: a wheel whose longitudinal slip (v - w R) / v exceeds this is released"><Real min="0" minExclusive="true" unit="1" start="0.15"/></ScalarVariable>
+    <ScalarVariable name="abs_slip_apply" causality="parameter" variability="fixed" description="Anti-lock braking: the brake torque of a released wheel is re-applied once its slip is below this"><Real min="0" unit="1" start="0.08"/></ScalarVariable>
+    <ScalarVariable name="abs_release_rate" causality="parameter" variability="fixed" description="Anti-lock braking: rate at which the share of brake torque let through falls while a wheel is released"><Real min="0" minExclusive="true" unit="1/s" start="25"/></ScalarVariable>
+    <ScalarVariable name="abs_apply_rate" causality="parameter" variability="fixed" description="Anti-lock braking: rate at which the share of brake torque let through rises again"><Real min="0" minExclusive="true" unit="1/s" start="5"/></ScalarVariable>
+    <ScalarVariable name="min_speed" causality="parameter" variability="fixed" description="No stability braking below this vehicle speed"><Real min="0" unit="m/s" start="5"/></ScalarVariable>
+    <ScalarVariable name="yaw_moment_max" causality="parameter" variability="fixed" description="Largest corrective yaw moment"><Real min="0" unit="N.m" start="5000"/></ScalarVariable>
+    <ScalarVariable name="brake_torque_max" causality="parameter" variability="fixed" description="Largest brake torque on one wheel (driver plus stability braking)"><Real min="0" unit="N.m" start="3000"/></ScalarVariable>
+    <ScalarVariable name="brake_balance" causality="parameter" variability="fixed" description="Share of the driver's brake demand on the front axle (split equally left and right)"><Real min="0" max="1" unit="1" start="0.65"/></ScalarVariable>
+    <ScalarVariable name="braking_threshold" causality="parameter" variability="fixed" description="Driver brake demand above which the car counts as braking (vehicle speed from the faster rear wheel)"><Real min="0" unit="N.m" start="10"/></ScalarVariable>
     <!-- parameters: sensor monitor -->
-    <ScalarVariable name="monitor_reference" causality="parameter" variability="fixed" description="Signal the yaw-rate sensor is compared with: 0 yaw_rate_virtual, 1 the kinematic yaw rate from the rear wheels, 2 ay_sensor / v"><Integer start="0"/></ScalarVariable>
-    <ScalarVariable name="sensor_range" causality="parameter" variability="fixed" description="A yaw-rate sensor reading with |r| at or beyond this counts as out of range (the sensor's measuring range)"><Real unit="rad/s" start="5.235987755982989" displayUnit="deg/s"/></ScalarVariable>
-    <ScalarVariable name="residual_threshold" causality="parameter" variability="fixed" description="Monitor: |sensor - reference| beyond this counts as a residual fault"><Real unit="rad/s" start="0.1" displayUnit="deg/s"/></ScalarVariable>
-    <ScalarVariable name="stuck_tolerance" causality="parameter" variability="fixed" description="Monitor: the sensor counts as stuck while it stays within this of one value..."><Real unit="rad/s" start="0.001" displayUnit="deg/s"/></ScalarVariable>
-    <ScalarVariable name="stuck_excitation" causality="parameter" variability="fixed" description="...while the reference signal moves over a range wider than this"><Real unit="rad/s" start="0.05" displayUnit="deg/s"/></ScalarVariable>
-    <ScalarVariable name="debounce_time" causality="parameter" variability="fixed" description="Monitor: a condition must persist this long to raise sensor_fault (up/down counter: time with the condition counts up, time without it counts down)"><Real unit="s" start="0.2"/></ScalarVariable>
-    <ScalarVariable name="monitor_min_speed" causality="parameter" variability="fixed" description="Monitor: the stuck and residual checks run above this vehicle speed only (the range check always)"><Real unit="m/s" start="3"/></ScalarVariable>
+    <ScalarVariable name="monitor_reference" causality="parameter" variability="fixed" description="Signal the yaw-rate sensor is compared with (see MonitorReference): yaw_rate_virtual, the kinematic yaw rate from the rear wheels, or ay_sensor / v"><Enumeration declaredType="MonitorReference" start="0"/></ScalarVariable>
+    <ScalarVariable name="sensor_range" causality="parameter" variability="fixed" description="A yaw-rate sensor reading with |r| at or beyond this counts as out of range (the sensor's measuring range)"><Real min="0" minExclusive="true" unit="rad/s" start="5.235987755982989" displayUnit="deg/s"/></ScalarVariable>
+    <ScalarVariable name="residual_threshold" causality="parameter" variability="fixed" description="Monitor: |sensor - reference| beyond this counts as a residual fault"><Real min="0" minExclusive="true" unit="rad/s" start="0.1" displayUnit="deg/s"/></ScalarVariable>
+    <ScalarVariable name="stuck_tolerance" causality="parameter" variability="fixed" description="Monitor: the sensor counts as stuck while it stays within this of one value..."><Real min="0" unit="rad/s" start="0.001" displayUnit="deg/s"/></ScalarVariable>
+    <ScalarVariable name="stuck_excitation" causality="parameter" variability="fixed" description="...while the reference signal moves over a range wider than this"><Real min="0" minExclusive="true" unit="rad/s" start="0.05" displayUnit="deg/s"/></ScalarVariable>
+    <ScalarVariable name="debounce_time" causality="parameter" variability="fixed" description="Monitor: a condition must persist this long to raise sensor_fault (up/down counter: time with the condition counts up, time without it counts down)"><Real min="0" minExclusive="true" unit="s" start="0.2"/></ScalarVariable>
+    <ScalarVariable name="monitor_min_speed" causality="parameter" variability="fixed" description="Monitor: the stuck and residual checks run above this vehicle speed only (the range check always)"><Real min="0" unit="m/s" start="3"/></ScalarVariable>
   </ModelVariables>
 </fmiModelDescription>

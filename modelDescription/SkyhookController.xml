@@ -1,7 +1,15 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="SkyhookController"
-  description="Semi-active modal skyhook: heave, roll and pitch velocities (from five accelerometers or from outside) to skyhook forces, allocated to the corners, clipped to the semi-active band and turned into damper currents by the inverse of the plant's damper map"
-  author="vsensor" version="0.1.0">
+  description="Semi-active modal skyhook: heave, roll and pitch velocities (from five accelerometers or from outside) to skyhook forces, allocated to the corners, clipped to the semi-active band and turned into damper currents by the inverse of the plant's damper map">
+  <TypeDefinitions>
+    <SimpleType name="SkyhookMode" description="What the skyhook controller does">
+      <Enumeration>
+        <Item name="passive" value="0" description="Passive: every damper at passive_current"/>
+        <Item name="accelerometers" value="1" description="Modal skyhook on the five-accelerometer estimate"/>
+        <Item name="external" value="2" description="Modal skyhook on the external modal velocities (heave_velocity_in, roll_rate_in, pitch_rate_in)"/>
+      </Enumeration>
+    </SimpleType>
+  </TypeDefinitions>
   <DefaultExperiment startTime="0" stopTime="10" stepSize="0.002"/>
   <ModelVariables>
     <!-- inputs -->
@@ -34,7 +42,7 @@
     <ScalarVariable name="force_target_rl" causality="output" description="Damper force the current is set for, rear left: the skyhook corner force clipped to the band the damper can give at its stroke velocity (sign of the stroke velocity, compression positive); in mode 0 the passive force"><Real unit="N"/></ScalarVariable>
     <ScalarVariable name="force_target_rr" causality="output" description="Damper force the current is set for, rear right: the skyhook corner force clipped to the band the damper can give at its stroke velocity (sign of the stroke velocity, compression positive); in mode 0 the passive force"><Real unit="N"/></ScalarVariable>
     <!-- parameters: control -->
-    <ScalarVariable name="mode" causality="parameter" variability="fixed" description="0 passive at passive_current; 1 modal skyhook on the five-accelerometer estimate; 2 modal skyhook on the external modal velocities (heave_velocity_in, roll_rate_in, pitch_rate_in)"><Integer start="1"/></ScalarVariable>
+    <ScalarVariable name="mode" causality="parameter" variability="fixed" description="Passive, modal skyhook on the five-accelerometer estimate, or modal skyhook on the external modal velocities (see SkyhookMode)"><Enumeration declaredType="SkyhookMode" start="1"/></ScalarVariable>
     <ScalarVariable name="c_heave" causality="parameter" variability="fixed" description="Skyhook gain on the heave velocity: F_heave = -c_heave heave_velocity"><Real unit="N.s/m" start="17000"/></ScalarVariable>
     <ScalarVariable name="c_roll" causality="parameter" variability="fixed" description="Skyhook gain on the roll rate: M_roll = -c_roll roll_rate"><Real unit="N.m.s/rad" start="6000"/></ScalarVariable>
     <ScalarVariable name="c_pitch" causality="parameter" variability="fixed" description="Skyhook gain on the pitch rate: M_pitch = -c_pitch pitch_rate"><Real unit="N.m.s/rad" start="30000"/></ScalarVariable>
@@ -59,15 +67,7 @@
     <ScalarVariable name="lr" causality="parameter" variability="fixed" description="Distance from the body centre of gravity to the rear axle (rear dampers and accelerometer)"><Real unit="m" start="1.56"/></ScalarVariable>
     <ScalarVariable name="track_front" causality="parameter" variability="fixed" description="Front track: lateral distance of the front dampers and accelerometers"><Real unit="m" start="1.5"/></ScalarVariable>
     <ScalarVariable name="track_rear" causality="parameter" variability="fixed" description="Rear track: lateral distance of the rear dampers and accelerometer"><Real unit="m" start="1.48"/></ScalarVariable>
-    <!-- parameters: the damper map (vs_damper; the same defaults as the VehiclePlant's) -->
-    <ScalarVariable name="damper_current_min" causality="parameter" variability="fixed" description="Softest damper current"><Real unit="A" start="0.3"/></ScalarVariable>
-    <ScalarVariable name="damper_current_max" causality="parameter" variability="fixed" description="Hardest damper current"><Real unit="A" start="1.6"/></ScalarVariable>
-    <ScalarVariable name="damper_reference_velocity" causality="parameter" variability="fixed" description="Stroke speed at which the damper forces below are given"><Real unit="m/s" start="0.5"/></ScalarVariable>
-    <ScalarVariable name="damper_force_soft_rebound" causality="parameter" variability="fixed" description="Rebound force at the reference speed, softest current"><Real unit="N" start="1000"/></ScalarVariable>
-    <ScalarVariable name="damper_force_hard_rebound" causality="parameter" variability="fixed" description="Rebound force at the reference speed, hardest current"><Real unit="N" start="4000"/></ScalarVariable>
-    <ScalarVariable name="damper_force_soft_compression" causality="parameter" variability="fixed" description="Compression force at the reference speed, softest current"><Real unit="N" start="500"/></ScalarVariable>
-    <ScalarVariable name="damper_force_hard_compression" causality="parameter" variability="fixed" description="Compression force at the reference speed, hardest current"><Real unit="N" start="1800"/></ScalarVariable>
-    <ScalarVariable name="damper_knee_velocity" causality="parameter" variability="fixed" description="Knee of the digressive damper curve"><Real unit="m/s" start="0.15"/></ScalarVariable>
-    <ScalarVariable name="damper_digressivity" causality="parameter" variability="fixed" description="High-speed / low-speed damper slope ratio, in (0, 1]"><Real unit="1" start="0.5"/></ScalarVariable>
+    <!-- parameters: the damper map, shared with the VehiclePlant (damper_map.xml) -->
+    <ParameterGroup ref="damper_map"/>
   </ModelVariables>
 </fmiModelDescription>

@@ -3,7 +3,7 @@
      references, CoSimulation, LogCategories, UnitDefinitions and ModelStructure). -->
 <fmiModelDescription fmiVersion="2.0" modelName="VehiclePlant"
   description="14-DOF front-wheel-drive compact car: body (longitudinal, lateral, yaw, roll, pitch, heave), four wheel spins, four unsprung masses; magic-formula tyres with combined slip and relaxation lengths; semi-active dampers; production, development and ride sensors. ISO 8855 axes (x forward, y left, z up)."
-  generationTool="vsensor" variableNamingConvention="flat" numberOfEventIndicators="0">
+  variableNamingConvention="flat" numberOfEventIndicators="0">
   <DefaultExperiment startTime="0.0" stopTime="10.0" stepSize="0.005"/>
   <ModelVariables>
     <ScalarVariable name="steering_wheel_angle" causality="input" variability="continuous"
@@ -400,47 +400,47 @@
     </ScalarVariable>
     <ScalarVariable name="mass" causality="parameter" variability="fixed"
       description="Total vehicle mass (sprung + unsprung)">
-      <Real unit="kg" start="1350.0"/>
+      <Real min="0" minExclusive="true" unit="kg" start="1350.0"/>
     </ScalarVariable>
     <ScalarVariable name="wheelbase" causality="parameter" variability="fixed"
       description="Wheelbase">
-      <Real unit="m" start="2.6"/>
+      <Real min="0" minExclusive="true" unit="m" start="2.6"/>
     </ScalarVariable>
     <ScalarVariable name="cog_to_front_axle" causality="parameter" variability="fixed"
       description="Horizontal distance from the centre of gravity (whole vehicle) to the front axle">
-      <Real unit="m" start="1.04"/>
+      <Real min="0" minExclusive="true" unit="m" start="1.04"/>
     </ScalarVariable>
     <ScalarVariable name="cog_height" causality="parameter" variability="fixed"
       description="Height of the centre of gravity (whole vehicle) above the ground at static equilibrium">
-      <Real unit="m" start="0.55"/>
+      <Real min="0" minExclusive="true" unit="m" start="0.55"/>
     </ScalarVariable>
     <ScalarVariable name="track_front" causality="parameter" variability="fixed"
       description="Front track width">
-      <Real unit="m" start="1.5"/>
+      <Real min="0" minExclusive="true" unit="m" start="1.5"/>
     </ScalarVariable>
     <ScalarVariable name="track_rear" causality="parameter" variability="fixed"
       description="Rear track width">
-      <Real unit="m" start="1.48"/>
+      <Real min="0" minExclusive="true" unit="m" start="1.48"/>
     </ScalarVariable>
     <ScalarVariable name="yaw_inertia" causality="parameter" variability="fixed"
       description="Yaw moment of inertia of the whole vehicle about its centre of gravity">
-      <Real unit="kg.m2" start="2100.0"/>
+      <Real min="0" minExclusive="true" unit="kg.m2" start="2100.0"/>
     </ScalarVariable>
     <ScalarVariable name="roll_inertia" causality="parameter" variability="fixed"
       description="Roll moment of inertia of the sprung mass about its centre of gravity">
-      <Real unit="kg.m2" start="380.0"/>
+      <Real min="0" minExclusive="true" unit="kg.m2" start="380.0"/>
     </ScalarVariable>
     <ScalarVariable name="pitch_inertia" causality="parameter" variability="fixed"
       description="Pitch moment of inertia of the sprung mass about its centre of gravity">
-      <Real unit="kg.m2" start="1750.0"/>
+      <Real min="0" minExclusive="true" unit="kg.m2" start="1750.0"/>
     </ScalarVariable>
     <ScalarVariable name="unsprung_mass_front" causality="parameter" variability="fixed"
       description="Unsprung mass per front corner (centre at the wheel centre)">
-      <Real unit="kg" start="35.0"/>
+      <Real min="0" minExclusive="true" unit="kg" start="35.0"/>
     </ScalarVariable>
     <ScalarVariable name="unsprung_mass_rear" causality="parameter" variability="fixed"
       description="Unsprung mass per rear corner (centre at the wheel centre)">
-      <Real unit="kg" start="30.0"/>
+      <Real min="0" minExclusive="true" unit="kg" start="30.0"/>
     </ScalarVariable>
     <ScalarVariable name="roll_centre_height_front" causality="parameter" variability="fixed"
       description="Front roll-centre height above the ground">
@@ -456,199 +456,165 @@
     </ScalarVariable>
     <ScalarVariable name="steering_ratio" causality="parameter" variability="fixed"
       description="Steering ratio, steering-wheel angle / road-wheel angle">
-      <Real unit="1" start="15.0"/>
+      <Real min="0" minExclusive="true" unit="1" start="15.0"/>
     </ScalarVariable>
     <ScalarVariable name="spring_stiffness_front" causality="parameter" variability="fixed"
       description="Front suspension spring rate at the wheel">
-      <Real unit="N/m" start="26000.0"/>
+      <Real min="0" minExclusive="true" unit="N/m" start="26000.0"/>
     </ScalarVariable>
     <ScalarVariable name="spring_stiffness_rear" causality="parameter" variability="fixed"
       description="Rear suspension spring rate at the wheel">
-      <Real unit="N/m" start="22000.0"/>
+      <Real min="0" minExclusive="true" unit="N/m" start="22000.0"/>
     </ScalarVariable>
     <ScalarVariable name="anti_roll_stiffness_front" causality="parameter" variability="fixed"
       description="Front anti-roll bar roll stiffness">
-      <Real unit="N.m/rad" start="20000.0"/>
+      <Real min="0" unit="N.m/rad" start="20000.0"/>
     </ScalarVariable>
     <ScalarVariable name="anti_roll_stiffness_rear" causality="parameter" variability="fixed"
       description="Rear anti-roll bar roll stiffness">
-      <Real unit="N.m/rad" start="27000.0"/>
+      <Real min="0" unit="N.m/rad" start="27000.0"/>
     </ScalarVariable>
     <ScalarVariable name="suspension_travel_compression" causality="parameter" variability="fixed"
       description="Compression travel from static to the bump stop">
-      <Real unit="m" start="0.07"/>
+      <Real min="0" minExclusive="true" unit="m" start="0.07"/>
     </ScalarVariable>
     <ScalarVariable name="suspension_travel_rebound" causality="parameter" variability="fixed"
       description="Rebound travel from static to the rebound stop">
-      <Real unit="m" start="0.09"/>
+      <Real min="0" minExclusive="true" unit="m" start="0.09"/>
     </ScalarVariable>
     <ScalarVariable name="bump_stop_stiffness" causality="parameter" variability="fixed"
       description="Stiffness of the bump and rebound stops (added beyond the travel)">
-      <Real unit="N/m" start="200000.0"/>
+      <Real min="0" unit="N/m" start="200000.0"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_vertical_stiffness" causality="parameter" variability="fixed"
       description="Tyre vertical stiffness">
-      <Real unit="N/m" start="200000.0"/>
+      <Real min="0" minExclusive="true" unit="N/m" start="200000.0"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_vertical_damping" causality="parameter" variability="fixed"
       description="Tyre vertical damping">
-      <Real unit="N.s/m" start="100.0"/>
+      <Real min="0" unit="N.s/m" start="100.0"/>
     </ScalarVariable>
     <ScalarVariable name="rolling_radius_fl" causality="parameter" variability="fixed"
       description="Effective rolling radius front left at the corner's static load on a level road (the effective radius then varies with the tyre's deflection, see tyre_effective_radius_b)">
-      <Real unit="m" start="0.3"/>
+      <Real min="0" minExclusive="true" unit="m" start="0.3"/>
     </ScalarVariable>
     <ScalarVariable name="rolling_radius_fr" causality="parameter" variability="fixed"
       description="Effective rolling radius front right at the corner's static load on a level road (the effective radius then varies with the tyre's deflection, see tyre_effective_radius_b)">
-      <Real unit="m" start="0.3"/>
+      <Real min="0" minExclusive="true" unit="m" start="0.3"/>
     </ScalarVariable>
     <ScalarVariable name="rolling_radius_rl" causality="parameter" variability="fixed"
       description="Effective rolling radius rear left at the corner's static load on a level road (the effective radius then varies with the tyre's deflection, see tyre_effective_radius_b)">
-      <Real unit="m" start="0.3"/>
+      <Real min="0" minExclusive="true" unit="m" start="0.3"/>
     </ScalarVariable>
     <ScalarVariable name="rolling_radius_rr" causality="parameter" variability="fixed"
       description="Effective rolling radius rear right at the corner's static load on a level road (the effective radius then varies with the tyre's deflection, see tyre_effective_radius_b)">
-      <Real unit="m" start="0.3"/>
+      <Real min="0" minExclusive="true" unit="m" start="0.3"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_effective_radius_b" causality="parameter" variability="fixed"
       description="Effective rolling radius law (Pacejka MF 6.1, BREFF): R_e = R_0 - (Fz0/Cz) (D atan(B rho) + F rho), rho the tyre deflection over its value Fz0/Cz at tyre_nominal_load (Cz = tyre_vertical_stiffness); R_0 per wheel from rolling_radius_* at the static load. D = F = 0: constant radius">
-      <Real unit="1" start="8.4"/>
+      <Real min="0" unit="1" start="8.4"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_effective_radius_d" causality="parameter" variability="fixed"
       description="Effective rolling radius law, DREFF: the atan part of the fall of the radius with the deflection (radial tyre, belt nearly inextensible)">
-      <Real unit="1" start="0.26"/>
+      <Real min="0" unit="1" start="0.26"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_effective_radius_f" causality="parameter" variability="fixed"
       description="Effective rolling radius law, FREFF: the linear part (fraction of the deflection by which the radius falls at high load)">
-      <Real unit="1" start="0.07"/>
+      <Real min="0" unit="1" start="0.07"/>
     </ScalarVariable>
     <ScalarVariable name="wheel_inertia_front" causality="parameter" variability="fixed"
       description="Spin inertia of a front wheel (with its share of the drivetrain)">
-      <Real unit="kg.m2" start="1.2"/>
+      <Real min="0" minExclusive="true" unit="kg.m2" start="1.2"/>
     </ScalarVariable>
     <ScalarVariable name="wheel_inertia_rear" causality="parameter" variability="fixed"
       description="Spin inertia of a rear wheel">
-      <Real unit="kg.m2" start="0.9"/>
+      <Real min="0" minExclusive="true" unit="kg.m2" start="0.9"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_nominal_load" causality="parameter" variability="fixed"
       description="Nominal tyre load Fz0 at which the tyre data below are given">
-      <Real unit="N" start="4000.0"/>
+      <Real min="0" minExclusive="true" unit="N" start="4000.0"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_friction_front" causality="parameter" variability="fixed"
       description="Front tyre lateral peak friction at the nominal load">
-      <Real unit="1" start="1.0"/>
+      <Real min="0" minExclusive="true" unit="1" start="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_friction_rear" causality="parameter" variability="fixed"
       description="Rear tyre lateral peak friction at the nominal load">
-      <Real unit="1" start="1.0"/>
+      <Real min="0" minExclusive="true" unit="1" start="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_friction_longitudinal_ratio" causality="parameter" variability="fixed"
       description="Longitudinal / lateral peak friction ratio">
-      <Real unit="1" start="1.2"/>
+      <Real min="0" minExclusive="true" unit="1" start="1.2"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_friction_load_sensitivity" causality="parameter" variability="fixed"
       description="Friction drop per unit of normalised load increase: mu = mu0 (1 - k (Fz/Fz0 - 1))">
-      <Real unit="1" start="0.1"/>
+      <Real min="0" max="1" maxExclusive="true" unit="1" start="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_cornering_stiffness_front" causality="parameter" variability="fixed"
       description="Front tyre cornering stiffness at the nominal load">
-      <Real unit="N/rad" start="46000.0"/>
+      <Real min="0" minExclusive="true" unit="N/rad" start="46000.0"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_cornering_stiffness_rear" causality="parameter" variability="fixed"
       description="Rear tyre cornering stiffness at the nominal load (rear tyres at a higher inflation pressure)">
-      <Real unit="N/rad" start="55000.0"/>
+      <Real min="0" minExclusive="true" unit="N/rad" start="55000.0"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_cornering_stiffness_load_sensitivity" causality="parameter" variability="fixed"
       description="Degressive load dependence: C(Fz) = C0 f (1 + k (1 - f)), f = Fz/Fz0 (held at its peak beyond)">
-      <Real unit="1" start="0.5"/>
+      <Real min="0" max="1" maxExclusive="true" unit="1" start="0.5"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_slip_stiffness" causality="parameter" variability="fixed"
       description="Longitudinal slip stiffness at the nominal load (proportional to the load)">
-      <Real unit="N" start="86000.0"/>
+      <Real min="0" minExclusive="true" unit="N" start="86000.0"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_shape_lateral" causality="parameter" variability="fixed"
       description="Magic-formula shape factor C, lateral">
-      <Real unit="1" start="1.3"/>
+      <Real min="0" max="2" minExclusive="true" maxExclusive="true" unit="1" start="1.3"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_curvature_lateral" causality="parameter" variability="fixed"
       description="Magic-formula curvature factor E, lateral (&lt; 1)">
-      <Real unit="1" start="-0.5"/>
+      <Real max="1" maxExclusive="true" unit="1" start="-0.5"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_shape_longitudinal" causality="parameter" variability="fixed"
       description="Magic-formula shape factor C, longitudinal">
-      <Real unit="1" start="1.65"/>
+      <Real min="0" max="2" minExclusive="true" maxExclusive="true" unit="1" start="1.65"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_curvature_longitudinal" causality="parameter" variability="fixed"
       description="Magic-formula curvature factor E, longitudinal (&lt; 1)">
-      <Real unit="1" start="0.34"/>
+      <Real max="1" maxExclusive="true" unit="1" start="0.34"/>
     </ScalarVariable>
     <ScalarVariable name="relaxation_length_lateral" causality="parameter" variability="fixed"
       description="Tyre lateral relaxation length">
-      <Real unit="m" start="0.4"/>
+      <Real min="0" minExclusive="true" unit="m" start="0.4"/>
     </ScalarVariable>
     <ScalarVariable name="relaxation_length_longitudinal" causality="parameter" variability="fixed"
       description="Tyre longitudinal relaxation length">
-      <Real unit="m" start="0.15"/>
+      <Real min="0" minExclusive="true" unit="m" start="0.15"/>
     </ScalarVariable>
     <ScalarVariable name="rolling_resistance" causality="parameter" variability="fixed"
       description="Rolling-resistance coefficient (torque f*Fz*R on each wheel)">
-      <Real unit="1" start="0.01"/>
+      <Real min="0" unit="1" start="0.01"/>
     </ScalarVariable>
     <ScalarVariable name="drag_area" causality="parameter" variability="fixed"
       description="Aerodynamic drag coefficient times frontal area, in m2 (drag acts at the sprung centre of gravity)">
-      <Real unit="m2" start="0.65"/>
+      <Real min="0" unit="m2" start="0.65"/>
     </ScalarVariable>
     <ScalarVariable name="air_density" causality="parameter" variability="fixed"
       description="Air density, in kg/m3">
-      <Real unit="kg/m3" start="1.2"/>
+      <Real min="0" unit="kg/m3" start="1.2"/>
     </ScalarVariable>
     <ScalarVariable name="brake_speed_threshold" causality="parameter" variability="fixed"
       description="Wheel speed below which brake and rolling-resistance torques fade linearly to zero (smooth stop, no reversing); widened to 0.8 T internal_step / wheel inertia for large torques T, to stay inside the RK4 stability region">
-      <Real unit="rad/s" start="1.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="damper_current_min" causality="parameter" variability="fixed"
-      description="Softest damper current">
-      <Real unit="A" start="0.3"/>
-    </ScalarVariable>
-    <ScalarVariable name="damper_current_max" causality="parameter" variability="fixed"
-      description="Hardest damper current">
-      <Real unit="A" start="1.6"/>
+      <Real min="0" minExclusive="true" unit="rad/s" start="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="damper_time_constant" causality="parameter" variability="fixed"
       description="First-order lag of the damper valve current">
-      <Real unit="s" start="0.015"/>
+      <Real min="0" unit="s" start="0.015"/>
     </ScalarVariable>
-    <ScalarVariable name="damper_reference_velocity" causality="parameter" variability="fixed"
-      description="Stroke speed at which the damper forces below are given">
-      <Real unit="m/s" start="0.5"/>
-    </ScalarVariable>
-    <ScalarVariable name="damper_force_soft_rebound" causality="parameter" variability="fixed"
-      description="Rebound force at the reference speed, softest current">
-      <Real unit="N" start="1000.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="damper_force_hard_rebound" causality="parameter" variability="fixed"
-      description="Rebound force at the reference speed, hardest current">
-      <Real unit="N" start="4000.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="damper_force_soft_compression" causality="parameter" variability="fixed"
-      description="Compression force at the reference speed, softest current">
-      <Real unit="N" start="500.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="damper_force_hard_compression" causality="parameter" variability="fixed"
-      description="Compression force at the reference speed, hardest current">
-      <Real unit="N" start="1800.0"/>
-    </ScalarVariable>
-    <ScalarVariable name="damper_knee_velocity" causality="parameter" variability="fixed"
-      description="Knee of the digressive damper curve">
-      <Real unit="m/s" start="0.15"/>
-    </ScalarVariable>
-    <ScalarVariable name="damper_digressivity" causality="parameter" variability="fixed"
-      description="High-speed / low-speed damper slope ratio, in (0, 1]">
-      <Real unit="1" start="0.5"/>
-    </ScalarVariable>
+    <!-- the damper map, shared with the SkyhookController (damper_map.xml) -->
+    <ParameterGroup ref="damper_map"/>
     <ScalarVariable name="damper_force_scale" causality="parameter" variability="fixed"
       description="Factor on every damper force (1 = the map; a test knob, e.g. to measure natural frequencies)">
-      <Real unit="1" start="1.0"/>
+      <Real min="0" unit="1" start="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="vx_start" causality="parameter" variability="fixed"
       description="Initial speed (straight ahead, wheels spinning at vx/R, static equilibrium)">
@@ -656,7 +622,7 @@
     </ScalarVariable>
     <ScalarVariable name="internal_step" causality="parameter" variability="fixed"
       description="Fixed internal RK4 step (independent of the communication step)">
-      <Real unit="s" start="0.001"/>
+      <Real min="0" minExclusive="true" unit="s" start="0.001"/>
     </ScalarVariable>
     <ScalarVariable name="seed" causality="parameter" variability="fixed"
       description="Seed of the sensor-noise generator (same seed, same noise)">
@@ -668,7 +634,7 @@
     </ScalarVariable>
     <ScalarVariable name="yaw_rate_sensor_noise" causality="parameter" variability="fixed"
       description="Yaw-rate sensor: noise standard deviation">
-      <Real unit="rad/s" displayUnit="deg/s" start="0.003490658503988659"/>
+      <Real min="0" unit="rad/s" displayUnit="deg/s" start="0.003490658503988659"/>
     </ScalarVariable>
     <ScalarVariable name="yaw_rate_sensor_bias" causality="parameter" variability="fixed"
       description="Yaw-rate sensor: bias">
@@ -676,15 +642,15 @@
     </ScalarVariable>
     <ScalarVariable name="yaw_rate_sensor_quantum" causality="parameter" variability="fixed"
       description="Yaw-rate sensor: quantisation step (0: none)">
-      <Real unit="rad/s" displayUnit="deg/s" start="8.72664626e-05"/>
+      <Real min="0" unit="rad/s" displayUnit="deg/s" start="8.72664626e-05"/>
     </ScalarVariable>
     <ScalarVariable name="yaw_rate_sensor_range" causality="parameter" variability="fixed"
       description="Yaw-rate sensor: measuring range +- (0: unlimited)">
-      <Real unit="rad/s" displayUnit="deg/s" start="5.235987755982989"/>
+      <Real min="0" unit="rad/s" displayUnit="deg/s" start="5.235987755982989"/>
     </ScalarVariable>
     <ScalarVariable name="ay_sensor_noise" causality="parameter" variability="fixed"
       description="Lateral accelerometer (CoG): noise standard deviation">
-      <Real unit="m/s2" start="0.0588399"/>
+      <Real min="0" unit="m/s2" start="0.0588399"/>
     </ScalarVariable>
     <ScalarVariable name="ay_sensor_bias" causality="parameter" variability="fixed"
       description="Lateral accelerometer (CoG): bias">
@@ -692,15 +658,15 @@
     </ScalarVariable>
     <ScalarVariable name="ay_sensor_quantum" causality="parameter" variability="fixed"
       description="Lateral accelerometer (CoG): quantisation step (0: none)">
-      <Real unit="m/s2" start="0.01"/>
+      <Real min="0" unit="m/s2" start="0.01"/>
     </ScalarVariable>
     <ScalarVariable name="ay_sensor_range" causality="parameter" variability="fixed"
       description="Lateral accelerometer (CoG): measuring range +- (0: unlimited)">
-      <Real unit="m/s2" start="17.65197"/>
+      <Real min="0" unit="m/s2" start="17.65197"/>
     </ScalarVariable>
     <ScalarVariable name="ay_front_sensor_noise" causality="parameter" variability="fixed"
       description="Front crosspiece lateral accelerometer: noise standard deviation">
-      <Real unit="m/s2" start="0.03"/>
+      <Real min="0" unit="m/s2" start="0.03"/>
     </ScalarVariable>
     <ScalarVariable name="ay_front_sensor_bias" causality="parameter" variability="fixed"
       description="Front crosspiece lateral accelerometer: bias">
@@ -708,15 +674,15 @@
     </ScalarVariable>
     <ScalarVariable name="ay_front_sensor_quantum" causality="parameter" variability="fixed"
       description="Front crosspiece lateral accelerometer: quantisation step (0: none)">
-      <Real unit="m/s2" start="0.005"/>
+      <Real min="0" unit="m/s2" start="0.005"/>
     </ScalarVariable>
     <ScalarVariable name="ay_front_sensor_range" causality="parameter" variability="fixed"
       description="Front crosspiece lateral accelerometer: measuring range +- (0: unlimited)">
-      <Real unit="m/s2" start="49.033249999999995"/>
+      <Real min="0" unit="m/s2" start="49.033249999999995"/>
     </ScalarVariable>
     <ScalarVariable name="ay_rear_sensor_noise" causality="parameter" variability="fixed"
       description="Rear crosspiece lateral accelerometer: noise standard deviation">
-      <Real unit="m/s2" start="0.03"/>
+      <Real min="0" unit="m/s2" start="0.03"/>
     </ScalarVariable>
     <ScalarVariable name="ay_rear_sensor_bias" causality="parameter" variability="fixed"
       description="Rear crosspiece lateral accelerometer: bias">
@@ -724,11 +690,11 @@
     </ScalarVariable>
     <ScalarVariable name="ay_rear_sensor_quantum" causality="parameter" variability="fixed"
       description="Rear crosspiece lateral accelerometer: quantisation step (0: none)">
-      <Real unit="m/s2" start="0.005"/>
+      <Real min="0" unit="m/s2" start="0.005"/>
     </ScalarVariable>
     <ScalarVariable name="ay_rear_sensor_range" causality="parameter" variability="fixed"
       description="Rear crosspiece lateral accelerometer: measuring range +- (0: unlimited)">
-      <Real unit="m/s2" start="49.033249999999995"/>
+      <Real min="0" unit="m/s2" start="49.033249999999995"/>
     </ScalarVariable>
     <ScalarVariable name="ay_front_sensor_offset" causality="parameter" variability="fixed"
       description="Position of the front crosspiece accelerometer ahead of the front axle">
@@ -744,7 +710,7 @@
     </ScalarVariable>
     <ScalarVariable name="sideslip_sensor_noise" causality="parameter" variability="fixed"
       description="Optical sideslip sensor: noise standard deviation">
-      <Real unit="rad" displayUnit="deg" start="0.000872664626"/>
+      <Real min="0" unit="rad" displayUnit="deg" start="0.000872664626"/>
     </ScalarVariable>
     <ScalarVariable name="sideslip_sensor_bias" causality="parameter" variability="fixed"
       description="Optical sideslip sensor: bias">
@@ -752,15 +718,15 @@
     </ScalarVariable>
     <ScalarVariable name="sideslip_sensor_quantum" causality="parameter" variability="fixed"
       description="Optical sideslip sensor: quantisation step (0: none)">
-      <Real unit="rad" displayUnit="deg" start="0.0001745329252"/>
+      <Real min="0" unit="rad" displayUnit="deg" start="0.0001745329252"/>
     </ScalarVariable>
     <ScalarVariable name="sideslip_sensor_range" causality="parameter" variability="fixed"
       description="Optical sideslip sensor: measuring range +- (0: unlimited)">
-      <Real unit="rad" displayUnit="deg" start="0.0"/>
+      <Real min="0" unit="rad" displayUnit="deg" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="steering_wheel_angle_sensor_noise" causality="parameter" variability="fixed"
       description="Steering-angle sensor: noise standard deviation">
-      <Real unit="rad" displayUnit="deg" start="0.0"/>
+      <Real min="0" unit="rad" displayUnit="deg" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="steering_wheel_angle_sensor_bias" causality="parameter" variability="fixed"
       description="Steering-angle sensor: bias">
@@ -768,15 +734,15 @@
     </ScalarVariable>
     <ScalarVariable name="steering_wheel_angle_sensor_quantum" causality="parameter" variability="fixed"
       description="Steering-angle sensor: quantisation step (0: none)">
-      <Real unit="rad" displayUnit="deg" start="0.0017453292519943296"/>
+      <Real min="0" unit="rad" displayUnit="deg" start="0.0017453292519943296"/>
     </ScalarVariable>
     <ScalarVariable name="steering_wheel_angle_sensor_range" causality="parameter" variability="fixed"
       description="Steering-angle sensor: measuring range +- (0: unlimited)">
-      <Real unit="rad" displayUnit="deg" start="13.61356816555577"/>
+      <Real min="0" unit="rad" displayUnit="deg" start="13.61356816555577"/>
     </ScalarVariable>
     <ScalarVariable name="wheel_speed_sensor_noise" causality="parameter" variability="fixed"
       description="ABS wheel-speed sensors: noise standard deviation">
-      <Real unit="rad/s" start="0.02"/>
+      <Real min="0" unit="rad/s" start="0.02"/>
     </ScalarVariable>
     <ScalarVariable name="wheel_speed_sensor_bias" causality="parameter" variability="fixed"
       description="ABS wheel-speed sensors: bias">
@@ -784,23 +750,23 @@
     </ScalarVariable>
     <ScalarVariable name="wheel_speed_sensor_quantum" causality="parameter" variability="fixed"
       description="ABS wheel-speed sensors: quantisation step (0: none)">
-      <Real unit="rad/s" start="0.03"/>
+      <Real min="0" unit="rad/s" start="0.03"/>
     </ScalarVariable>
     <ScalarVariable name="wheel_speed_sensor_range" causality="parameter" variability="fixed"
       description="ABS wheel-speed sensors: measuring range +- (0: unlimited)">
-      <Real unit="rad/s" start="0.0"/>
+      <Real min="0" unit="rad/s" start="0.0"/>
     </ScalarVariable>
     <ScalarVariable name="wheel_speed_sensor_lag" causality="parameter" variability="fixed"
       description="ABS wheel-speed sensors: first-order lag of the ECU filter (plus half a tooth period)">
-      <Real unit="s" start="0.005"/>
+      <Real min="0" unit="s" start="0.005"/>
     </ScalarVariable>
     <ScalarVariable name="wheel_speed_sensor_teeth" causality="parameter" variability="fixed"
       description="ABS tone-wheel teeth (speed from the time between edges adds a lag of half a tooth period; 0: no such lag)">
-      <Integer start="48"/>
+      <Integer min="0" start="48"/>
     </ScalarVariable>
     <ScalarVariable name="body_accel_sensor_noise" causality="parameter" variability="fixed"
       description="Body vertical accelerometers: noise standard deviation">
-      <Real unit="m/s2" start="0.02"/>
+      <Real min="0" unit="m/s2" start="0.02"/>
     </ScalarVariable>
     <ScalarVariable name="body_accel_sensor_bias" causality="parameter" variability="fixed"
       description="Body vertical accelerometers: bias">
@@ -808,15 +774,15 @@
     </ScalarVariable>
     <ScalarVariable name="body_accel_sensor_quantum" causality="parameter" variability="fixed"
       description="Body vertical accelerometers: quantisation step (0: none)">
-      <Real unit="m/s2" start="0.005"/>
+      <Real min="0" unit="m/s2" start="0.005"/>
     </ScalarVariable>
     <ScalarVariable name="body_accel_sensor_range" causality="parameter" variability="fixed"
       description="Body vertical accelerometers: measuring range +- (0: unlimited)">
-      <Real unit="m/s2" start="19.6133"/>
+      <Real min="0" unit="m/s2" start="19.6133"/>
     </ScalarVariable>
     <ScalarVariable name="wheel_accel_sensor_noise" causality="parameter" variability="fixed"
       description="Wheel vertical accelerometers: noise standard deviation">
-      <Real unit="m/s2" start="0.2"/>
+      <Real min="0" unit="m/s2" start="0.2"/>
     </ScalarVariable>
     <ScalarVariable name="wheel_accel_sensor_bias" causality="parameter" variability="fixed"
       description="Wheel vertical accelerometers: bias">
@@ -824,15 +790,15 @@
     </ScalarVariable>
     <ScalarVariable name="wheel_accel_sensor_quantum" causality="parameter" variability="fixed"
       description="Wheel vertical accelerometers: quantisation step (0: none)">
-      <Real unit="m/s2" start="0.05"/>
+      <Real min="0" unit="m/s2" start="0.05"/>
     </ScalarVariable>
     <ScalarVariable name="wheel_accel_sensor_range" causality="parameter" variability="fixed"
       description="Wheel vertical accelerometers: measuring range +- (0: unlimited)">
-      <Real unit="m/s2" start="196.13299999999998"/>
+      <Real min="0" unit="m/s2" start="196.13299999999998"/>
     </ScalarVariable>
     <ScalarVariable name="stroke_sensor_noise" causality="parameter" variability="fixed"
       description="Damper stroke sensors: noise standard deviation">
-      <Real unit="m" start="0.0001"/>
+      <Real min="0" unit="m" start="0.0001"/>
     </ScalarVariable>
     <ScalarVariable name="stroke_sensor_bias" causality="parameter" variability="fixed"
       description="Damper stroke sensors: bias">
@@ -840,11 +806,11 @@
     </ScalarVariable>
     <ScalarVariable name="stroke_sensor_quantum" causality="parameter" variability="fixed"
       description="Damper stroke sensors: quantisation step (0: none)">
-      <Real unit="m" start="5e-05"/>
+      <Real min="0" unit="m" start="5e-05"/>
     </ScalarVariable>
     <ScalarVariable name="stroke_sensor_range" causality="parameter" variability="fixed"
       description="Damper stroke sensors: measuring range +- (0: unlimited)">
-      <Real unit="m" start="0.15"/>
+      <Real min="0" unit="m" start="0.15"/>
     </ScalarVariable>
     <ScalarVariable name="sprung_mass" causality="calculatedParameter" variability="fixed" initial="calculated"
       description="Sprung mass = mass - unsprung masses">

@@ -60,7 +60,8 @@ class Driver:
         {"Real": lambda: self.slave.setReal([v.valueReference], [float(value)]),
          "Integer": lambda: self.slave.setInteger([v.valueReference], [int(value)]),
          "Boolean": lambda: self.slave.setBoolean([v.valueReference], [bool(value)]),
-         "String": lambda: self.slave.setString([v.valueReference], [str(value)])}[v.type]()
+         "String": lambda: self.slave.setString([v.valueReference], [str(value)])}[
+            "Integer" if v.type == "Enumeration" else v.type]()
 
     def get(self, name):
         v = self.vars[name]

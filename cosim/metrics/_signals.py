@@ -9,8 +9,7 @@ import numpy as np
 import pandas as pd
 from scipy import signal
 
-G = 9.80665
-"""Standard gravity [m/s^2]."""
+from ..units import G
 
 
 @dataclass(frozen=True, eq=False)

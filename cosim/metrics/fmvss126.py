@@ -21,9 +21,9 @@ import numpy as np
 import pandas as pd
 from scipy import integrate, signal
 
+from ..units import DEG
 from ._signals import G, crossing, fit_line, lowpass_phaseless, signals
 
-DEG = np.pi / 180.0
 FILTER_CUTOFF = 6.0
 """Cut-off of the yaw-rate and ay filter [Hz]."""
 BOS_ANGLE = 5.0 * DEG

@@ -13,10 +13,8 @@ import pandas as pd
 from . import manoeuvres
 from ..metrics import fmvss126, iso3888, iso4138, iso7401, ride
 from ..metrics.views import as_dict
+from ..units import DEG, KMH
 from .spec import Scenario
-
-KMH = 1.0 / 3.6
-DEG = np.pi / 180.0
 
 
 @dataclass(frozen=True)

@@ -15,12 +15,9 @@ import pandas as pd
 from ..metrics.iso3888 import iso3888_2_course
 from .path_planning import PathPlan, plan_lane_change
 from .roads import RandomRoadSpec, bump_road, fade_in_road, random_road
+from ..units import DEG, KMH, G
 from .spec import Bank, Scenario, banked_road, controls_table, flat_road, path_table
 
-KMH = 1.0 / 3.6
-"""One km/h in m/s."""
-DEG = np.pi / 180.0
-"""One degree in rad."""
 STEP = 0.01
 """Duration of a step in a control table [s]."""
 SPEED_80 = 80.0 * KMH
@@ -148,7 +145,7 @@ def sine_with_dwell_series(A: float, direction: int = 1, speed: float = SPEED_80
 
 def step_steer_angle(A: float, target_ay: float = 4.0) -> float:
     """First guess of the step-steer angle [rad] for ``target_ay`` [m/s^2], scaling A [rad] (0.3 g) linearly."""
-    return A * target_ay / (0.3 * 9.80665)
+    return A * target_ay / (0.3 * G)
 
 
 def _check_ramp(ramp_time: float) -> None:

@@ -120,9 +120,6 @@ static fmi2Status load_tables(VsInstance *c)
 
 static fmi2Status check_parameters(VsInstance *c)
 {
-    if (I(steering_mode) != 0 && I(steering_mode) != 1)
-        return vs_error(c, "parameter steering_mode = %d is not 0 (open loop) or 1 (path follower)",
-                        (int)I(steering_mode));
     if (!(R(wheelbase) > 0.0))
         return vs_error(c, "parameter wheelbase = %g must be > 0 m", R(wheelbase));
     if (!(R(steering_ratio) > 0.0))
@@ -259,7 +256,7 @@ static void update(VsInstance *c, double t, double h)
     R(brake_demand) = brake + (u < 0.0 ? -u : 0.0);
     R(vx_target) = vx_target;
 
-    if (I(steering_mode) == 1) {
+    if (I(steering_mode) == STEERING_MODE_PATH_FOLLOWER) {
         path_steering(c, h);
         R(steering_wheel_angle) = M.swa;
     } else {
@@ -300,7 +297,7 @@ fmi2Status model_initialize(VsInstance *c)
     model_release(c);
     s = load_tables(c);
     if (s != fmi2OK) return s;
-    if (I(steering_mode) == 1 && c->res.path.nrows == 0)
+    if (I(steering_mode) == STEERING_MODE_PATH_FOLLOWER && c->res.path.nrows == 0)
         return vs_error(c, "parameter steering_mode = 1 (path follower) needs path_file "
                            "(or path.csv in the resources folder)");
     memset(&M, 0, sizeof M);

@@ -53,51 +53,18 @@ static double finite_or(double v, double fallback)
     return isfinite(v) ? v : fallback;
 }
 
+/* The ranges and the enumerations of the parameters are declared in the model
+ * description and checked by the generated vs_check_parameters; here only the
+ * relations between parameters. */
 static fmi2Status check_parameters(VsInstance *c)
 {
-    static const struct { const char *name; int vr; } positive[] = {
-        {"steering_ratio", VR_steering_ratio}, {"wheelbase", VR_wheelbase},
-        {"track", VR_track}, {"track_rear", VR_track_rear},
-        {"rolling_radius", VR_rolling_radius}, {"mu_estimate", VR_mu_estimate},
-        {"sensor_range", VR_sensor_range}, {"residual_threshold", VR_residual_threshold},
-        {"stuck_excitation", VR_stuck_excitation}, {"debounce_time", VR_debounce_time},
-        {"abs_slip_release", VR_abs_slip_release}, {"abs_release_rate", VR_abs_release_rate},
-        {"abs_apply_rate", VR_abs_apply_rate},
-    };
-    static const struct { const char *name; int vr; } non_negative[] = {
-        {"understeer_gradient", VR_understeer_gradient}, {"yaw_kp", VR_yaw_kp},
-        {"reference_time_constant", VR_reference_time_constant},
-        {"yaw_ki", VR_yaw_ki}, {"dead_band", VR_dead_band},
-        {"activation_threshold", VR_activation_threshold},
-        {"deactivation_threshold", VR_deactivation_threshold}, {"min_speed", VR_min_speed},
-        {"yaw_moment_max", VR_yaw_moment_max}, {"brake_torque_max", VR_brake_torque_max},
-        {"braking_threshold", VR_braking_threshold}, {"stuck_tolerance", VR_stuck_tolerance},
-        {"monitor_min_speed", VR_monitor_min_speed},
-    };
-    size_t k;
-    for (k = 0; k < sizeof positive / sizeof positive[0]; k++)
-        if (!(c->st.r[positive[k].vr] > 0.0))
-            return vs_error(c, "parameter %s = %g must be > 0", positive[k].name,
-                            c->st.r[positive[k].vr]);
-    for (k = 0; k < sizeof non_negative / sizeof non_negative[0]; k++)
-        if (!(c->st.r[non_negative[k].vr] >= 0.0))
-            return vs_error(c, "parameter %s = %g must be >= 0", non_negative[k].name,
-                            c->st.r[non_negative[k].vr]);
     if (R(deactivation_threshold) > R(activation_threshold))
         return vs_error(c, "parameter deactivation_threshold = %g must not exceed "
                         "activation_threshold = %g", R(deactivation_threshold),
                         R(activation_threshold));
-    if (!(R(abs_slip_apply) >= 0.0 && R(abs_slip_apply) < R(abs_slip_release)))
+    if (!(R(abs_slip_apply) < R(abs_slip_release)))
         return vs_error(c, "parameter abs_slip_apply = %g must lie in [0, abs_slip_release = %g)",
                         R(abs_slip_apply), R(abs_slip_release));
-    if (!(R(brake_balance) >= 0.0 && R(brake_balance) <= 1.0))
-        return vs_error(c, "parameter brake_balance = %g must lie in [0, 1]", R(brake_balance));
-    if (I(yaw_rate_source) < 0 || I(yaw_rate_source) > 2)
-        return vs_error(c, "parameter yaw_rate_source = %d is not 0 (sensor), 1 (virtual) or 2 "
-                        "(auto)", (int)I(yaw_rate_source));
-    if (I(monitor_reference) < 0 || I(monitor_reference) > 2)
-        return vs_error(c, "parameter monitor_reference = %d is not 0 (virtual sensor), 1 "
-                        "(kinematic) or 2 (ay / v)", (int)I(monitor_reference));
     return fmi2OK;
 }
 
@@ -135,8 +102,8 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int kinemat
     int code = 0;
 
     switch (I(monitor_reference)) {
-    case 1: ref = r_kin; break;
-    case 2: ref = finite_or(R(ay_sensor), 0.0) / (v > 0.1 ? v : 0.1); break;
+    case MONITOR_REFERENCE_KINEMATIC: ref = r_kin; break;
+    case MONITOR_REFERENCE_LATERAL_ACCELERATION: ref = finite_or(R(ay_sensor), 0.0) / (v > 0.1 ? v : 0.1); break;
     default: ref = M.last_virtual; break;
     }
     residual = M.last_sensor - ref;
@@ -159,7 +126,7 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int kinemat
             if (ref > M.ref_max) M.ref_max = ref;
             if (M.ref_max - M.ref_min > R(stuck_excitation)) code |= ESP_FAULT_STUCK;
         }
-        if (fabs(residual) > R(residual_threshold) && (kinematic_valid || I(monitor_reference) != 1))
+        if (fabs(residual) > R(residual_threshold) && (kinematic_valid || I(monitor_reference) != MONITOR_REFERENCE_KINEMATIC))
             code |= ESP_FAULT_RESIDUAL;
     } else {
         M.anchored = 0;
@@ -169,7 +136,7 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int kinemat
     M.debounce = vs_clamp(M.debounce + (code ? h : -h), 0.0, R(debounce_time));
     if (M.debounce >= R(debounce_time)) M.fault = 1;
     else if (M.debounce <= 0.0) M.fault = 0;
-    if (M.fault && I(yaw_rate_source) == 2) M.latched = 1;
+    if (M.fault && I(yaw_rate_source) == YAW_RATE_SOURCE_AUTO) M.latched = 1;
 
     I(fault_code) = code;
     B(sensor_fault) = M.fault ? fmi2True : fmi2False;
@@ -218,8 +185,8 @@ static void update(VsInstance *c, double h)
 
     /* yaw rate used */
     switch (I(yaw_rate_source)) {
-    case 1: r = M.last_virtual; break;
-    case 2: r = M.latched ? M.last_virtual : M.last_sensor; break;
+    case YAW_RATE_SOURCE_VIRTUAL: r = M.last_virtual; break;
+    case YAW_RATE_SOURCE_AUTO: r = M.latched ? M.last_virtual : M.last_sensor; break;
     default: r = M.last_sensor; break;
     }
     R(yaw_rate_used) = r;

@@ -5,6 +5,9 @@
 #include <math.h>
 #include "vs_fmu.h"
 
+/* fault_type is a FaultType (generated in model_vars.h from the model description, which also
+ * generates the check that it is one of the items). */
+
 /* Keep the ring-buffer indices in range whatever the state holds (a restored
  * FMU state is data from outside). */
 static void sanitize_history(VsInstance *c)
@@ -55,7 +58,7 @@ static double delayed(VsInstance *c, double tq)
 
 static int is_active(const VsInstance *c, double t)
 {
-    if (I(fault_type) == FI_NONE || t < R(start_time)) return 0;
+    if (I(fault_type) == FAULT_TYPE_NONE || t < R(start_time)) return 0;
     return R(duration) <= 0.0 || t < R(start_time) + R(duration);
 }
 
@@ -66,15 +69,15 @@ static void update_output(VsInstance *c, double t)
     push_history(c, t, u);
     if (active) {
         switch (I(fault_type)) {
-        case FI_STUCK_VALUE: y = R(magnitude); break;
-        case FI_STUCK_LAST: y = M.last_healthy; break;
-        case FI_OFFSET: y = u + R(magnitude); break;
-        case FI_DRIFT: y = u + R(magnitude) * (t - R(start_time)); break;
-        case FI_GAIN: y = u * R(magnitude); break;
-        case FI_NOISE: y = u + R(magnitude) * vs_rng_normal(&M.rng); break;
-        case FI_DROPOUT: y = 0.0; break;
-        case FI_DELAY: y = delayed(c, t - R(magnitude)); break;
-        case FI_NAN: y = NAN; break;
+        case FAULT_TYPE_STUCK_VALUE: y = R(magnitude); break;
+        case FAULT_TYPE_STUCK_LAST: y = M.last_healthy; break;
+        case FAULT_TYPE_OFFSET: y = u + R(magnitude); break;
+        case FAULT_TYPE_DRIFT: y = u + R(magnitude) * (t - R(start_time)); break;
+        case FAULT_TYPE_GAIN: y = u * R(magnitude); break;
+        case FAULT_TYPE_NOISE: y = u + R(magnitude) * vs_rng_normal(&M.rng); break;
+        case FAULT_TYPE_DROPOUT: y = 0.0; break;
+        case FAULT_TYPE_DELAY: y = delayed(c, t - R(magnitude)); break;
+        case FAULT_TYPE_NAN: y = NAN; break;
         default: break;
         }
     } else {
@@ -86,12 +89,9 @@ static void update_output(VsInstance *c, double t)
 
 fmi2Status model_initialize(VsInstance *c)
 {
-    if (I(fault_type) < 0 || I(fault_type) >= FI_N_TYPES)
-        return vs_error(c, "parameter fault_type = %d is not one of 0..%d", (int)I(fault_type),
-                        FI_N_TYPES - 1);
-    if (I(fault_type) == FI_DELAY && R(magnitude) < 0.0)
+    if (I(fault_type) == FAULT_TYPE_DELAY && R(magnitude) < 0.0)
         return vs_error(c, "parameter magnitude = %g: a delay must be >= 0 s", R(magnitude));
-    if (I(fault_type) == FI_NOISE && R(magnitude) < 0.0)
+    if (I(fault_type) == FAULT_TYPE_NOISE && R(magnitude) < 0.0)
         return vs_error(c, "parameter magnitude = %g: a noise standard deviation must be >= 0",
                         R(magnitude));
     vs_rng_seed(&M.rng, (uint64_t)(int64_t)I(seed));

@@ -11,11 +11,6 @@
 /* History kept for the delay fault: one sample per communication point. */
 #define FI_HISTORY 4096
 
-enum {
-    FI_NONE = 0, FI_STUCK_VALUE, FI_STUCK_LAST, FI_OFFSET, FI_DRIFT, FI_GAIN, FI_NOISE,
-    FI_DROPOUT, FI_DELAY, FI_NAN, FI_N_TYPES
-};
-
 typedef struct {
     VsRng rng;
     double last_healthy;        /* last input seen while the fault was inactive */

@@ -46,21 +46,12 @@
 
 static fmi2Status setup_map(VsInstance *c)
 {
-    VsDamperMap *m = &M.map;
-    const char *bad = NULL;
-    double value = 0.0;
-    m->current_min = R(damper_current_min);
-    m->current_max = R(damper_current_max);
-    m->v_ref = R(damper_reference_velocity);
-    m->f_soft_rebound = R(damper_force_soft_rebound);
-    m->f_hard_rebound = R(damper_force_hard_rebound);
-    m->f_soft_compression = R(damper_force_soft_compression);
-    m->f_hard_compression = R(damper_force_hard_compression);
-    m->v_knee = R(damper_knee_velocity);
-    m->digressivity = R(damper_digressivity);
-    if (vs_damper_setup(m, &bad, &value) != 0)
-        return vs_error(c, "damper map: parameter %s = %g is not valid (damper_* parameters)",
-                        bad, value);
+    static const int vr[VS_GROUP_DAMPER_MAP_N] = VS_GROUP_DAMPER_MAP;
+    const char *rule = "";
+    int bad = vs_damper_load(&M.map, c->st.r, vr, &rule);
+    if (bad >= 0)
+        return vs_error(c, "parameter %s = %g is invalid in the damper map %s", vs_real_vars.name[vr[bad]],
+                        c->st.r[vr[bad]], rule);
     return fmi2OK;
 }
 
@@ -128,9 +119,6 @@ static fmi2Status check_parameters(VsInstance *c)
         {"stroke_velocity_envelope_time_constant", VR_stroke_velocity_envelope_time_constant},
     };
     size_t k;
-    if (I(mode) < 0 || I(mode) > 2)
-        return vs_error(c, "parameter mode = %d is not 0 (passive), 1 (skyhook, accelerometers) or "
-                        "2 (skyhook, external modal velocities)", (int)I(mode));
     for (k = 0; k < sizeof positive / sizeof positive[0]; k++)
         if (!(c->st.r[positive[k].vr] > 0.0))
             return vs_error(c, "parameter %s = %g must be > 0", positive[k].name,
@@ -239,7 +227,7 @@ static void update(VsInstance *c, double h)
         M.stroke_prev[k] = stroke[k];
         v[k] = M.stroke_vel[k];
     }
-    if (I(mode) == 1) {
+    if (I(mode) == SKYHOOK_MODE_ACCELEROMETERS) {
         double rel[2];
         rel[0] = finite_or_zero(R(wheel_accel_fl)) - a_fl;
         rel[1] = finite_or_zero(R(wheel_accel_fr)) - a_fr;
@@ -249,7 +237,7 @@ static void update(VsInstance *c, double h)
         }
     }
 
-    if (I(mode) == 2) {
+    if (I(mode) == SKYHOOK_MODE_EXTERNAL) {
         vel[0] = finite_or_zero(R(heave_velocity_in));
         vel[1] = finite_or_zero(R(roll_rate_in));
         vel[2] = finite_or_zero(R(pitch_rate_in));
@@ -266,7 +254,7 @@ static void update(VsInstance *c, double h)
     modal_demand(c, h, vel, modal);
     for (k = 0; k < 4; k++) {
         double f = 0.0, i_cmd, vp = lead_velocity(c, k, v[k], h);
-        if (I(mode) == 0) {
+        if (I(mode) == SKYHOOK_MODE_PASSIVE) {
             i_cmd = vs_clamp(R(passive_current), r->current_lo, r->current_hi);
             target[k] = vs_damper_force(&r->map, i_cmd, v[k]);
         } else {

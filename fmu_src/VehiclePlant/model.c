@@ -19,49 +19,9 @@
 
 /* ---- parameter checks ---------------------------------------------------- */
 
-typedef enum { POS, NONNEG, FRACTION, SHAPE, BELOW1 } Rule;
-
-static const struct {
-    int vr;
-    Rule rule;
-} k_rules[] = {
-    {VR_mass, POS}, {VR_wheelbase, POS}, {VR_cog_height, POS}, {VR_track_front, POS},
-    {VR_track_rear, POS}, {VR_yaw_inertia, POS}, {VR_roll_inertia, POS}, {VR_pitch_inertia, POS},
-    {VR_unsprung_mass_front, POS}, {VR_unsprung_mass_rear, POS}, {VR_steering_ratio, POS},
-    {VR_spring_stiffness_front, POS}, {VR_spring_stiffness_rear, POS},
-    {VR_anti_roll_stiffness_front, NONNEG}, {VR_anti_roll_stiffness_rear, NONNEG},
-    {VR_suspension_travel_compression, POS}, {VR_suspension_travel_rebound, POS},
-    {VR_bump_stop_stiffness, NONNEG}, {VR_tyre_vertical_stiffness, POS},
-    {VR_tyre_vertical_damping, NONNEG}, {VR_rolling_radius_fl, POS}, {VR_rolling_radius_fr, POS},
-    {VR_rolling_radius_rl, POS}, {VR_rolling_radius_rr, POS}, {VR_wheel_inertia_front, POS},
-    {VR_wheel_inertia_rear, POS}, {VR_tyre_nominal_load, POS}, {VR_tyre_friction_front, POS},
-    {VR_tyre_friction_rear, POS}, {VR_tyre_friction_longitudinal_ratio, POS},
-    {VR_tyre_friction_load_sensitivity, FRACTION}, {VR_tyre_cornering_stiffness_front, POS},
-    {VR_tyre_cornering_stiffness_rear, POS}, {VR_tyre_cornering_stiffness_load_sensitivity, FRACTION},
-    {VR_tyre_slip_stiffness, POS}, {VR_tyre_shape_lateral, SHAPE}, {VR_tyre_curvature_lateral, BELOW1},
-    {VR_tyre_shape_longitudinal, SHAPE}, {VR_tyre_curvature_longitudinal, BELOW1},
-    {VR_relaxation_length_lateral, POS}, {VR_relaxation_length_longitudinal, POS},
-    {VR_rolling_resistance, NONNEG}, {VR_drag_area, NONNEG}, {VR_air_density, NONNEG},
-    {VR_brake_speed_threshold, POS}, {VR_damper_time_constant, NONNEG},
-    {VR_damper_force_scale, NONNEG}, {VR_internal_step, POS},
-    {VR_yaw_rate_sensor_noise, NONNEG}, {VR_yaw_rate_sensor_quantum, NONNEG},
-    {VR_yaw_rate_sensor_range, NONNEG}, {VR_ay_sensor_noise, NONNEG}, {VR_ay_sensor_quantum, NONNEG},
-    {VR_ay_sensor_range, NONNEG}, {VR_ay_front_sensor_noise, NONNEG},
-    {VR_ay_front_sensor_quantum, NONNEG}, {VR_ay_front_sensor_range, NONNEG},
-    {VR_ay_rear_sensor_noise, NONNEG}, {VR_ay_rear_sensor_quantum, NONNEG},
-    {VR_ay_rear_sensor_range, NONNEG}, {VR_sideslip_sensor_noise, NONNEG},
-    {VR_sideslip_sensor_quantum, NONNEG}, {VR_sideslip_sensor_range, NONNEG},
-    {VR_steering_wheel_angle_sensor_noise, NONNEG}, {VR_steering_wheel_angle_sensor_quantum, NONNEG},
-    {VR_steering_wheel_angle_sensor_range, NONNEG}, {VR_wheel_speed_sensor_noise, NONNEG},
-    {VR_wheel_speed_sensor_quantum, NONNEG}, {VR_wheel_speed_sensor_range, NONNEG},
-    {VR_wheel_speed_sensor_lag, NONNEG}, {VR_body_accel_sensor_noise, NONNEG},
-    {VR_body_accel_sensor_quantum, NONNEG}, {VR_body_accel_sensor_range, NONNEG},
-    {VR_wheel_accel_sensor_noise, NONNEG}, {VR_wheel_accel_sensor_quantum, NONNEG},
-    {VR_wheel_accel_sensor_range, NONNEG}, {VR_stroke_sensor_noise, NONNEG},
-    {VR_stroke_sensor_quantum, NONNEG}, {VR_stroke_sensor_range, NONNEG},
-    {VR_tyre_effective_radius_b, NONNEG}, {VR_tyre_effective_radius_d, NONNEG},
-    {VR_tyre_effective_radius_f, NONNEG},
-};
+/* The ranges of the parameters are declared in modelDescription/VehiclePlant.xml
+ * (min/max, strict with minExclusive/maxExclusive) and checked by the generated
+ * vs_check_parameters before model_initialize; here only what a range cannot say. */
 
 static fmi2Status bad_param(VsInstance *c, int vr, const char *rule)
 {
@@ -70,33 +30,15 @@ static fmi2Status bad_param(VsInstance *c, int vr, const char *rule)
 
 static fmi2Status check_rules(VsInstance *c)
 {
-    size_t k;
     int vr;
     for (vr = 0; vr < VS_NR; vr++) {          /* every Real parameter and input is finite */
         int caus = vs_real_vars.causality[vr];
         if ((caus == VS_CAUS_PARAMETER || caus == VS_CAUS_INPUT) && !isfinite(c->st.r[vr]))
             return bad_param(c, vr, "must be finite");
     }
-    for (k = 0; k < sizeof k_rules / sizeof k_rules[0]; k++) {
-        double v = c->st.r[k_rules[k].vr];
-        switch (k_rules[k].rule) {
-        case POS: if (!(v > 0.0)) return bad_param(c, k_rules[k].vr, "must be > 0"); break;
-        case NONNEG: if (!(v >= 0.0)) return bad_param(c, k_rules[k].vr, "must be >= 0"); break;
-        case FRACTION:
-            if (!(v >= 0.0 && v < 1.0)) return bad_param(c, k_rules[k].vr, "must lie in [0, 1)");
-            break;
-        case SHAPE:
-            if (!(v > 0.0 && v < 2.0)) return bad_param(c, k_rules[k].vr, "must lie in (0, 2)");
-            break;
-        case BELOW1: if (!(v < 1.0)) return bad_param(c, k_rules[k].vr, "must be < 1"); break;
-        }
-    }
     if (!(R(cog_to_front_axle) > 0.0 && R(cog_to_front_axle) < R(wheelbase)))
         return vs_error(c, "parameter cog_to_front_axle = %g must lie strictly between 0 and wheelbase = %g",
                         R(cog_to_front_axle), R(wheelbase));
-    if (I(wheel_speed_sensor_teeth) < 0)
-        return vs_error(c, "parameter wheel_speed_sensor_teeth = %d must be >= 0",
-                        (int)I(wheel_speed_sensor_teeth));
     return fmi2OK;
 }
 
@@ -104,32 +46,13 @@ static fmi2Status check_rules(VsInstance *c)
 
 static fmi2Status setup_damper(VsInstance *c, VsDamperMap *d)
 {
-    static const char *const field[] = {"current_min", "current_max", "v_ref", "f_soft_rebound",
-                                        "f_hard_rebound", "f_soft_compression", "f_hard_compression",
-                                        "v_knee", "digressivity"};
-    static const int vr[] = {VR_damper_current_min, VR_damper_current_max, VR_damper_reference_velocity,
-                             VR_damper_force_soft_rebound, VR_damper_force_hard_rebound,
-                             VR_damper_force_soft_compression, VR_damper_force_hard_compression,
-                             VR_damper_knee_velocity, VR_damper_digressivity};
-    const char *bad_name = "";
-    double bad_value = 0.0;
-    size_t k;
-    d->current_min = R(damper_current_min);
-    d->current_max = R(damper_current_max);
-    d->v_ref = R(damper_reference_velocity);
-    d->f_soft_rebound = R(damper_force_soft_rebound);
-    d->f_hard_rebound = R(damper_force_hard_rebound);
-    d->f_soft_compression = R(damper_force_soft_compression);
-    d->f_hard_compression = R(damper_force_hard_compression);
-    d->v_knee = R(damper_knee_velocity);
-    d->digressivity = R(damper_digressivity);
-    if (vs_damper_setup(d, &bad_name, &bad_value) == 0) return fmi2OK;
-    for (k = 0; k < sizeof vr / sizeof vr[0]; k++)
-        if (strncmp(bad_name, field[k], strlen(field[k])) == 0 &&
-            (bad_name[strlen(field[k])] == '\0' || bad_name[strlen(field[k])] == ' '))
-            return vs_error(c, "parameter %s = %g is invalid (damper map: %s)", vs_real_vars.name[vr[k]],
-                            bad_value, bad_name);
-    return vs_error(c, "damper map: %s = %g is invalid", bad_name, bad_value);
+    static const int vr[VS_GROUP_DAMPER_MAP_N] = VS_GROUP_DAMPER_MAP;
+    const char *rule = "";
+    int bad = vs_damper_load(d, c->st.r, vr, &rule);
+    if (bad >= 0)
+        return vs_error(c, "parameter %s = %g is invalid in the damper map %s", vs_real_vars.name[vr[bad]],
+                        c->st.r[vr[bad]], rule);
+    return fmi2OK;
 }
 
 static void setup_tyre(TyreParams *t, VsInstance *c, double mu_y, double c_alpha)

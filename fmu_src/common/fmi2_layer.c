@@ -224,6 +224,8 @@ static fmi2Status initialize_model(VsInstance *c)
 {
     fmi2Status s;
     release(c);
+    s = vs_check_parameters(c);
+    if (s != fmi2OK) return s;
     s = model_initialize(c);
     if (s == fmi2OK || s == fmi2Warning) {
         c->resources_ready = 1;

@@ -1,5 +1,6 @@
 /* vs_damper.c -- see vs_damper.h */
 #include <math.h>
+#include <string.h>
 #include "vs_damper.h"
 
 #if defined(__GNUC__)
@@ -42,6 +43,31 @@ int vs_damper_setup(VsDamperMap *map, const char **bad_name, double *bad_value)
     map->c_hard_reb = map->f_hard_rebound / s;
     map->c_soft_comp = map->f_soft_compression / s;
     map->c_hard_comp = map->f_hard_compression / s;
+    return 0;
+}
+
+int vs_damper_load(VsDamperMap *map, const double *r, const int vr[9], const char **rule)
+{
+    /* The fields in the order of damper_map.xml, with the names vs_damper_setup reports. */
+    double *const field[9] = {&map->current_min, &map->current_max, &map->v_ref,
+                              &map->f_soft_rebound, &map->f_hard_rebound, &map->f_soft_compression,
+                              &map->f_hard_compression, &map->v_knee, &map->digressivity};
+    static const char *const name[9] = {"current_min", "current_max", "v_ref", "f_soft_rebound",
+                                        "f_hard_rebound", "f_soft_compression",
+                                        "f_hard_compression", "v_knee", "digressivity"};
+    const char *bad = "";
+    double value = 0.0;
+    int k;
+    for (k = 0; k < 9; k++) *field[k] = r[vr[k]];
+    if (vs_damper_setup(map, &bad, &value) == 0) return -1;
+    for (k = 0; k < 9; k++) {
+        size_t n = strlen(name[k]);
+        if (strncmp(bad, name[k], n) == 0 && (bad[n] == '\0' || bad[n] == ' ')) {
+            *rule = bad[n] == ' ' ? bad + n + 1 : "";
+            return k;
+        }
+    }
+    *rule = bad;
     return 0;
 }
 

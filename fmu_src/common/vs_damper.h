@@ -47,6 +47,13 @@ typedef struct {
  * field and *bad_value to its value (the map is then unusable). */
 int vs_damper_setup(VsDamperMap *map, const char **bad_name, double *bad_value);
 
+/* The one copy of the map's parameters from the model's variables: r[vr[k]]
+ * for the k-th parameter of modelDescription/damper_map.xml (pass the
+ * generated VS_GROUP_DAMPER_MAP as vr: its order is the order of the fields
+ * above), then vs_damper_setup.  Returns -1 when the map is valid; otherwise
+ * the index k of the offending parameter, with *rule saying what it breaks. */
+int vs_damper_load(VsDamperMap *map, const double *r, const int vr[9], const char **rule);
+
 /* The digressive shape function (m/s). */
 double vs_damper_shape(const VsDamperMap *map, double v);
 

@@ -10,8 +10,10 @@
  *   model.c  -- the four callbacks declared at the end of this file.
  * The build generates model_vars.h / model_vars.c from
  * modelDescription/<Model>.xml: value-reference defines (VR_<name>), the
- * variable counts, start values and the causality/variability tables.  The
- * value reference of a variable is its index in the array of its type.
+ * variable counts, start values and the causality/variability tables, a C
+ * enum per Enumeration type, VS_GROUP_<NAME> per shared parameter group, and
+ * vs_check_parameters.  The value reference of a variable is its index in
+ * the array of its type (an Enumeration is an Integer).
  */
 #ifndef VS_FMU_H
 #define VS_FMU_H
@@ -129,6 +131,13 @@ fmi2Status model_do_step(VsInstance *c, fmi2Real h);
 
 /* Free whatever model_initialize allocated into c->res.  Safe to call twice. */
 void model_release(VsInstance *c);
+
+/* Generated in model_vars.c from the model description: the declared ranges
+ * (min/max; minExclusive/maxExclusive make a bound strict) and Enumeration
+ * items of the parameters, and finiteness of every Real parameter.  The layer
+ * calls it before model_initialize, so model code only checks what the model
+ * description cannot say (relations between parameters). */
+fmi2Status vs_check_parameters(VsInstance *c);
 
 /* Resolve a file name given as a String parameter: absolute paths are kept,
  * relative ones are looked up in the FMU's resources folder.  Writes into
