@@ -5,7 +5,9 @@ model descriptions, the generated C and the Python that reads them."""
 from __future__ import annotations
 
 import math
+import zipfile
 from importlib import metadata
+from xml.etree import ElementTree as ET
 
 import pytest
 from fmpy import read_model_description, simulate_fmu
@@ -215,3 +217,14 @@ def test_a_group_is_expanded_in_place(tmp_path):
 def test_unit_constants():
     assert DEG * RAD_TO_DEG == pytest.approx(1.0) and DEG == math.pi / 180.0
     assert 100 * KMH == pytest.approx(27.7778, rel=1e-5) and G == 9.80665
+
+
+@pytest.mark.parametrize("model", MODELS)
+def test_fmu_state_code_is_its_own_source_file(model, fmu_path):
+    """fmi2_state.c (FMU state snapshots and serialisation) is compiled beside the API layer."""
+    with zipfile.ZipFile(fmu_path(model)) as zf:
+        root = ET.fromstring(zf.read("modelDescription.xml"))
+        shipped = set(zf.namelist())
+    listed = {f.get("name") for f in root.iter("File")}
+    assert {"fmi2_layer.c", "fmi2_state.c", "model_vars.c", "model.c"} <= listed
+    assert {f"sources/{n}" for n in listed | {"vs_layer.h"}} <= shipped

@@ -68,7 +68,7 @@ static fmi2Status check_parameters(VsInstance *c)
     return fmi2OK;
 }
 
-/* Anti-lock braking over the step h: each wheel whose slip (v - w R) / v
+/* Stage 7, anti-lock braking over the step h: each wheel whose slip (v - w R) / v
  * exceeds abs_slip_release has its brake torque let through at a falling
  * share (abs_release_rate per s) until the slip is below abs_slip_apply, when
  * the share rises again (abs_apply_rate per s).  Applied to tq[] in place;
@@ -93,7 +93,7 @@ static int anti_lock(VsInstance *c, double h, double v, const double w[4], doubl
     return any;
 }
 
-/* Yaw-rate sensor monitor over the step h (h = 0 at initialisation).  With
+/* Stage 2, the yaw-rate sensor monitor over the step h (h = 0 at initialisation).  With
  * kinematic_valid false (a rear wheel slipping under anti-lock control) the
  * rear-wheel kinematic reference is not trusted and its residual not checked. */
 static void monitor(VsInstance *c, double h, double v, double r_kin, int kinematic_valid)
@@ -143,61 +143,67 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int kinemat
     B(limp_home) = M.latched ? fmi2True : fmi2False;
 }
 
-static double wheel(double w)
-{
-    return finite_or(w, 0.0);
-}
+/* ---- the stages of one update, in order ---------------------------------- */
 
-/* Outputs after a step h (h = 0 at initialisation). */
-static void update(VsInstance *c, double h)
+/* Stage 0: the inputs the stages share, finite (a model never trusts its inputs). */
+static void read_inputs(VsInstance *c, double w[4])
 {
-    double radius = R(rolling_radius), driver = finite_or(R(brake_demand), 0.0);
-    double wrl = wheel(R(wheel_speed_rl)), wrr = wheel(R(wheel_speed_rr));
-    double v, r_kin, delta, r_ref, limit, r, e, mz = 0.0, dt_stab, tq[4], w[4];
-    int braking, k;
-
     if (isfinite(R(yaw_rate_sensor))) M.last_sensor = R(yaw_rate_sensor);
     if (isfinite(R(yaw_rate_virtual))) M.last_virtual = R(yaw_rate_virtual);
+    w[0] = finite_or(R(wheel_speed_fl), 0.0);
+    w[1] = finite_or(R(wheel_speed_fr), 0.0);
+    w[2] = finite_or(R(wheel_speed_rl), 0.0);
+    w[3] = finite_or(R(wheel_speed_rr), 0.0);
+}
 
-    /* vehicle speed (under braking: the fastest wheel, the one that slips least) and the
-     * kinematic yaw rate from the rear wheels */
-    w[0] = wheel(R(wheel_speed_fl));
-    w[1] = wheel(R(wheel_speed_fr));
-    w[2] = wrl;
-    w[3] = wrr;
-    braking = driver > R(braking_threshold) || M.stability_braking;
-    v = radius * (braking ? fmax(fmax(w[0], w[1]), fmax(w[2], w[3])) : 0.5 * (wrl + wrr));
+/* Stage 1: vehicle speed (the rear wheels' mean; under braking the fastest wheel, the one
+ * that slips least) and the kinematic yaw rate from the rear wheels. */
+static double estimate_speed(VsInstance *c, const double w[4])
+{
+    const double radius = R(rolling_radius);
+    const int braking = finite_or(R(brake_demand), 0.0) > R(braking_threshold) || M.stability_braking;
+    double v = radius * (braking ? fmax(fmax(w[0], w[1]), fmax(w[2], w[3])) : 0.5 * (w[2] + w[3]));
     if (v < 0.0) v = 0.0;
-    r_kin = radius * (wrr - wrl) / R(track_rear);
     R(vehicle_speed) = v;
-    R(yaw_rate_kinematic) = r_kin;
+    R(yaw_rate_kinematic) = radius * (w[3] - w[2]) / R(track_rear);
+    return v;
+}
 
-    monitor(c, h, v, r_kin, !(M.abs_active[2] || M.abs_active[3]));
-
-    /* reference yaw rate */
-    delta = finite_or(R(steering_wheel_angle), 0.0) / R(steering_ratio);
-    r_ref = v * delta / (R(wheelbase) + R(understeer_gradient) * v * v);
-    limit = R(mu_estimate) * GRAVITY / (v > 1.0 ? v : 1.0);
+/* Stage 3: the reference yaw rate, limited by friction and lagged. */
+static double reference_yaw_rate(VsInstance *c, double h, double v)
+{
+    const double delta = finite_or(R(steering_wheel_angle), 0.0) / R(steering_ratio);
+    const double limit = R(mu_estimate) * GRAVITY / (v > 1.0 ? v : 1.0);
+    double r_ref = v * delta / (R(wheelbase) + R(understeer_gradient) * v * v);
     r_ref = vs_clamp(r_ref, -limit, limit);
     M.r_ref = h > 0.0 ? vs_lag(M.r_ref, r_ref, R(reference_time_constant), h) : r_ref;
-    r_ref = M.r_ref;
-    R(yaw_rate_reference) = r_ref;
+    R(yaw_rate_reference) = M.r_ref;
+    return M.r_ref;
+}
 
-    /* yaw rate used */
+/* Stage 4: the yaw rate the controller uses; a new source restarts the controller. */
+static double select_yaw_rate(VsInstance *c)
+{
+    double r;
     switch (I(yaw_rate_source)) {
     case YAW_RATE_SOURCE_VIRTUAL: r = M.last_virtual; break;
     case YAW_RATE_SOURCE_AUTO: r = M.latched ? M.last_virtual : M.last_sensor; break;
     default: r = M.last_sensor; break;
     }
     R(yaw_rate_used) = r;
-    if (M.latched != M.last_limp_home) {   /* a new yaw-rate source: restart the controller */
+    if (M.latched != M.last_limp_home) {
         M.active = 0;
         M.integral = 0.0;
         M.last_limp_home = M.latched;
     }
+    return r;
+}
 
-    /* yaw-moment controller with hysteresis and dead band */
-    e = r_ref - r;
+/* Stage 5: the yaw-moment controller on the error e, with hysteresis, dead band and an
+ * integral that does not wind up while the moment is limited. */
+static double yaw_moment(VsInstance *c, double h, double v, double e)
+{
+    double mz = 0.0;
     if (B(enabled) && v >= R(min_speed)) {
         if (!M.active && fabs(e) > R(activation_threshold)) M.active = 1;
         else if (M.active && fabs(e) < R(deactivation_threshold)) M.active = 0;
@@ -215,17 +221,22 @@ static void update(VsInstance *c, double h)
     }
     R(yaw_moment_demand) = mz;
     B(esp_active) = M.active ? fmi2True : fmi2False;
+    return mz;
+}
 
-    /* driver's demand plus differential braking */
-    tq[0] = tq[1] = 0.5 * R(brake_balance) * (driver > 0.0 ? driver : 0.0);
-    tq[2] = tq[3] = 0.5 * (1.0 - R(brake_balance)) * (driver > 0.0 ? driver : 0.0);
-    dt_stab = 2.0 * fabs(mz) / R(track) * radius;
+/* Stage 6: brake allocation, the driver's demand split by brake_balance plus the differential
+ * braking for mz (front wheel when oversteering, rear when understeering).  While the driver
+ * brakes, the moment comes first from releasing the wheels of the other side (front first: on
+ * split friction it is their brake force that yaws the car), then from braking this side. */
+static void allocate_brakes(VsInstance *c, double mz, int oversteer, double tq[4])
+{
+    const double driver = finite_or(R(brake_demand), 0.0), demand = driver > 0.0 ? driver : 0.0;
+    const double dt_stab = 2.0 * fabs(mz) / R(track) * R(rolling_radius);
+    int k;
+    tq[0] = tq[1] = 0.5 * R(brake_balance) * demand;
+    tq[2] = tq[3] = 0.5 * (1.0 - R(brake_balance)) * demand;
     if (dt_stab > 0.0) {
-        int oversteer = e * r < 0.0;
-        int left = mz > 0.0;
-        /* While the driver brakes, the moment comes first from releasing the wheels of the
-         * other side (front first: on split friction it is their brake force that yaws the
-         * car), then from braking the wheel of this side. */
+        const int left = mz > 0.0;
         const int other[2] = {left ? 1 : 0, left ? 3 : 2};
         double rest = dt_stab;
         for (k = 0; k < 2 && rest > 0.0; k++) {
@@ -237,6 +248,21 @@ static void update(VsInstance *c, double h)
     }
     M.stability_braking = dt_stab > 0.0;
     for (k = 0; k < 4; k++) tq[k] = vs_clamp(tq[k], 0.0, R(brake_torque_max));
+}
+
+/* Outputs after a step h (h = 0 at initialisation): the stages in order, then anti-lock
+ * braking (stage 7) on the allocated torques. */
+static void update(VsInstance *c, double h)
+{
+    double w[4], tq[4], v, r_ref, r, e, mz;
+    read_inputs(c, w);
+    v = estimate_speed(c, w);
+    monitor(c, h, v, R(yaw_rate_kinematic), !(M.abs_active[2] || M.abs_active[3]));
+    r_ref = reference_yaw_rate(c, h, v);
+    r = select_yaw_rate(c);
+    e = r_ref - r;
+    mz = yaw_moment(c, h, v, e);
+    allocate_brakes(c, mz, e * r < 0.0, tq);   /* oversteer: yaws more than, or against, the reference */
     B(abs_active) = anti_lock(c, h, v, w, tq) ? fmi2True : fmi2False;
     R(brake_torque_fl) = tq[0];
     R(brake_torque_fr) = tq[1];

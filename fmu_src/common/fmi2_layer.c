@@ -3,8 +3,9 @@
  *
  * It owns the instance, enforces the FMI state machine (each function checks
  * the current state against a mask of the states it is allowed in), checks
- * value references, causality/variability and values, logs through the
- * importer's callback, and implements FMU state get/set/serialisation.
+ * value references, causality/variability and values and logs through the
+ * importer's callback.  FMU state get/set/serialisation is in fmi2_state.c;
+ * what the two share is in vs_layer.h.
  * The model code (model.c) only fills in the callbacks of vs_fmu.h.
  *
  * Errors: every error is logged and returns fmi2Error; the instance then is
@@ -17,35 +18,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "vs_fmu.h"
+#include "vs_layer.h"
 
 /* Only the fmi2* functions are exported (declared with default visibility in
  * fmi2Functions.h); every other function here is static, and the helpers
- * declared in vs_fmu.h are hidden. */
-
-/* ---- states of the FMI 2.0 co-simulation state machine ------------------- */
-enum {
-    VS_INSTANTIATED = 1 << 0,
-    VS_INIT_MODE = 1 << 1,
-    VS_STEP_COMPLETE = 1 << 2,
-    VS_STEP_IN_PROGRESS = 1 << 3,
-    VS_STEP_FAILED = 1 << 4,
-    VS_STEP_CANCELED = 1 << 5,
-    VS_TERMINATED = 1 << 6,
-    VS_ERROR = 1 << 7,
-    VS_FATAL = 1 << 8
-};
-
-#define MASK_ANY (VS_INSTANTIATED | VS_INIT_MODE | VS_STEP_COMPLETE | VS_STEP_IN_PROGRESS | \
-                  VS_STEP_FAILED | VS_STEP_CANCELED | VS_TERMINATED | VS_ERROR)
-#define MASK_GET (VS_INIT_MODE | VS_STEP_COMPLETE | VS_STEP_FAILED | VS_STEP_CANCELED | \
-                  VS_TERMINATED | VS_ERROR)
-#define MASK_SET (VS_INSTANTIATED | VS_INIT_MODE | VS_STEP_COMPLETE)
-#define MASK_FMU_STATE (VS_INSTANTIATED | VS_INIT_MODE | VS_STEP_COMPLETE | VS_STEP_FAILED | \
-                        VS_STEP_CANCELED | VS_TERMINATED | VS_ERROR)
-#define MASK_RESET (VS_INSTANTIATED | VS_INIT_MODE | VS_STEP_COMPLETE | VS_STEP_FAILED | \
-                    VS_STEP_CANCELED | VS_TERMINATED | VS_ERROR)
-#define MASK_STATUS (VS_STEP_COMPLETE | VS_STEP_IN_PROGRESS | VS_STEP_FAILED | VS_TERMINATED)
+ * declared in vs_fmu.h and vs_layer.h are hidden. */
 
 static const char *state_name(int s)
 {
@@ -117,13 +94,7 @@ fmi2Status vs_error(VsInstance *c, const char *fmt, ...)
     return fmi2Error;
 }
 
-/* Log an error from the layer itself and move the instance to the error state. */
-static fmi2Status fail(VsInstance *c, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
-#endif
-    ;
-static fmi2Status fail(VsInstance *c, const char *fmt, ...)
+fmi2Status vs_fail(VsInstance *c, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
@@ -133,22 +104,16 @@ static fmi2Status fail(VsInstance *c, const char *fmt, ...)
     return fmi2Error;
 }
 
-/* Check that function `fn` may be called in the current state. */
-static int allowed(VsInstance *c, const char *fn, int mask)
+int vs_allowed(VsInstance *c, const char *fn, int mask)
 {
     if (!c) return 0;
     if (c->fmi_state & mask) return 1;
-    fail(c, "%s: not allowed in state %s", fn, state_name(c->fmi_state));
+    vs_fail(c, "%s: not allowed in state %s", fn, state_name(c->fmi_state));
     return 0;
 }
 
-#define CHECK_STATE(fn, mask)                                  \
-    VsInstance *c = (VsInstance *)comp;                        \
-    if (!c) return fmi2Error;                                  \
-    if (!allowed(c, fn, mask)) return fmi2Error;
-
 #define CHECK_ARRAY(fn, p, n)                                                   \
-    if ((n) > 0 && !(p)) return fail(c, "%s: %s is NULL for %u values", fn, #p, \
+    if ((n) > 0 && !(p)) return vs_fail(c, "%s: %s is NULL for %u values", fn, #p, \
                                      (unsigned)(n));
 
 /* ---- instance life cycle -------------------------------------------------- */
@@ -214,16 +179,16 @@ int vs_resolve_path(const VsInstance *c, const char *name, char *out)
     return (n < 0 || n >= VS_STRLEN) ? -1 : 0;
 }
 
-static void release(VsInstance *c)
+void vs_release_model(VsInstance *c)
 {
     if (c->resources_ready) model_release(c);
     c->resources_ready = 0;
 }
 
-static fmi2Status initialize_model(VsInstance *c)
+fmi2Status vs_initialize_model(VsInstance *c)
 {
     fmi2Status s;
-    release(c);
+    vs_release_model(c);
     s = vs_check_parameters(c);
     if (s != fmi2OK) return s;
     s = model_initialize(c);
@@ -291,7 +256,7 @@ void fmi2FreeInstance(fmi2Component comp)
 {
     VsInstance *c = (VsInstance *)comp;
     if (!c) return;
-    release(c);
+    vs_release_model(c);
     free(c->resource_dir);
     free(c->instance_name);
     free(c);
@@ -312,7 +277,7 @@ fmi2Status fmi2SetDebugLogging(fmi2Component comp, fmi2Boolean loggingOn, size_t
     for (k = 0; k < nCategories; k++) {
         int i = categories[k] ? category_index(categories[k]) : -1;
         if (i < 0)
-            return fail(c, "fmi2SetDebugLogging: unknown log category \"%s\"",
+            return vs_fail(c, "fmi2SetDebugLogging: unknown log category \"%s\"",
                         categories[k] ? categories[k] : "(null)");
         if (i == N_LOG_CATEGORIES - 1) c->log_mask = ~0u; /* logAll */
         else c->log_mask |= 1u << i;
@@ -327,9 +292,9 @@ fmi2Status fmi2SetupExperiment(fmi2Component comp, fmi2Boolean toleranceDefined,
     CHECK_STATE("fmi2SetupExperiment", VS_INSTANTIATED)
     (void)toleranceDefined;
     (void)tolerance;
-    if (!isfinite(startTime)) return fail(c, "fmi2SetupExperiment: startTime is not finite");
+    if (!isfinite(startTime)) return vs_fail(c, "fmi2SetupExperiment: startTime is not finite");
     if (stopTimeDefined && (!isfinite(stopTime) || stopTime < startTime))
-        return fail(c, "fmi2SetupExperiment: stopTime %g is before startTime %g", stopTime,
+        return vs_fail(c, "fmi2SetupExperiment: stopTime %g is before startTime %g", stopTime,
                     startTime);
     c->start_time = startTime;
     c->stop_time = stopTime;
@@ -350,7 +315,7 @@ fmi2Status fmi2ExitInitializationMode(fmi2Component comp)
 {
     fmi2Status s;
     CHECK_STATE("fmi2ExitInitializationMode", VS_INIT_MODE)
-    s = initialize_model(c);
+    s = vs_initialize_model(c);
     if (s > fmi2Warning) {
         c->fmi_state = VS_ERROR;
         return fmi2Error;
@@ -371,7 +336,7 @@ fmi2Status fmi2Terminate(fmi2Component comp)
 fmi2Status fmi2Reset(fmi2Component comp)
 {
     CHECK_STATE("fmi2Reset", MASK_RESET)
-    release(c);
+    vs_release_model(c);
     set_start_values(c);
     c->fmi_state = VS_INSTANTIATED;
     vs_log(c, fmi2OK, VS_LOG_EVENTS, "reset to the start values");
@@ -384,8 +349,8 @@ fmi2Status fmi2Reset(fmi2Component comp)
 static fmi2Status refresh(VsInstance *c, const char *fn)
 {
     if (c->fmi_state == VS_INIT_MODE && c->dirty) {
-        if (initialize_model(c) > fmi2Warning)
-            return fail(c, "%s: cannot compute the initial values (see the previous message)", fn);
+        if (vs_initialize_model(c) > fmi2Warning)
+            return vs_fail(c, "%s: cannot compute the initial values (see the previous message)", fn);
     }
     return fmi2OK;
 }
@@ -424,10 +389,10 @@ static fmi2Status check_set(VsInstance *c, const char *fn, const fmi2ValueRefere
     CHECK_ARRAY(fn, value, nvr)
     for (k = 0; k < nvr; k++) {
         if (vr[k] >= n)
-            return fail(c, "%s: unknown value reference %u (the model has %u)", fn,
+            return vs_fail(c, "%s: unknown value reference %u (the model has %u)", fn,
                         (unsigned)vr[k], (unsigned)n);
         if (!settable(c, t->causality[vr[k]], t->variability[vr[k]]))
-            return fail(c, "%s: %s \"%s\" cannot be set in state %s", fn,
+            return vs_fail(c, "%s: %s \"%s\" cannot be set in state %s", fn,
                         caus_name(t->causality[vr[k]]), t->name[vr[k]],
                         state_name(c->fmi_state));
     }
@@ -442,7 +407,7 @@ static fmi2Status check_get(VsInstance *c, const char *fn, const fmi2ValueRefere
     CHECK_ARRAY(fn, value, nvr)
     for (k = 0; k < nvr; k++)
         if (vr[k] >= n)
-            return fail(c, "%s: unknown value reference %u (the model has %u)", fn,
+            return vs_fail(c, "%s: unknown value reference %u (the model has %u)", fn,
                         (unsigned)vr[k], (unsigned)n);
     return refresh(c, fn);
 }
@@ -473,7 +438,7 @@ fmi2Status fmi2SetReal(fmi2Component comp, const fmi2ValueReference vr[], size_t
         return fmi2Error;
     for (k = 0; k < nvr; k++)
         if (!isfinite(value[k]))
-            return fail(c, "fmi2SetReal: %s \"%s\" = %g is not a finite number",
+            return vs_fail(c, "fmi2SetReal: %s \"%s\" = %g is not a finite number",
                         caus_name(vs_real_vars.causality[vr[k]]), vs_real_vars.name[vr[k]],
                         value[k]);
     for (k = 0; k < nvr; k++) c->st.r[vr[k]] = value[k];
@@ -514,9 +479,9 @@ fmi2Status fmi2SetString(fmi2Component comp, const fmi2ValueReference vr[], size
         return fmi2Error;
     for (k = 0; k < nvr; k++) {
         if (!value[k])
-            return fail(c, "fmi2SetString: value of \"%s\" is NULL", vs_string_vars.name[vr[k]]);
+            return vs_fail(c, "fmi2SetString: value of \"%s\" is NULL", vs_string_vars.name[vr[k]]);
         if (strlen(value[k]) >= VS_STRLEN)
-            return fail(c, "fmi2SetString: value of \"%s\" is longer than %d characters",
+            return vs_fail(c, "fmi2SetString: value of \"%s\" is longer than %d characters",
                         vs_string_vars.name[vr[k]], VS_STRLEN - 1);
     }
     for (k = 0; k < nvr; k++) {
@@ -524,198 +489,6 @@ fmi2Status fmi2SetString(fmi2Component comp, const fmi2ValueReference vr[], size
         c->st.s[vr[k]][VS_STRLEN - 1] = '\0';
     }
     mark_dirty(c, nvr);
-    return fmi2OK;
-}
-
-/* ---- FMU state ------------------------------------------------------------ */
-
-/* An FMU state: the instance's VsState and what the layer needs to resume.
- * `magic` (first, so it can be read from any snapshot) identifies the model
- * and its interface, so a state of another FMU is refused. */
-typedef struct {
-    unsigned long long magic;
-    VsState st;
-    int fmi_state;
-    int initialized;    /* taken after model_initialize: resources are needed */
-    fmi2Real start_time, stop_time;
-    int stop_time_defined;
-} VsSnapshot;
-
-/* FNV-1a, 64 bit */
-static unsigned long long fnv1a(const void *data, size_t n, unsigned long long h)
-{
-    const unsigned char *p = (const unsigned char *)data;
-    size_t i;
-    for (i = 0; i < n; i++) {
-        h ^= p[i];
-        h *= 1099511628211ULL;
-    }
-    return h;
-}
-
-static unsigned long long model_magic(void)
-{
-    return fnv1a(MODEL_GUID, strlen(MODEL_GUID), 14695981039346656037ULL);
-}
-
-static int one_state(int s)
-{
-    return s != 0 && (s & (s - 1)) == 0 && (s & MASK_FMU_STATE) == s;
-}
-
-/* Why a snapshot cannot be restored, or NULL when it can. */
-static const char *snapshot_problem(const VsSnapshot *s)
-{
-    if (s->magic != model_magic()) return "it is not a state of this FMU (model or guid differs)";
-    if (!one_state(s->fmi_state)) return "its FMI state is corrupt";
-    if ((s->fmi_state & (VS_STEP_COMPLETE | VS_STEP_FAILED | VS_STEP_CANCELED | VS_TERMINATED)) &&
-        !s->initialized)
-        return "it claims to be initialised but holds no initialised model";
-    if (!isfinite(s->st.time) || !isfinite(s->start_time)) return "its time is not finite";
-    return NULL;
-}
-
-static void take_snapshot(const VsInstance *c, VsSnapshot *s)
-{
-    memset(s, 0, sizeof *s);
-    s->magic = model_magic();
-    memcpy(&s->st, &c->st, sizeof s->st);
-    s->fmi_state = c->fmi_state;
-    s->initialized = c->resources_ready && !c->dirty;
-    s->start_time = c->start_time;
-    s->stop_time = c->stop_time;
-    s->stop_time_defined = c->stop_time_defined;
-}
-
-static fmi2Status restore_snapshot(VsInstance *c, const VsSnapshot *s, const char *fn)
-{
-    const char *problem = snapshot_problem(s);
-    if (problem) return fail(c, "%s: the FMU state cannot be restored: %s", fn, problem);
-    memcpy(&c->st, &s->st, sizeof c->st);
-    c->start_time = s->start_time;
-    c->stop_time = s->stop_time;
-    c->stop_time_defined = s->stop_time_defined;
-    if (s->initialized) {
-        /* Resources derive from the parameters of the restored state; the
-         * model state itself is the one saved. */
-        if (initialize_model(c) > fmi2Warning)
-            return fail(c, "%s: cannot rebuild the model from the restored state", fn);
-        memcpy(&c->st, &s->st, sizeof c->st);
-        c->dirty = 0;
-    } else {
-        release(c);
-        c->dirty = 1;
-    }
-    c->fmi_state = s->fmi_state;
-    return fmi2OK;
-}
-
-fmi2Status fmi2GetFMUstate(fmi2Component comp, fmi2FMUstate *FMUstate)
-{
-    VsSnapshot *s;
-    CHECK_STATE("fmi2GetFMUstate", MASK_FMU_STATE)
-    if (!FMUstate) return fail(c, "fmi2GetFMUstate: FMUstate is NULL");
-    s = (VsSnapshot *)(*FMUstate);
-    if (!s) {
-        s = (VsSnapshot *)calloc(1, sizeof *s);
-        if (!s) return fail(c, "fmi2GetFMUstate: out of memory");
-        *FMUstate = s;
-    }
-    take_snapshot(c, s);
-    return fmi2OK;
-}
-
-fmi2Status fmi2SetFMUstate(fmi2Component comp, fmi2FMUstate FMUstate)
-{
-    CHECK_STATE("fmi2SetFMUstate", MASK_FMU_STATE)
-    fmi2Status s;
-    if (!FMUstate) return fail(c, "fmi2SetFMUstate: FMUstate is NULL");
-    s = restore_snapshot(c, (const VsSnapshot *)FMUstate, "fmi2SetFMUstate");
-    if (s == fmi2OK) vs_log(c, fmi2OK, VS_LOG_EVENTS, "state restored at t = %.17g", c->st.time);
-    return s;
-}
-
-fmi2Status fmi2FreeFMUstate(fmi2Component comp, fmi2FMUstate *FMUstate)
-{
-    CHECK_STATE("fmi2FreeFMUstate", MASK_FMU_STATE)
-    if (!FMUstate) return fail(c, "fmi2FreeFMUstate: FMUstate is NULL");
-    free(*FMUstate);
-    *FMUstate = NULL;
-    return fmi2OK;
-}
-
-/* Serialised form: a header naming the model, its guid, the size and a
- * checksum of the snapshot, then the snapshot. */
-#define VS_MAGIC "vsensor-fmu-state-2"
-typedef struct {
-    char magic[24];
-    char guid[48];
-    unsigned long long size;
-    unsigned long long checksum;
-} VsSerialHeader;
-
-fmi2Status fmi2SerializedFMUstateSize(fmi2Component comp, fmi2FMUstate FMUstate, size_t *size)
-{
-    CHECK_STATE("fmi2SerializedFMUstateSize", MASK_FMU_STATE)
-    if (!FMUstate || !size) return fail(c, "fmi2SerializedFMUstateSize: NULL argument");
-    *size = sizeof(VsSerialHeader) + sizeof(VsSnapshot);
-    return fmi2OK;
-}
-
-fmi2Status fmi2SerializeFMUstate(fmi2Component comp, fmi2FMUstate FMUstate,
-                                 fmi2Byte serializedState[], size_t size)
-{
-    VsSerialHeader h;
-    CHECK_STATE("fmi2SerializeFMUstate", MASK_FMU_STATE)
-    if (!FMUstate || !serializedState) return fail(c, "fmi2SerializeFMUstate: NULL argument");
-    if (size < sizeof h + sizeof(VsSnapshot))
-        return fail(c, "fmi2SerializeFMUstate: buffer of %u bytes is smaller than %u",
-                    (unsigned)size, (unsigned)(sizeof h + sizeof(VsSnapshot)));
-    memset(&h, 0, sizeof h);
-    strncpy(h.magic, VS_MAGIC, sizeof h.magic - 1);
-    strncpy(h.guid, MODEL_GUID, sizeof h.guid - 1);
-    h.size = (unsigned long long)sizeof(VsSnapshot);
-    h.checksum = fnv1a(FMUstate, sizeof(VsSnapshot), 14695981039346656037ULL);
-    memcpy(serializedState, &h, sizeof h);
-    memcpy(serializedState + sizeof h, FMUstate, sizeof(VsSnapshot));
-    return fmi2OK;
-}
-
-fmi2Status fmi2DeSerializeFMUstate(fmi2Component comp, const fmi2Byte serializedState[],
-                                   size_t size, fmi2FMUstate *FMUstate)
-{
-    VsSerialHeader h;
-    VsSnapshot *tmp;
-    const char *problem;
-    CHECK_STATE("fmi2DeSerializeFMUstate", MASK_FMU_STATE)
-    if (!serializedState || !FMUstate) return fail(c, "fmi2DeSerializeFMUstate: NULL argument");
-    if (size != sizeof h + sizeof(VsSnapshot))
-        return fail(c, "fmi2DeSerializeFMUstate: %u bytes given, a %s state has %u", (unsigned)size,
-                    MODEL_IDENTIFIER, (unsigned)(sizeof h + sizeof(VsSnapshot)));
-    memcpy(&h, serializedState, sizeof h);
-    h.magic[sizeof h.magic - 1] = '\0';
-    h.guid[sizeof h.guid - 1] = '\0';
-    if (strcmp(h.magic, VS_MAGIC) != 0 || strcmp(h.guid, MODEL_GUID) != 0 ||
-        h.size != (unsigned long long)sizeof(VsSnapshot))
-        return fail(c, "fmi2DeSerializeFMUstate: the data is not a state of this %s (guid %s)",
-                    MODEL_IDENTIFIER, MODEL_GUID);
-    if (fnv1a(serializedState + sizeof h, sizeof(VsSnapshot), 14695981039346656037ULL) != h.checksum)
-        return fail(c, "fmi2DeSerializeFMUstate: the data is corrupt (checksum mismatch)");
-    /* decode into a scratch snapshot; the caller's state is only overwritten when valid */
-    tmp = (VsSnapshot *)calloc(1, sizeof *tmp);
-    if (!tmp) return fail(c, "fmi2DeSerializeFMUstate: out of memory");
-    memcpy(tmp, serializedState + sizeof h, sizeof *tmp);
-    problem = snapshot_problem(tmp);
-    if (problem) {
-        free(tmp);
-        return fail(c, "fmi2DeSerializeFMUstate: the data is corrupt: %s", problem);
-    }
-    if (*FMUstate) {
-        memcpy(*FMUstate, tmp, sizeof *tmp);
-        free(tmp);
-    } else {
-        *FMUstate = tmp;
-    }
     return fmi2OK;
 }
 
@@ -728,7 +501,7 @@ fmi2Status fmi2GetDirectionalDerivative(fmi2Component comp, const fmi2ValueRefer
 {
     CHECK_STATE("fmi2GetDirectionalDerivative", MASK_GET)
     (void)vUnknown; (void)nUnknown; (void)vKnown; (void)nKnown; (void)dvKnown; (void)dvUnknown;
-    return fail(c, "fmi2GetDirectionalDerivative: not provided (providesDirectionalDerivative=false)");
+    return vs_fail(c, "fmi2GetDirectionalDerivative: not provided (providesDirectionalDerivative=false)");
 }
 
 fmi2Status fmi2SetRealInputDerivatives(fmi2Component comp, const fmi2ValueReference vr[],
@@ -737,7 +510,7 @@ fmi2Status fmi2SetRealInputDerivatives(fmi2Component comp, const fmi2ValueRefere
 {
     CHECK_STATE("fmi2SetRealInputDerivatives", MASK_SET)
     (void)vr; (void)nvr; (void)order; (void)value;
-    return fail(c, "fmi2SetRealInputDerivatives: not provided (canInterpolateInputs=false)");
+    return vs_fail(c, "fmi2SetRealInputDerivatives: not provided (canInterpolateInputs=false)");
 }
 
 fmi2Status fmi2GetRealOutputDerivatives(fmi2Component comp, const fmi2ValueReference vr[],
@@ -745,7 +518,7 @@ fmi2Status fmi2GetRealOutputDerivatives(fmi2Component comp, const fmi2ValueRefer
 {
     CHECK_STATE("fmi2GetRealOutputDerivatives", MASK_GET)
     (void)vr; (void)nvr; (void)order; (void)value;
-    return fail(c, "fmi2GetRealOutputDerivatives: not provided (maxOutputDerivativeOrder=0)");
+    return vs_fail(c, "fmi2GetRealOutputDerivatives: not provided (maxOutputDerivativeOrder=0)");
 }
 
 /* ---- stepping ------------------------------------------------------------- */
@@ -758,12 +531,12 @@ fmi2Status fmi2DoStep(fmi2Component comp, fmi2Real currentCommunicationPoint,
     CHECK_STATE("fmi2DoStep", VS_STEP_COMPLETE)
     (void)noSetFMUStatePriorToCurrentPoint;
     if (!isfinite(h) || h <= 0.0)
-        return fail(c, "fmi2DoStep: communicationStepSize = %g must be > 0 and finite", h);
+        return vs_fail(c, "fmi2DoStep: communicationStepSize = %g must be > 0 and finite", h);
     if (!isfinite(t) || fabs(t - c->st.time) > 1e-9 * (fabs(t) + 1.0))
-        return fail(c, "fmi2DoStep: currentCommunicationPoint = %.17g is not the FMU's time %.17g",
+        return vs_fail(c, "fmi2DoStep: currentCommunicationPoint = %.17g is not the FMU's time %.17g",
                     t, c->st.time);
     if (c->stop_time_defined && t + h > c->stop_time + 1e-9 * (fabs(c->stop_time) + 1.0))
-        return fail(c, "fmi2DoStep: step to %.17g goes past stopTime %.17g", t + h,
+        return vs_fail(c, "fmi2DoStep: step to %.17g goes past stopTime %.17g", t + h,
                     c->stop_time);
     s = model_do_step(c, h);
     if (s > fmi2Warning) {
@@ -778,7 +551,7 @@ fmi2Status fmi2DoStep(fmi2Component comp, fmi2Real currentCommunicationPoint,
 fmi2Status fmi2CancelStep(fmi2Component comp)
 {
     CHECK_STATE("fmi2CancelStep", VS_STEP_IN_PROGRESS)
-    return fail(c, "fmi2CancelStep: steps are synchronous, there is none to cancel");
+    return vs_fail(c, "fmi2CancelStep: steps are synchronous, there is none to cancel");
 }
 
 static fmi2Status no_status(VsInstance *c, const char *fn, int kind)
