@@ -12,6 +12,8 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
+from vsensor.cosim.units import RAD_TO_DEG
+
 from .dataset import Dataset, Experiment
 from .regressors import signal_matrix
 from .scores import score
@@ -30,7 +32,7 @@ YAW_FIT_SPREAD = np.deg2rad(1.0)
 def _display(kind: SensorKind, output: int) -> tuple[float, str]:
     """Factor and unit in which a person reads output ``output`` of ``kind``."""
     unit = kind.z[output].unit
-    return (180.0 / np.pi, "deg/s") if unit == "rad/s" else (1.0, unit)
+    return (RAD_TO_DEG, "deg/s") if unit == "rad/s" else (1.0, unit)
 
 
 def score_table(predictors: Mapping[str, Predictor], dataset: Dataset, kind: SensorKind,

@@ -13,7 +13,7 @@ import pandas as pd
 from . import manoeuvres
 from ..metrics import fmvss126, iso3888, iso4138, iso7401, ride
 from ..metrics.views import as_dict
-from ..units import DEG, KMH
+from ..units import DEG, KMH, G
 from .spec import Scenario
 
 
@@ -153,7 +153,7 @@ def _eval_banked(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, Any
             for k in ("ay_sensor", "ay", "yaw_rate", "steering_wheel_angle", "roll")}
     values = {f"mean_{k}_on_bank": v for k, v in mean.items()}
     values["bank_angle"] = float(np.arctan(BANK_SLOPE))
-    values["g_sin_bank"] = 9.80665 * float(np.sin(values["bank_angle"]))
+    values["g_sin_bank"] = G * float(np.sin(values["bank_angle"]))
     return _extend(_eval_straight(log, s, o), values,
                    {"mean_ay_sensor_on_bank": "m/s2", "mean_ay_on_bank": "m/s2", "mean_yaw_rate_on_bank": "rad/s",
                     "mean_steering_wheel_angle_on_bank": "rad", "mean_roll_on_bank": "rad", "bank_angle": "rad",
