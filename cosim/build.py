@@ -155,13 +155,15 @@ def _compiler_identity(cc: str | None) -> str:
 
 
 def build_inputs_hash(name: str, cc: str | None = None) -> str:
-    """SHA-256 of everything the FMU is built from: its model code, the common code, its source
-    model description, the generator and build code, the FMI headers' fmpy and the compiler."""
+    """SHA-256 of everything the FMU is built from: its model code, the common code, the source
+    model descriptions (its own, shared parameter groups, units), the generator and build code, the FMI headers' fmpy and the compiler."""
     from . import model_description
     h = hashlib.sha256()
     files = [p for d in (fmu_source_dir() / "common", fmu_source_dir() / name) for p in sorted(d.rglob("*"))
              if p.is_file() and "__pycache__" not in p.parts]
-    files += [model_description.source_dir() / f"{name}.xml", Path(__file__), Path(model_description.__file__)]
+    # every source description: the model's own, the parameter groups it includes, units.xml
+    files += sorted(model_description.source_dir().glob("*.xml"))
+    files += [Path(__file__), Path(model_description.__file__)]
     for p in files:
         h.update(f"{p.parent.name}/{p.name}\0".encode())
         h.update(p.read_bytes() if p.is_file() else b"<missing>")
