@@ -5,7 +5,13 @@
     <SimpleType name="SteeringMode" description="Where the Driver's steering-wheel angle comes from">
       <Enumeration>
         <Item name="open_loop" value="0" description="The scenario table's steering_wheel_angle"/>
-        <Item name="path_follower" value="1" description="Pure pursuit on path_file"/>
+        <Item name="path_follower" value="1" description="Follow path_file (with the path_controller)"/>
+      </Enumeration>
+    </SimpleType>
+    <SimpleType name="PathController" description="How the Driver's path follower steers">
+      <Enumeration>
+        <Item name="pure_pursuit" value="0" description="Pure pursuit towards the path point preview_distance + preview_time * vx ahead"/>
+        <Item name="preview" value="1" description="Preview: at the car's pose predicted prediction_time ahead, the path's curvature (kinematic plus understeer_gradient) and a correction that cancels the lateral error predicted preview_distance + preview_time * vx further on from the lateral and heading errors (direction of travel against the path heading)"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
@@ -39,24 +45,24 @@
     <ScalarVariable name="road_file" causality="parameter" variability="fixed" description="road.csv (distance [m], height_left, height_right [m], friction_left, friction_right [-], and optionally bank_angle [rad, left edge higher positive, within +-0.5; 0 when the column is missing]): absolute path, or relative to the FMU's resources folder; empty: road.csv in the resources folder if there, else a flat road, friction 1"><String start=""/></ScalarVariable>
     <!-- parameters: steering -->
     <ScalarVariable name="steering_mode" causality="parameter" variability="fixed" description="Open loop (steering_wheel_angle from the scenario table) or path follower on path_file (path_controller: pure pursuit or preview); see SteeringMode"><Enumeration declaredType="SteeringMode" start="0"/></ScalarVariable>
-    <ScalarVariable name="preview_distance" causality="parameter" variability="fixed" description="Path follower: look-ahead distance at standstill (the look-ahead is preview_distance + preview_time * vx)"><Real unit="m" start="1.25"/></ScalarVariable>
-    <ScalarVariable name="preview_time" causality="parameter" variability="fixed" description="Path follower: look-ahead time (look-ahead distance grows with speed)"><Real unit="s" start="0.1"/></ScalarVariable>
-    <ScalarVariable name="steering_ratio" causality="parameter" variability="fixed" description="Steering-wheel angle over road-wheel angle (path follower)"><Real unit="1" start="15"/></ScalarVariable>
-    <ScalarVariable name="wheelbase" causality="parameter" variability="fixed" description="Wheelbase: the rear wheels see the road this far behind the front ones; pure-pursuit geometry"><Real unit="m" start="2.6"/></ScalarVariable>
-    <ScalarVariable name="max_steering_wheel_angle" causality="parameter" variability="fixed" description="Path follower: limit of the steering-wheel angle"><Real unit="rad" start="9.42477796076938" displayUnit="deg"/></ScalarVariable>
-    <ScalarVariable name="max_steering_wheel_rate" causality="parameter" variability="fixed" description="Path follower: limit of the steering-wheel rate"><Real unit="rad/s" start="17.453292519943297" displayUnit="deg/s"/></ScalarVariable>
+    <ScalarVariable name="preview_distance" causality="parameter" variability="fixed" description="Path follower: look-ahead distance at standstill (the look-ahead is preview_distance + preview_time * vx)"><Real min="0" minExclusive="true" unit="m" start="1.25"/></ScalarVariable>
+    <ScalarVariable name="preview_time" causality="parameter" variability="fixed" description="Path follower: look-ahead time (look-ahead distance grows with speed)"><Real min="0" unit="s" start="0.1"/></ScalarVariable>
+    <ScalarVariable name="steering_ratio" causality="parameter" variability="fixed" description="Steering-wheel angle over road-wheel angle (path follower)"><Real min="0" minExclusive="true" unit="1" start="15"/></ScalarVariable>
+    <ScalarVariable name="wheelbase" causality="parameter" variability="fixed" description="Wheelbase: the rear wheels see the road this far behind the front ones; pure-pursuit geometry"><Real min="0" minExclusive="true" unit="m" start="2.6"/></ScalarVariable>
+    <ScalarVariable name="max_steering_wheel_angle" causality="parameter" variability="fixed" description="Path follower: limit of the steering-wheel angle"><Real min="0" minExclusive="true" unit="rad" start="9.42477796076938" displayUnit="deg"/></ScalarVariable>
+    <ScalarVariable name="max_steering_wheel_rate" causality="parameter" variability="fixed" description="Path follower: limit of the steering-wheel rate"><Real min="0" minExclusive="true" unit="rad/s" start="17.453292519943297" displayUnit="deg/s"/></ScalarVariable>
     <!-- parameters: speed controller -->
-    <ScalarVariable name="speed_kp" causality="parameter" variability="fixed" description="Speed controller: proportional gain, drive torque per speed error [N.m/(m/s)]"><Real unit="N.s" start="800"/></ScalarVariable>
-    <ScalarVariable name="speed_ki" causality="parameter" variability="fixed" description="Speed controller: integral gain, drive torque per integrated speed error [N.m/m]"><Real unit="N" start="150"/></ScalarVariable>
-    <ScalarVariable name="drive_torque_max" causality="parameter" variability="fixed" description="Speed controller: largest drive torque (front axle total)"><Real unit="N.m" start="2000"/></ScalarVariable>
+    <ScalarVariable name="speed_kp" causality="parameter" variability="fixed" description="Speed controller: proportional gain, drive torque per speed error [N.m/(m/s)]"><Real min="0" unit="N.s" start="800"/></ScalarVariable>
+    <ScalarVariable name="speed_ki" causality="parameter" variability="fixed" description="Speed controller: integral gain, drive torque per integrated speed error [N.m/m]"><Real min="0" unit="N" start="150"/></ScalarVariable>
+    <ScalarVariable name="drive_torque_max" causality="parameter" variability="fixed" description="Speed controller: largest drive torque (front axle total)"><Real min="0" unit="N.m" start="2000"/></ScalarVariable>
     <ScalarVariable name="speed_control_brakes" causality="parameter" variability="fixed" description="Speed controller: true, a negative torque demand becomes brake torque added to the scenario's brake_demand (up to speed_brake_max); false, the demand is clipped at zero drive torque and the scenario alone brakes"><Boolean start="true"/></ScalarVariable>
-    <ScalarVariable name="speed_brake_max" causality="parameter" variability="fixed" description="Speed controller: largest brake torque it may demand (total)"><Real unit="N.m" start="3000"/></ScalarVariable>
+    <ScalarVariable name="speed_brake_max" causality="parameter" variability="fixed" description="Speed controller: largest brake torque it may demand (total)"><Real min="0" unit="N.m" start="3000"/></ScalarVariable>
     <ScalarVariable name="road_by_time" causality="parameter" variability="fixed" description="4-post rig: true, the road table's distance column is read as time [s] (the actuators play the table whatever the car's speed), the front wheels at time t and the rear wheels at t - rig_rear_delay; false, the table is read by distance travelled"><Boolean start="false"/></ScalarVariable>
-    <ScalarVariable name="rig_rear_delay" causality="parameter" variability="fixed" description="4-post rig (road_by_time): how much later the rear actuators play the table than the front ones"><Real unit="s" start="0"/></ScalarVariable>
+    <ScalarVariable name="rig_rear_delay" causality="parameter" variability="fixed" description="4-post rig (road_by_time): how much later the rear actuators play the table than the front ones"><Real min="0" unit="s" start="0"/></ScalarVariable>
     <ScalarVariable name="initial_distance" causality="parameter" variability="fixed" description="Distance travelled at the start time (where the front wheels stand on the road table)"><Real unit="m" start="0"/></ScalarVariable>
     <!-- parameters: path follower, preview controller -->
-    <ScalarVariable name="path_controller" causality="parameter" variability="fixed" description="Path follower (steering_mode 1): 0 pure pursuit towards the path point preview_distance + preview_time * vx ahead; 1 preview: at the car's pose predicted prediction_time ahead, the path's curvature (kinematic plus understeer_gradient) and a correction that cancels the lateral error predicted preview_distance + preview_time * vx further on from the lateral and heading errors (direction of travel against the path heading)"><Integer start="1"/></ScalarVariable>
-    <ScalarVariable name="prediction_time" causality="parameter" variability="fixed" description="Path follower, preview: the controller acts on the car's pose predicted this long ahead along its present arc (the car's steering-to-path lag)"><Real unit="s" start="0.11"/></ScalarVariable>
+    <ScalarVariable name="path_controller" causality="parameter" variability="fixed" description="Path follower (steering_mode path_follower): pure pursuit or preview (see PathController)"><Enumeration declaredType="PathController" start="1"/></ScalarVariable>
+    <ScalarVariable name="prediction_time" causality="parameter" variability="fixed" description="Path follower, preview: the controller acts on the car's pose predicted this long ahead along its present arc (the car's steering-to-path lag)"><Real min="0" unit="s" start="0.11"/></ScalarVariable>
     <ScalarVariable name="understeer_gradient" causality="parameter" variability="fixed" description="Path follower, preview: road-wheel angle added per lateral acceleration of the feedforward (the car's understeer gradient)"><Real unit="rad.s2/m" start="0.0055"/></ScalarVariable>
   </ModelVariables>
 </fmiModelDescription>

@@ -302,8 +302,8 @@ def test_preview_follower_takes_a_bend_that_pure_pursuit_cuts(fmu, tmp_path):
 
 def test_path_controller_is_checked(fmu, tmp_path):
     path = write_csv(tmp_path / "p.csv", "x,y", np.array([[0.0, 0.0], [10.0, 0.0]]))
-    for params, expected in (({"path_controller": 2}, "path_controller = 2 is not 0 (pure pursuit) or 1 (preview)"),
-                             ({"prediction_time": -0.1}, "prediction_time = -0.1 must be >= 0 s")):
+    for params, expected in (({"path_controller": 2}, "path_controller = 2 is not one of 0 (pure_pursuit), 1 (preview)"),
+                             ({"prediction_time": -0.1}, "prediction_time = -0.1 must be >= 0")):
         d = Driver(fmu, path_file=str(path), steering_mode=1, **params)
         d.slave.enterInitializationMode()
         with pytest.raises(FMICallException):

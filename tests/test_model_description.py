@@ -24,7 +24,8 @@ ENUM_PARAMETERS = [("FaultInjector", "fault_type", enums.FaultType),
                    ("EspController", "yaw_rate_source", enums.YawRateSource),
                    ("EspController", "monitor_reference", enums.MonitorReference),
                    ("SkyhookController", "mode", enums.SkyhookMode),
-                   ("Driver", "steering_mode", enums.SteeringMode)]
+                   ("Driver", "steering_mode", enums.SteeringMode),
+                   ("Driver", "path_controller", enums.PathController)]
 
 
 def _ranged(name: str) -> list:

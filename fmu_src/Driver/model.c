@@ -118,42 +118,6 @@ static fmi2Status load_tables(VsInstance *c)
     return fmi2OK;
 }
 
-static fmi2Status check_parameters(VsInstance *c)
-{
-    if (!(R(wheelbase) > 0.0))
-        return vs_error(c, "parameter wheelbase = %g must be > 0 m", R(wheelbase));
-    if (!(R(steering_ratio) > 0.0))
-        return vs_error(c, "parameter steering_ratio = %g must be > 0", R(steering_ratio));
-    if (I(path_controller) != 0 && I(path_controller) != 1)
-        return vs_error(c, "parameter path_controller = %d is not 0 (pure pursuit) or 1 (preview)",
-                        (int)I(path_controller));
-    if (R(prediction_time) < 0.0)
-        return vs_error(c, "parameter prediction_time = %g must be >= 0 s", R(prediction_time));
-    if (!isfinite(R(understeer_gradient)))
-        return vs_error(c, "parameter understeer_gradient = %g must be finite",
-                        R(understeer_gradient));
-    if (!(R(preview_distance) > 0.0))
-        return vs_error(c, "parameter preview_distance = %g must be > 0 m", R(preview_distance));
-    if (R(preview_time) < 0.0)
-        return vs_error(c, "parameter preview_time = %g must be >= 0 s", R(preview_time));
-    if (!(R(rig_rear_delay) >= 0.0))
-        return vs_error(c, "parameter rig_rear_delay = %g must be >= 0 s", R(rig_rear_delay));
-    if (!(R(max_steering_wheel_angle) > 0.0))
-        return vs_error(c, "parameter max_steering_wheel_angle = %g must be > 0 rad",
-                        R(max_steering_wheel_angle));
-    if (!(R(max_steering_wheel_rate) > 0.0))
-        return vs_error(c, "parameter max_steering_wheel_rate = %g must be > 0 rad/s",
-                        R(max_steering_wheel_rate));
-    if (R(speed_kp) < 0.0 || R(speed_ki) < 0.0)
-        return vs_error(c, "parameters speed_kp = %g and speed_ki = %g must be >= 0",
-                        R(speed_kp), R(speed_ki));
-    if (R(drive_torque_max) < 0.0)
-        return vs_error(c, "parameter drive_torque_max = %g must be >= 0 N.m", R(drive_torque_max));
-    if (R(speed_brake_max) < 0.0)
-        return vs_error(c, "parameter speed_brake_max = %g must be >= 0 N.m", R(speed_brake_max));
-    return fmi2OK;
-}
-
 static double table_at(const DrvTable *t, int col, double xq, int *hint)
 {
     return vs_interp1(t->col[0], t->col[col], t->nrows, xq, hint);
@@ -171,7 +135,7 @@ static double course_angle(VsInstance *c)
     return atan2(dy, dx);
 }
 
-/* Road-wheel angle of the preview controller (path_controller 1), from the
+/* Road-wheel angle of the preview controller (path_controller preview), from the
  * car's pose predicted prediction_time ahead along its present arc (the
  * yaw rate from the last step's change of yaw): lateral and heading errors
  * there and the path's curvature there. */
@@ -207,7 +171,7 @@ static void path_steering(VsInstance *c, double h)
     int n = r->path.nrows;
     double lateral, s0, tx, ty, delta, target, look, v = fabs(R(vx));
     s0 = drv_path_project(px, py, r->path_s, n, R(x), R(y), &M.path_seg, &lateral);
-    if (I(path_controller) == 1) {
+    if (I(path_controller) == PATH_CONTROLLER_PREVIEW) {
         delta = preview_steering(c, h, v);
     } else {
         look = R(preview_distance) + R(preview_time) * v;
@@ -292,8 +256,7 @@ static void update(VsInstance *c, double t, double h)
 
 fmi2Status model_initialize(VsInstance *c)
 {
-    fmi2Status s = check_parameters(c);
-    if (s != fmi2OK) return s;
+    fmi2Status s;   /* the parameter ranges are checked by the generated vs_check_parameters */
     model_release(c);
     s = load_tables(c);
     if (s != fmi2OK) return s;
