@@ -4,12 +4,14 @@ experiment of a design and save each one as a dataset experiment (see :mod:`.dat
 The ESP runs on its yaw-rate sensor (its interventions and the anti-lock braking are in the data);
 the damper currents are those of the experiment's :class:`~.design.Dampers`. What is stored is
 what the plant's sensors reported, the commanded damper currents, the development sensors, and
-the plant's truth (for scoring only). A rerun reuses every experiment whose digest is unchanged.
+the plant's truth (for scoring only). A rerun reuses every experiment whose digest is unchanged and that ran with the same FMUs (guids).
 """
 
 from __future__ import annotations
 
+import hashlib
 import json
+import zipfile
 import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -19,6 +21,7 @@ import pandas as pd
 from fmpy import read_model_description
 from tqdm import tqdm
 
+from vsensor.cosim.build import read_guid
 from vsensor.cosim.master import FMUError, simulate
 from vsensor.cosim.vehicle import SKYHOOK, SkyhookMode, VehicleSetup, vehicle_system
 
@@ -94,7 +97,7 @@ def _commanded_currents(df: pd.DataFrame, spec: ExperimentSpec) -> dict[str, pd.
 
 
 def to_experiment(df: pd.DataFrame, spec: ExperimentSpec, step: float, defaults: dict[str, float],
-                  plant_units: dict[str, str]) -> Experiment:
+                  plant_units: dict[str, str], fmus: str = "") -> Experiment:
     """The dataset experiment of one simulated run (``defaults``: the plant's parameter defaults)."""
     changed = spec.variant.plant_parameters(defaults)
     cols: dict[str, pd.Series] = {"time": df["time"]}
@@ -115,21 +118,38 @@ def to_experiment(df: pd.DataFrame, spec: ExperimentSpec, step: float, defaults:
     scenario = spec.scenario()
     meta = {"manoeuvre": scenario.metadata.get("manoeuvre", spec.manoeuvre), "description": scenario.description,
             "builder": spec.manoeuvre, "args": {k: v for k, v in spec.args}, "digest": spec.digest(),
-            "dampers": spec.dampers.__dict__, "sensors": list(spec.sensors)}
+            "dampers": spec.dampers.__dict__, "sensors": list(spec.sensors), "fmus": fmus}
     data.attrs["units"] = units
     return Experiment(name=spec.name, data=data, split=spec.split, sample_time=step, units=units,
                       scenario=meta, parameters=changed,
                       seed=spec.dampers.seed, tags=tuple(spec.tags) + tuple(spec.sensors))
 
 
-def _is_current(directory: Path, spec: ExperimentSpec) -> bool:
+LOOP_FMUS = ("VehiclePlant", "Driver", "EspController", "SkyhookController", "FaultInjector")
+
+
+def fmu_signature(fmu_dir: Path) -> str:
+    """A hash of the loop's FMUs (each one's guid, which changes with its interface or a default, and
+    its compiled model code): an experiment collected with other FMUs is not reused."""
+    h = hashlib.sha256()
+    for name in LOOP_FMUS:
+        path = Path(fmu_dir) / f"{name}.fmu"
+        h.update(read_guid(path).encode())
+        with zipfile.ZipFile(path) as z:
+            for member in sorted(n for n in z.namelist() if n.startswith("binaries/")):
+                h.update(z.read(member))
+    return h.hexdigest()[:16]
+
+
+def _is_current(directory: Path, spec: ExperimentSpec, signature: str) -> bool:
     meta = directory / f"{spec.name}.json"
     if not meta.exists() or not (directory / f"{spec.name}.parquet").exists():
         return False
     try:
-        return json.loads(meta.read_text()).get("scenario", {}).get("digest") == spec.digest()
+        scenario = json.loads(meta.read_text()).get("scenario", {})
     except (OSError, json.JSONDecodeError):
         return False
+    return scenario.get("digest") == spec.digest() and scenario.get("fmus") == signature
 
 
 def collect(out: str | Path, fmu_dir: str | Path, design: Sequence[ExperimentSpec] | None = None,
@@ -141,12 +161,13 @@ def collect(out: str | Path, fmu_dir: str | Path, design: Sequence[ExperimentSpe
     out.mkdir(parents=True, exist_ok=True)
     design = list(default_design() if design is None else design)
     defaults = plant_defaults(fmu_dir)
+    signature = fmu_signature(fmu_dir)
     ran, reused, failed, done = [], [], [], []
     bar = tqdm(design, desc="collect", unit="exp", disable=not progress)
     with tempfile.TemporaryDirectory(prefix="vsensor-collect-") as tmp:
         for spec in bar:
             bar.set_postfix_str(spec.name)
-            if _is_current(out, spec):
+            if _is_current(out, spec, signature):
                 reused.append(spec.name)
                 done.append(spec.name)
                 continue
@@ -158,7 +179,7 @@ def collect(out: str | Path, fmu_dir: str | Path, design: Sequence[ExperimentSpe
             except FMUError as exc:
                 failed.append((spec.name, str(exc)))
                 continue
-            exp = to_experiment(df, spec, setup.step_size, defaults, df.attrs.get("units", {}))
+            exp = to_experiment(df, spec, setup.step_size, defaults, df.attrs.get("units", {}), signature)
             save_experiment(exp, out)
             ran.append(spec.name)
             done.append(spec.name)

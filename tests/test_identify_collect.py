@@ -113,3 +113,14 @@ def test_rig_and_bank_experiments(fmu_dir, tmp_path):
     # on a left-high 5 % cross-slope the accelerometer reads about g sin(bank) while the car goes straight
     assert bank.loc[on, "ay_sensor"].mean() == pytest.approx(9.80665 * np.sin(np.arctan(0.05)), rel=0.15)
     assert abs(bank.loc[on, "ay"].mean()) < 0.05
+
+
+def test_experiments_collected_with_other_fmus_are_rerun(collected, fmu_dir, tmp_path):
+    """The reuse check covers the FMUs: metadata recorded with another FMU signature is collected again."""
+    out, _ = collected
+    collect(out, fmu_dir, _design()[:1], progress=False)
+    assert collect(out, fmu_dir, _design()[:1], progress=False).reused == ("rs",)
+    meta = json.loads((out / "rs.json").read_text())
+    meta["scenario"]["fmus"] = "0123456789abcdef"
+    (out / "rs.json").write_text(json.dumps(meta))
+    assert collect(out, fmu_dir, _design()[:1], progress=False).ran == ("rs",)
