@@ -85,6 +85,16 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_package(args: argparse.Namespace) -> int:
+    from vsensor.cosim.observer_fmu import package
+    from vsensor.identify.spec import ObserverSpec
+    spec = ObserverSpec.load(args.spec)
+    out = package(spec, Path(args.out))
+    print(f"{spec.model_name} ({spec.sensor}, {spec.structure.get('type')}, inputs "
+          f"{', '.join(p.name for p in spec.inputs)}) -> {out}")
+    return 0
+
+
 def add_identify_commands(sub: argparse._SubParsersAction) -> None:
     i = sub.add_parser("identify", help="identify a virtual sensor directly from a dataset into an observer spec")
     i.add_argument("sensor", choices=("yaw-rate", "modal"), help="yaw-rate (steering + wheel speeds [+ ay]) or "
@@ -101,3 +111,7 @@ def add_identify_commands(sub: argparse._SubParsersAction) -> None:
                    "(model + Kalman filter, identified and with the plant's exact parameters)")
     e.add_argument("--no-plots", action="store_true", help="write the tables only")
     e.set_defaults(func=_cmd_evaluate)
+    p = sub.add_parser("package", help="package an observer spec as an FMI 2.0 co-simulation FMU")
+    p.add_argument("spec", help="the spec file (vsensor identify)")
+    p.add_argument("--out", required=True, help="the FMU to write, e.g. YawRateObserver.fmu")
+    p.set_defaults(func=_cmd_package)

@@ -115,17 +115,23 @@ def build_fmu(name: str, out_dir: str | os.PathLike[str], cc: str | None = None)
         if resources_dir.is_dir():
             shutil.copytree(resources_dir, root / "resources")
         target = out_dir / f"{name}.fmu"
-        partial = out_dir / f".{name}.fmu.part"
-        with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
-            for p in sorted(root.rglob("*")):
-                if p.is_file():
-                    zf.write(p, p.relative_to(root).as_posix())
-        problems = validate_fmu(str(partial))
-        if problems:
-            partial.unlink()
-            raise BuildError(f"{name}: the built FMU does not validate: " + "; ".join(problems))
-        partial.replace(target)
+        write_archive(name, root, target)
     return target
+
+
+def write_archive(name: str, root: Path, target: Path) -> None:
+    """Zip the staged FMU folder ``root`` into ``target`` (written only when it validates)."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    partial = target.parent / f".{target.name}.part"
+    with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
+        for p in sorted(root.rglob("*")):
+            if p.is_file():
+                zf.write(p, p.relative_to(root).as_posix())
+    problems = validate_fmu(str(partial))
+    if problems:
+        partial.unlink()
+        raise BuildError(f"{name}: the built FMU does not validate: " + "; ".join(problems))
+    partial.replace(target)
 
 
 def build_all(out_dir: str | os.PathLike[str], names: list[str] | None = None,

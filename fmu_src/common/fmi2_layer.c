@@ -248,6 +248,15 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     c->log_mask = loggingOn ? ~0u : 0u;
     set_start_values(c);
     c->fmi_state = VS_INSTANTIATED;
+#ifdef VS_MODEL_INSTANTIATE
+    if (model_instantiate(c) > fmi2Warning) {
+        model_free_instance(c);
+        free(c->resource_dir);
+        free(c->instance_name);
+        free(c);
+        return NULL;
+    }
+#endif
     vs_log(c, fmi2OK, VS_LOG_EVENTS, "instantiated %s (%s)", MODEL_IDENTIFIER, MODEL_GUID);
     return c;
 }
@@ -257,6 +266,9 @@ void fmi2FreeInstance(fmi2Component comp)
     VsInstance *c = (VsInstance *)comp;
     if (!c) return;
     vs_release_model(c);
+#ifdef VS_MODEL_INSTANTIATE
+    model_free_instance(c);
+#endif
     free(c->resource_dir);
     free(c->instance_name);
     free(c);

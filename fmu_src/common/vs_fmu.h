@@ -139,6 +139,14 @@ void model_release(VsInstance *c);
  * description cannot say (relations between parameters). */
 fmi2Status vs_check_parameters(VsInstance *c);
 
+#ifdef VS_MODEL_INSTANTIATE
+/* Optional (a model.h defining VS_MODEL_INSTANTIATE): load what the instance
+ * needs for its whole life (e.g. resources) in fmi2Instantiate, which returns
+ * NULL when this fails; model_free_instance releases it in fmi2FreeInstance. */
+fmi2Status model_instantiate(VsInstance *c);
+void model_free_instance(VsInstance *c);
+#endif
+
 /* Resolve a file name given as a String parameter: absolute paths are kept,
  * relative ones are looked up in the FMU's resources folder.  Writes into
  * out (size VS_STRLEN); returns 0 on success. */

@@ -1,0 +1,130 @@
+"""Package an observer spec as an FMI 2.0 co-simulation FMU (``vsensor package SPEC --out X.fmu``).
+
+The model description is generated from the spec (its inputs depend on it: ``ay`` only when the
+observer was identified with it) as a source model description and fed to the same generator as
+the other FMUs (:mod:`.model_description`), so the guid is a hash of it; it carries the spec's
+SHA-256 and the description of the training data, so the guid derives from the spec's content.
+The engine is ``fmu_src/Observer`` on the common FMI layer; the spec travels in
+``resources/observer.bin`` (:mod:`vsensor.identify.observer_resource`).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import shutil
+import tempfile
+from pathlib import Path
+from xml.etree import ElementTree as ET
+
+import fmpy
+
+from vsensor.identify.observer_resource import resource_bytes
+from vsensor.identify.spec import ObserverSpec, bound_name
+
+from .build import BuildError, _model_files, compile_binary, write_archive
+from .model_description import load_source, render_model_description, render_vars_header, render_vars_source
+
+ENGINE = "Observer"
+RESOURCE = "observer.bin"
+DISPLAY_UNITS = {"rad": "deg", "rad/s": "deg/s", "m/s2": "g", "m/s": "km/h"}
+
+
+def spec_digest(spec: ObserverSpec) -> str:
+    return hashlib.sha256(spec.to_json(indent=None).encode()).hexdigest()
+
+
+def training_summary(spec: ObserverSpec) -> str:
+    t = spec.training
+    exps = t.get("experiments", []) if isinstance(t, dict) else []
+    dur = t.get("duration", {}) if isinstance(t, dict) else {}
+    speed = t.get("speed_range") if isinstance(t, dict) else None
+    parts = [f"{len(exps)} experiments"]
+    if dur:
+        parts.append(", ".join(f"{k} {float(v):.1f} s" for k, v in sorted(dur.items())))
+    if speed:
+        parts.append(f"speed {float(speed[0]) * 3.6:.0f} to {float(speed[1]) * 3.6:.0f} km/h")
+    manoeuvres = sorted({str(e.get("manoeuvre")) for e in exps if isinstance(e, dict) and e.get("manoeuvre")})
+    if manoeuvres:
+        parts.append("manoeuvres " + ", ".join(manoeuvres))
+    return "; ".join(parts)
+
+
+def _real(parent: ET.Element, name: str, causality: str, unit: str, description: str, start: str | None) -> None:
+    sv = ET.SubElement(parent, "ScalarVariable", {"name": name, "causality": causality,
+                                                  "variability": "continuous" if causality == "input" else "discrete",
+                                                  "description": description or name})
+    attrs = {"unit": unit}
+    if unit in DISPLAY_UNITS:
+        attrs["displayUnit"] = DISPLAY_UNITS[unit]
+    if start is not None:
+        attrs["start"] = start
+    ET.SubElement(sv, "Real", attrs)
+
+
+def source_xml(spec: ObserverSpec, version: str = "1") -> str:
+    """The source model description (modelDescription/README.md rules) of the observer of ``spec``."""
+    sel = spec.selection.get("selected", spec.structure.get("type"))
+    desc = (f"Virtual sensor {spec.sensor} ({spec.structure.get('type')}, {sel}) sampled every "
+            f"{spec.sample_time * 1e3:g} ms, identified on {training_summary(spec)}; spec sha256 {spec_digest(spec)}")
+    root = ET.Element("fmiModelDescription", {"fmiVersion": "2.0", "modelName": spec.model_name,
+                                              "description": desc, "author": "vsensor", "version": version})
+    ET.SubElement(root, "DefaultExperiment", {"startTime": "0", "stopTime": "10",
+                                              "stepSize": repr(float(spec.sample_time))})
+    va = ET.SubElement(ET.SubElement(root, "VendorAnnotations"), "Tool", {"name": "vsensor"})
+    obs = ET.SubElement(va, "Observer", {"sha256": spec_digest(spec), "sensor": spec.sensor,
+                                         "structure": str(spec.structure.get("type")), "selected": str(sel)})
+    ET.SubElement(obs, "Training", {"summary": training_summary(spec)})
+    mv = ET.SubElement(root, "ModelVariables")
+    for p in spec.inputs:
+        rng = f" (plausible {p.min:g} .. {p.max:g} {p.unit})" if p.min is not None else ""
+        _real(mv, p.name, "input", p.unit, (p.description or p.name) + rng, "0")
+    for p in spec.outputs:
+        _real(mv, p.name, "output", p.unit, p.description or p.name, None)
+    for p in spec.outputs:
+        b = spec.bound
+        what = {"constant": "validation maximum of |error| (constant)", "structure": "pointwise error bound"}
+        _real(mv, bound_name(p.name), "output", p.unit,
+              f"Error bound of {p.name}: {what.get(b.type, '') if b else 'none (NaN)'}", None)
+    sv = ET.SubElement(mv, "ScalarVariable", {"name": "valid", "causality": "output", "variability": "discrete",
+                                              "description": "False while an input is implausible or a regressor "
+                                                             "lies outside the identified domain"})
+    ET.SubElement(sv, "Boolean")
+    ET.indent(root, space="  ")
+    return '<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="unicode") + "\n"
+
+
+def stage(spec: ObserverSpec, root: Path) -> str:
+    """Write sources/, resources/ and modelDescription.xml of the observer into ``root``; return the guid."""
+    name = spec.model_name
+    with tempfile.TemporaryDirectory(prefix="vsensor-md-") as md:
+        (Path(md) / f"{name}.xml").write_text(source_xml(spec))
+        src = load_source(name, Path(md))
+    files = _model_files(ENGINE)
+    sources = root / "sources"
+    sources.mkdir(parents=True, exist_ok=True)
+    for f in files:
+        shutil.copy2(f, sources / f.name)
+    c_files = sorted([f.name for f in files if f.suffix == ".c"] + ["model_vars.c"])
+    guid, xml = render_model_description(src, c_files)
+    (sources / "model_vars.h").write_text(render_vars_header(src, guid))
+    (sources / "model_vars.c").write_text(render_vars_source(src))
+    (root / "modelDescription.xml").write_text(xml)
+    (root / "resources").mkdir(exist_ok=True)
+    (root / "resources" / RESOURCE).write_bytes(resource_bytes(spec))
+    return guid
+
+
+def package(spec: ObserverSpec | str | Path, out: str | Path, cc: str | None = None) -> Path:
+    """Build the observer FMU of ``spec`` (a spec or its JSON file) at ``out`` (``<model_name>.fmu``)."""
+    if not isinstance(spec, ObserverSpec):
+        spec = ObserverSpec.load(spec)
+    out = Path(out)
+    if out.suffix != ".fmu":
+        raise BuildError(f"--out {out}: the FMU file name must end in .fmu")
+    with tempfile.TemporaryDirectory(prefix=f"vsensor-{spec.model_name}-") as tmp:
+        root = Path(tmp)
+        stage(spec, root)
+        compile_binary(spec.model_name, root / "sources", root / "binaries" / fmpy.platform / f"{spec.model_name}.so",
+                       cc)
+        write_archive(spec.model_name, root, out)
+    return out

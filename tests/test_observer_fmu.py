@@ -1,0 +1,339 @@
+"""The observer FMUs: identified specs (linear with the wheel-radius correction and the turn
+features, scheduled, recursive; with and without ``ay``; the modal sensor) packaged with
+``vsensor package`` and run through fmpy's raw calls against ``vsensor.identify.spec.predict``."""
+
+from __future__ import annotations
+
+import struct
+import zlib
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi1 import FMICallException
+from fmpy.validation import validate_fmu
+
+from vsensor.cli import main
+from vsensor.cosim.observer_fmu import package, source_xml
+from vsensor.cosim.observer_run import run
+from vsensor.identify.collect import collect
+from vsensor.identify.design import Dampers, ExperimentSpec, Variant
+from vsensor.identify.frontend import port_matrix
+from vsensor.identify.observer_resource import HEADER, resource_bytes
+from vsensor.identify.select import Candidate, identify
+from vsensor.identify.linear import LinearDVS
+from vsensor.identify.lpv import LpvDVS
+from vsensor.identify.recursive import RecursiveDVS
+from vsensor.identify.signals import kind
+from vsensor.identify.spec import ObserverSpec, predict
+
+
+
+class Loaded:
+    """An extracted observer FMU that makes FMU2Slave instances with a logger that records."""
+
+    def __init__(self, fmu: Path, unzip: Path, recorder: type) -> None:
+        self.md = read_model_description(str(unzip))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.unzip = unzip
+        self.recorder = recorder
+
+    def slave(self, name: str = "inst"):
+        log = self.recorder()
+        fmu = FMU2Slave(guid=self.md.guid, unzipDirectory=str(self.unzip),
+                        modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+        fmu._vsensor_log = log
+        fmu.instantiate(callbacks=log.callbacks)
+        return fmu, log
+
+KMH = 1 / 3.6
+RTOL = 1e-9
+
+
+def _rs(name: str, split: str, seed: int, speed: float) -> ExperimentSpec:
+    return ExperimentSpec(name, "random_steer", (("ay_rms", 1.5), ("duration", 5.0), ("friction", 1.0),
+                                                 ("seed", seed), ("speed", speed)), split, ("yaw-rate",), (),
+                          Variant(radius_factor=(1.0, 1.0, 1.0 + 0.002 * seed, 1.0)))
+
+
+def _ride(name: str, split: str, seed: int, speed: float, dampers: Dampers) -> ExperimentSpec:
+    return ExperimentSpec(name, "ride", (("duration", 5.0), ("road_class", "B"), ("seed", seed), ("speed", speed)),
+                          split, ("modal",), ("road",), Variant(), dampers)
+
+
+@pytest.fixture(scope="module")
+def data(fmu_dir, tmp_path_factory):
+    out = tmp_path_factory.mktemp("observer_data")
+    rnd = Dampers("random", 0.9, 0.4, 11)
+    design = [_rs("a", "train", 1, 20.0), _rs("b", "train", 2, 30.0), _rs("c", "validation", 3, 25.0),
+              ExperimentSpec("t", "step_steer", (("angle", 0.4), ("speed", 22.0)), "test", ("yaw-rate",),
+                             ("impulsive", "step")),
+              _ride("ra", "train", 101, 20.0, rnd), _ride("rb", "train", 102, 30.0, Dampers("passive", 0.5)),
+              _ride("rc", "validation", 103, 25.0, rnd), _ride("rt", "test", 104, 28.0, Dampers("skyhook"))]
+    return collect(out, fmu_dir, design, progress=False).dataset
+
+
+CASES = {
+    "linear-yaw": ("yaw-rate", Candidate("linear yaw nu=5", "linear", {}, lambda: LinearDVS(5, 5, "yaw"))),
+    "lpv-no-ay": ("yaw-rate-no-ay", Candidate("lpv speed x3", "lpv", {},
+                                              lambda: LpvDVS(5, 5, (("speed", 3),), "yaw"))),
+    "recursive-modal": ("modal", Candidate("recursive", "recursive", {},
+                                           lambda: RecursiveDVS(nu=4, ny=4, nz=2, max_nfev=3, stride=8))),
+}
+
+
+@pytest.fixture(scope="module")
+def observers(data, tmp_path_factory):
+    """case -> (spec, FMU path, extracted folder)."""
+    out = tmp_path_factory.mktemp("observer_fmus")
+    made = {}
+    for case, (sensor, cand) in CASES.items():
+        spec = identify(kind(sensor), data, candidates=[cand], progress=False)
+        fmu = package(spec, out / case / f"{spec.model_name}.fmu")
+        made[case] = (spec, fmu, extract(str(fmu), str(out / f"unzip-{case}")))
+    return made
+
+
+def _test_experiments(data, spec):
+    return list(data.split("test").tagged("modal" if spec.sensor == "modal" else "yaw-rate"))
+
+
+def _held(x: np.ndarray, m: int) -> np.ndarray:
+    """The input sequence a step of m samples feeds the observer: each sample sees the inputs at its
+    step's end."""
+    j = np.arange(len(x))
+    return x[np.minimum(len(x) - 1, m * np.ceil(j / m).astype(int))]
+
+
+@pytest.mark.parametrize("step", [1, 2, 0.2], ids=["5ms", "10ms", "1ms"])
+@pytest.mark.parametrize("case", list(CASES))
+def test_outputs_equal_predict(case, step, observers, data):
+    spec, fmu, unzip = observers[case]
+    names = [p.name for p in spec.inputs]
+    exps = _test_experiments(data, spec)
+    assert exps
+    for e in exps:
+        x = port_matrix(e, names, [p.column for p in spec.inputs])
+        x = x[: len(x) - (len(x) - 1) % 2]          # a whole number of 10 ms steps
+        fed = _held(x, step) if step >= 1 else x
+        ref = predict(spec, pd.DataFrame(fed, columns=names))
+        cols = [p.name for p in spec.outputs] + list(spec.bound_names)
+        t, out, valid = run(fmu, x, spec.sample_time, step, unzip=unzip)
+        k = np.floor(t / spec.sample_time + 1e-6).astype(int)   # the last sample taken
+        r = ref[cols].to_numpy()[k]
+        scale = np.abs(ref[cols].to_numpy()).max(axis=0)
+        err = np.abs(out - r) / np.where(scale > 0, scale, 1.0)
+        print(case, e.name, step, "max relative error", err.max(axis=0))
+        assert np.all(err <= RTOL), (case, e.name, err.max(axis=0))
+        assert np.array_equal(valid, ref["valid"].to_numpy()[k])
+        if step < 1:    # held between samples
+            assert np.array_equal(out[1:5], np.repeat(out[:1], 4, axis=0))
+
+
+def test_the_wheel_radius_correction_and_features_are_in_the_fmu(observers):
+    spec, _, _ = observers["linear-yaw"]
+    assert spec.corrections and any(f["op"] == "product" for f in spec.structure["features"])
+    assert [p.name for p in spec.inputs][-1] == "ay"
+    no_ay, _, _ = observers["lpv-no-ay"]
+    assert "ay" not in [p.name for p in no_ay.inputs]
+
+
+def test_model_description_follows_the_spec(observers):
+    for case, (spec, fmu, _) in observers.items():
+        assert validate_fmu(str(fmu)) == []
+        md = read_model_description(str(fmu))
+        names = [v.name for v in md.modelVariables]
+        assert names == [p.name for p in spec.inputs] + [p.name for p in spec.outputs] + list(spec.bound_names) + ["valid"]
+        assert md.modelName == spec.model_name and "spec sha256" in md.description
+        assert "experiments" in md.description
+        units = {v.name: (v.unit, v.displayUnit) for v in md.modelVariables}
+        if spec.sensor != "modal":
+            assert units["yaw_rate_virtual"] == ("rad/s", "deg/s")
+            assert units["steering_wheel_angle"] == ("rad", "deg")
+    # the guid derives from the spec's content
+    spec, fmu, _ = observers["linear-yaw"]
+    other = ObserverSpec.from_dict({**spec.to_dict(), "bound": {**spec.bound.to_dict(), "value": [1.0]}})
+    assert source_xml(other) != source_xml(spec)
+    assert read_model_description(str(fmu)).guid != read_model_description(
+        str(package(other, fmu.parent / "other" / f"{spec.model_name}.fmu"))).guid
+
+
+def test_fmpy_simulates_the_observer(observers):
+    _, fmu, _ = observers["recursive-modal"]
+    res = simulate_fmu(str(fmu), stop_time=0.5, output_interval=0.005)
+    assert len(res) > 50 and np.all(np.isfinite(res["heave_velocity_virtual"]))
+
+
+@pytest.fixture(scope="module")
+def loaded(observers, log_recorder):
+    return lambda case: Loaded(observers[case][1], Path(observers[case][2]), log_recorder)
+
+
+@pytest.mark.parametrize("h", [0.003, 0.0075, 0.007])
+def test_steps_neither_multiple_nor_divisor_are_refused(h, loaded):
+    ld = loaded("linear-yaw")
+    fmu, log = ld.slave()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    with pytest.raises(FMICallException):
+        fmu.doStep(0.0, h)
+    assert "neither a multiple nor a divisor" in log.text(), log.text()
+    fmu.freeInstance()
+
+
+def test_a_divisor_step_may_not_pass_a_sample(loaded):
+    ld = loaded("linear-yaw")
+    fmu, log = ld.slave()
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fmu.doStep(0.0, 0.001)
+    fmu.doStep(0.001, 0.001)
+    with pytest.raises(FMICallException):
+        fmu.doStep(0.002, 0.005)      # a multiple, but from between samples: would end off a sample
+    assert "sample" in log.text()
+    fmu.freeInstance()
+
+
+def _run_steps(fmu, ld, spec, k0, k1, x):
+    vr_in = [ld.vr[p.name] for p in spec.inputs]
+    vr_out = [ld.vr[n] for n in [p.name for p in spec.outputs] + list(spec.bound_names)]
+    rows = []
+    for k in range(k0, k1):
+        fmu.setReal(vr_in, list(x[k + 1]))
+        fmu.doStep(k * spec.sample_time, spec.sample_time)
+        rows.append(tuple(fmu.getReal(vr_out)) + (fmu.getBoolean([ld.vr["valid"]])[0],))
+    return rows
+
+
+def test_state_restore_serialise_reset_and_three_instances(observers, loaded, data):
+    spec, _, _ = observers["linear-yaw"]
+    ld = loaded("linear-yaw")
+    e = _test_experiments(data, spec)[0]
+    x = port_matrix(e, [p.name for p in spec.inputs], [p.column for p in spec.inputs])
+    a, _ = ld.slave("a")
+    a.setupExperiment(startTime=0.0)
+    a.enterInitializationMode()
+    a.setReal([ld.vr[p.name] for p in spec.inputs], list(x[0]))
+    a.exitInitializationMode()
+    first = _run_steps(a, ld, spec, 0, 200, x)
+    state = a.getFMUstate()
+    blob = a.serializeFMUstate(state)
+    ref = _run_steps(a, ld, spec, 200, 400, x)
+    a.setFMUstate(state)
+    assert _run_steps(a, ld, spec, 200, 400, x) == ref          # bit for bit
+    b, _ = ld.slave("b")
+    b.setupExperiment(startTime=0.0)
+    b.enterInitializationMode()
+    b.exitInitializationMode()
+    b.setFMUstate(b.deSerializeFMUstate(blob))
+    assert _run_steps(b, ld, spec, 200, 400, x) == ref
+    # three instances: one stepped on other inputs in between does not change the others
+    c, _ = ld.slave("c")
+    c.setupExperiment(startTime=0.0)
+    c.enterInitializationMode()
+    c.exitInitializationMode()
+    _run_steps(c, ld, spec, 0, 100, x[::-1].copy())
+    a.reset()
+    a.setupExperiment(startTime=0.0)
+    a.enterInitializationMode()
+    a.setReal([ld.vr[p.name] for p in spec.inputs], list(x[0]))
+    a.exitInitializationMode()
+    assert _run_steps(a, ld, spec, 0, 200, x) == first           # reset: the same run again
+    a.freeFMUstate(state)
+    for f in (a, b, c):
+        f.terminate()
+        f.freeInstance()
+
+
+def _instantiate_with(observers, tmp_path, blob: bytes, recorder) -> tuple[bool, str]:
+    """Instantiate the linear observer with resources/observer.bin replaced by blob."""
+    spec, fmu, unzip = observers["linear-yaw"]
+    d = tmp_path / "u"
+    if not d.exists():
+        extract(str(fmu), str(d))
+    (d / "resources" / "observer.bin").write_bytes(blob)
+    log = recorder()
+    md = read_model_description(str(d))
+    f = FMU2Slave(guid=md.guid, unzipDirectory=str(d), modelIdentifier=md.coSimulation.modelIdentifier,
+                  instanceName="x")
+    try:
+        f.instantiate(callbacks=log.callbacks)
+    except Exception:
+        return False, log.text()
+    f.freeInstance()
+    return True, log.text()
+
+
+def test_real_resource_loads(observers, tmp_path, log_recorder):
+    spec, _, unzip = observers["linear-yaw"]
+    blob = (Path(unzip) / "resources" / "observer.bin").read_bytes()
+    assert blob == resource_bytes(spec)
+    ok, text = _instantiate_with(observers, tmp_path, blob, log_recorder)
+    assert ok, text
+
+
+def _recrc(b: bytearray) -> bytes:
+    b[-4:] = struct.pack("<I", zlib.crc32(bytes(b[:-4])))
+    return bytes(b)
+
+
+def test_truncated_flipped_and_inconsistent_resources_are_refused(observers, tmp_path, log_recorder):
+    spec, _, unzip = observers["linear-yaw"]
+    blob = (Path(unzip) / "resources" / "observer.bin").read_bytes()
+    rng = np.random.default_rng(1)
+    cuts = sorted(set([0, 1, 8, 23, 24, 27, 28, 100, len(blob) // 2, len(blob) - 5, len(blob) - 1]
+                      + list(rng.integers(0, len(blob), 20))))
+    for n in cuts:
+        ok, text = _instantiate_with(observers, tmp_path, blob[:n], log_recorder)
+        assert not ok and "observer resource" in text, (n, text)
+    for pos in sorted(set(rng.integers(0, len(blob), 60)) | {0, 8, 12, 16, len(blob) - 1}):
+        b = bytearray(blob)
+        b[pos] ^= 0xFF
+        ok, text = _instantiate_with(observers, tmp_path, bytes(b), log_recorder)
+        assert not ok and ("checksum" in text or "magic" in text or "version" in text or "flags" in text
+                           or "header says" in text), (pos, text)
+    # with a recomputed checksum the loader's own checks must catch inconsistent content
+    b = bytearray(blob)
+    b[HEADER:HEADER + 4] = struct.pack("<I", 99)          # 99 inputs
+    ok, text = _instantiate_with(observers, tmp_path, _recrc(b), log_recorder)
+    assert not ok and "number of inputs" in text, text
+    b = bytearray(blob)
+    b[HEADER + 8:HEADER + 16] = struct.pack("<d", float("nan"))   # sample_time NaN
+    ok, text = _instantiate_with(observers, tmp_path, _recrc(b), log_recorder)
+    assert not ok and "not finite" in text, text
+    b = bytearray(blob)
+    b[HEADER:HEADER + 4] = struct.pack("<I", 4)           # one input fewer than the model description
+    ok, text = _instantiate_with(observers, tmp_path, _recrc(b), log_recorder)
+    assert not ok, text
+    ok, text = _instantiate_with(observers, tmp_path, blob + b"\0" * 8, log_recorder)
+    assert not ok and "header says" in text
+    # random flips with the checksum recomputed: refused or loaded, never a crash
+    for seed in range(200):
+        r = np.random.default_rng(seed)
+        b = bytearray(blob)
+        b[int(r.integers(HEADER, len(blob) - 4))] ^= 1 << int(r.integers(0, 8))
+        _instantiate_with(observers, tmp_path, _recrc(b), log_recorder)
+
+
+def test_missing_resource_is_refused(observers, tmp_path, log_recorder):
+    spec, fmu, _ = observers["linear-yaw"]
+    d = tmp_path / "m"
+    extract(str(fmu), str(d))
+    (d / "resources" / "observer.bin").unlink()
+    with pytest.raises(Exception):
+        Loaded(fmu, d, log_recorder).slave()
+
+
+def test_package_command(observers, tmp_path, capsys):
+    spec, _, _ = observers["lpv-no-ay"]
+    path = spec.save(tmp_path / "spec.json")
+    assert main(["package", str(path), "--out", str(tmp_path / "YawRateObserver.fmu")]) == 0
+    assert "YawRateObserver" in capsys.readouterr().out
+    assert validate_fmu(str(tmp_path / "YawRateObserver.fmu")) == []
+    assert main(["package", str(tmp_path / "nope.json"), "--out", str(tmp_path / "x.fmu")]) == 2
+    assert "cannot read" in capsys.readouterr().err
