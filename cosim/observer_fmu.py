@@ -128,3 +128,44 @@ def package(spec: ObserverSpec | str | Path, out: str | Path, cc: str | None = N
                        cc)
         write_archive(spec.model_name, root, out)
     return out
+
+
+def example_spec(sensor: str = "yaw-rate", structure: str = "linear", order: int = 10, seed: int = 0) -> ObserverSpec:
+    """A spec of ``structure`` with random coefficients and no training data (for conformance
+    tests and benchmarks of the FMU, not an estimator): the turn features (yaw rate) and the
+    wheel-radius correction as identify makes them, a stable autoregressive part for
+    ``recursive``, three speed knots for ``lpv``."""
+    import numpy as np
+
+    from vsensor.identify.features import raw_features, yaw_features
+    from vsensor.identify.frontend import Frontend
+    from vsensor.identify.lpv import with_speed
+    from vsensor.identify.select import default_corrections
+    from vsensor.identify.signals import MODAL, kind
+    from vsensor.identify.spec import Domain, ErrorBound, ports_of
+
+    k = kind(sensor)
+    feats = raw_features(k) if k.name == MODAL.name else yaw_features(k)
+    if structure == "lpv":
+        feats = with_speed(feats)
+    rng = np.random.default_rng(seed)
+    front = Frontend.for_kind(k, feats, order, order)
+    front = front.with_normalisation(rng.normal(0.0, 0.1, front.width), rng.uniform(0.5, 2.0, front.width))
+    inputs, outputs = ports_of(k)
+    nz, p = len(outputs), front.width
+    head = {"type": structure, "outputs": [o.name for o in outputs], **front.to_dict(), "alpha": [1.0] * nz}
+    if structure == "lpv":
+        knots = [5.0, 15.0, 30.0]
+        body = {"coefficients": rng.normal(0, 0.01, (nz, 3, p)).tolist(), "intercept": rng.normal(0, 0.01, (nz, 3)).tolist(),
+                "schedule": [{"feature": "speed", "knots": knots}]}
+    else:
+        body = {"coefficients": rng.normal(0, 0.01, (nz, p)).tolist(), "intercept": rng.normal(0, 0.01, nz).tolist()}
+        if structure == "recursive":
+            body["ar"] = [[0.6, -0.2]] * nz
+    names = list(feats.names)
+    domain = Domain("features", tuple(names), tuple([-1e3] * len(names)), tuple([1e3] * len(names)))
+    spec = ObserverSpec(k.name, k.model_name, 0.005, inputs, outputs, {**head, **body}, default_corrections(k),
+                        domain, ErrorBound("constant", tuple([0.01] * nz)),
+                        {"experiments": [], "duration": {}, "note": "example spec: random coefficients"},
+                        {"selected": f"example {structure}"})
+    return ObserverSpec.from_dict(spec.to_dict())

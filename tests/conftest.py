@@ -30,9 +30,20 @@ def fmu_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return out
 
 
+#: The observer FMUs, packaged from example specs (random coefficients, no data needed) for the
+#: conformance tests: model name -> (sensor, structure).
+OBSERVERS = {"YawRateObserver": ("yaw-rate", "lpv"), "ModalVelocityObserver": ("modal", "recursive")}
+
+
 @pytest.fixture(scope="session")
 def fmu_path(fmu_dir: Path) -> Callable[[str], Path]:
     def get(name: str) -> Path:
+        if name in OBSERVERS:
+            from vsensor.cosim.observer_fmu import example_spec, package
+            p = fmu_dir / "observers" / f"{name}.fmu"
+            if not p.is_file():
+                package(example_spec(*OBSERVERS[name]), p)
+            return p
         if name in _BUILD_ERRORS:
             pytest.fail(f"{name}.fmu did not build:\n{_BUILD_ERRORS[name]}")
         p = fmu_dir / f"{name}.fmu"

@@ -19,6 +19,8 @@ from vsensor.cosim.build import available_models, stage_sources
 from vsensor.cosim.model_description import load_source, render_model_description
 
 MODELS = available_models()
+#: the built FMUs and the observer FMUs (packaged from example specs, see conftest.OBSERVERS)
+WITH_OBSERVERS = MODELS + ["YawRateObserver", "ModalVelocityObserver"]
 FMI2_CS_FUNCTIONS = {
     "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate",
     "fmi2FreeInstance", "fmi2SetupExperiment", "fmi2EnterInitializationMode",
@@ -75,7 +77,7 @@ def _free(fmu) -> None:
     fmu.freeInstance()
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", WITH_OBSERVERS)
 def test_validate_and_simulate(name, fmu_path):
     path = fmu_path(name)
     assert validate_fmu(str(path)) == []
@@ -84,7 +86,7 @@ def test_validate_and_simulate(name, fmu_path):
     assert res["time"][-1] == pytest.approx(1.0)
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", WITH_OBSERVERS)
 def test_only_fmi2_functions_exported(name, load_fmu):
     if not shutil.which("nm"):
         pytest.skip("nm (binutils) is not installed")
@@ -96,7 +98,7 @@ def test_only_fmi2_functions_exported(name, load_fmu):
     assert exported == FMI2_CS_FUNCTIONS
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", WITH_OBSERVERS)
 def test_state_save_restore_and_serialise_reproduce_exactly(name, load_fmu):
     ld = load_fmu(name)
     fmu, _ = ld.slave()
@@ -119,7 +121,7 @@ def test_state_save_restore_and_serialise_reproduce_exactly(name, load_fmu):
     _free(fmu)
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", WITH_OBSERVERS)
 def test_reset_gives_the_same_run_again(name, load_fmu):
     ld = load_fmu(name)
     fmu, _ = ld.slave()
@@ -157,7 +159,7 @@ def _expect_error(fmu, log, call, *needles: str) -> None:
         assert needle in text, f"{needle!r} not in {text!r}"
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", WITH_OBSERVERS)
 def test_illegal_calls_return_error_with_a_message(name, load_fmu):
     ld = load_fmu(name)
     out_vr = _outputs(ld, "Real")[0]
@@ -209,7 +211,7 @@ def test_illegal_calls_return_error_with_a_message(name, load_fmu):
     _free(fmu)
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", WITH_OBSERVERS)
 def test_wrong_guid_is_refused_with_a_message(name, load_fmu, log_recorder):
     from fmpy.fmi2 import FMU2Slave
     ld = load_fmu(name)
@@ -340,7 +342,7 @@ int main(int argc, char **argv)
 """
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", WITH_OBSERVERS)
 def test_valgrind_memcheck_clean(name, load_fmu, tmp_path):
     if not shutil.which("valgrind"):
         pytest.skip("valgrind is not installed: memcheck not run")
@@ -443,7 +445,7 @@ def test_three_plants_with_different_parameters_are_independent(load_fmu):
         f.freeInstance()
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", WITH_OBSERVERS)
 def test_corrupted_serialised_state_is_refused(name, load_fmu):
     """Flipping any byte of a serialised state (here: one in the header, one in the middle, the
     FMI state field near the end) is detected: fmi2Error with a message, never a crash."""
@@ -554,7 +556,7 @@ LOG_CATEGORIES = ("logEvents", "logStatusWarning", "logStatusDiscard", "logStatu
                   "logStatusPending", "logAll")
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", WITH_OBSERVERS)
 def test_log_categories_filter_the_debug_messages(name, load_fmu):
     """The declared categories are the standard ones; fmi2SetDebugLogging with one category lets
     through the debug messages of that category only (logAll: every one; off: none), while an

@@ -337,3 +337,31 @@ def test_package_command(observers, tmp_path, capsys):
     assert validate_fmu(str(tmp_path / "YawRateObserver.fmu")) == []
     assert main(["package", str(tmp_path / "nope.json"), "--out", str(tmp_path / "x.fmu")]) == 2
     assert "cannot read" in capsys.readouterr().err
+
+
+FUZZ_HARNESS = Path(__file__).parent / "fuzz" / "fuzz_observer_loader.c"
+
+
+def test_fuzz_the_loader_with_sanitizers(observers, tmp_path):
+    """The loader and engine under AddressSanitizer and UBSan, fed mutations (bit flips, random
+    bytes, truncations; most with the size and checksum fixed up so the body's checks are reached)
+    of the real resources, for a bounded number of executions (a longer run: the harness's own
+    command line, or libFuzzer as its header says)."""
+    import shutil
+    import subprocess
+    from vsensor.cosim.build import fmu_source_dir
+    cc = shutil.which("clang") or shutil.which("cc")
+    if not cc:
+        pytest.skip("no C compiler")
+    src = fmu_source_dir() / "Observer"
+    exe = tmp_path / "fuzz"
+    cmd = [cc, "-std=c99", "-g", "-O1", "-fsanitize=address,undefined", "-fno-sanitize-recover=undefined",
+           "-DOBS_FUZZ_MAIN", f"-I{src}", "-o", str(exe), str(FUZZ_HARNESS), *map(str, sorted(src.glob("obs_*.c"))), "-lm"]
+    built = subprocess.run(cmd, capture_output=True, text=True)
+    if built.returncode != 0 and "sanitize" in built.stderr:
+        pytest.skip(f"the compiler lacks the sanitizers: {built.stderr[-300:]}")
+    assert built.returncode == 0, built.stderr
+    seeds = [str(Path(u) / "resources" / "observer.bin") for _, _, u in observers.values()]
+    proc = subprocess.run([str(exe), "6000", *seeds], capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    assert "6000 executions, no finding" in proc.stdout

@@ -69,7 +69,7 @@ void obs_sample(const ObsProgram *p, ObsState *s, const double *xin)
 {
     double x[OBS_MAX_IN], fv[OBS_MAX_FEAT], ws[OBS_MAX_WIDTH];
     uint32_t i, j, k, R = p->ring, w = 0;
-    int valid = 1, first = !s->started;
+    int valid = 1, first = !s->started, pos;
     /* the state may come from outside (a restored FMU state): keep indices in range */
     if (s->ring_head < 0 || (uint32_t)s->ring_head >= R) s->ring_head = 0;
     for (i = 0; i < p->n_in; i++) {
@@ -87,9 +87,9 @@ void obs_sample(const ObsProgram *p, ObsState *s, const double *xin)
         double *ring = s->ring + (size_t)j * R;
         if (first) for (i = 0; i < R; i++) ring[i] = fv[j];
         else ring[s->ring_head] = fv[j];
-        for (i = 0; (int32_t)i <= p->feat[j].lag; i++, w++) {
-            double v = ring[(s->ring_head + R - i) % R];
-            ws[w] = (v - p->mean[w]) / p->scale[w];
+        for (i = 0, pos = s->ring_head; (int32_t)i <= p->feat[j].lag; i++, w++) {
+            ws[w] = (ring[pos] - p->mean[w]) / p->scale[w];
+            pos = pos == 0 ? (int)R - 1 : pos - 1;
         }
     }
     p->st.ops->step(&p->st, p, s->sstate, first, ws, fv, s->z, s->bound);
