@@ -274,7 +274,7 @@ def test_generated_header_matches_model_description(tmp_path):
             assert f"#define VR_{v.name} {v.valueReference} " in header
 
 
-@pytest.mark.parametrize("name", MODELS)
+@pytest.mark.parametrize("name", WITH_OBSERVERS)
 def test_source_fmu_compiles_on_its_own(name, fmu_path, tmp_path):
     """sources/ is a complete source FMU: fmpy's CMake build makes a working binary."""
     if not shutil.which("cmake"):
