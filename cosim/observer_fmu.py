@@ -132,12 +132,12 @@ def package(spec: ObserverSpec | str | Path, out: str | Path, cc: str | None = N
 
 def example_spec(sensor: str = "yaw-rate", structure: str = "linear", order: int = 10, seed: int = 0) -> ObserverSpec:
     """A spec of ``structure`` with random coefficients and no training data (for conformance
-    tests and benchmarks of the FMU, not an estimator): the turn features (yaw rate) and the
-    wheel-radius correction as identify makes them, a stable autoregressive part for
+    tests and benchmarks of the FMU, not an estimator): the turn features and the wheel-radius
+    correction (yaw rate) or the physics features with their filters (modal) as identify makes them, a stable autoregressive part for
     ``recursive``, three speed knots for ``lpv``."""
     import numpy as np
 
-    from vsensor.identify.features import raw_features, yaw_features
+    from vsensor.identify.features import modal_features, yaw_features
     from vsensor.identify.frontend import Frontend
     from vsensor.identify.lpv import with_speed
     from vsensor.identify.select import default_corrections
@@ -145,7 +145,7 @@ def example_spec(sensor: str = "yaw-rate", structure: str = "linear", order: int
     from vsensor.identify.spec import Domain, ErrorBound, ports_of
 
     k = kind(sensor)
-    feats = raw_features(k) if k.name == MODAL.name else yaw_features(k)
+    feats = modal_features(k) if k.name == MODAL.name else yaw_features(k)
     if structure == "lpv":
         feats = with_speed(feats)
     rng = np.random.default_rng(seed)

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from .corrections import AY, STEER, WHEELS, WheelRadiusCorrection
-from .features import OPS
+from .features import ON_FEATURES, OPS
 from .spec import ObserverSpec, SpecError
 
 MAGIC = b"VSOBSERV"
@@ -101,9 +101,9 @@ def _frontend(w: Writer, s: Mapping[str, Any], ports: list[str]) -> list[str]:
     names = [f["name"] for f in feats]
     w.u32(len(feats))
     for j, f in enumerate(feats):
-        on_features = f["op"] in ("product", "abs", "ratio")
+        on_features = f["op"] in ON_FEATURES
         args = [names.index(a) if on_features else ports.index(a) for a in f["args"]]
-        weights = list(f.get("weights", [])) if f["op"] in ("linear", "ratio") else []
+        weights = list(f.get("weights", [])) if f["op"] in ("linear", "ratio", "filter", "digressive") else []
         w.u32(OPS.index(f["op"]), len(args), *args)
         w.u32(len(weights))
         if weights:

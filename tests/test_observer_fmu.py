@@ -82,6 +82,7 @@ CASES = {
                                               lambda: LpvDVS(5, 5, (("speed", 3),), "yaw"))),
     "recursive-modal": ("modal", Candidate("recursive", "recursive", {},
                                            lambda: RecursiveDVS(nu=4, ny=4, nz=2, max_nfev=3, stride=8))),
+    "linear-modal-physics": ("modal", Candidate("linear modal", "linear", {}, lambda: LinearDVS(4, 4, "modal"))),
 }
 
 
@@ -134,6 +135,8 @@ def test_outputs_equal_predict(case, step, observers, data):
 
 
 def test_the_wheel_radius_correction_and_features_are_in_the_fmu(observers):
+    ops = {f["op"] for f in observers["linear-modal-physics"][0].structure["features"]}
+    assert {"filter", "digressive"} <= ops
     spec, _, _ = observers["linear-yaw"]
     assert spec.corrections and any(f["op"] == "product" for f in spec.structure["features"])
     assert [p.name for p in spec.inputs][-1] == "ay"

@@ -32,7 +32,8 @@
 #define OBS_MAX_FILE (64u << 20)
 #define OBS_ERRLEN 256
 
-enum { OBS_OP_INPUT = 0, OBS_OP_LINEAR, OBS_OP_PRODUCT, OBS_OP_ABS, OBS_OP_RATIO, OBS_N_OPS };
+enum { OBS_OP_INPUT = 0, OBS_OP_LINEAR, OBS_OP_PRODUCT, OBS_OP_ABS, OBS_OP_RATIO, OBS_OP_FILTER, OBS_OP_DIGRESSIVE,
+       OBS_N_OPS };
 enum { OBS_CORR_WHEEL_RADIUS = 1 };
 enum { OBS_DOMAIN_NONE = 0, OBS_DOMAIN_FEATURES, OBS_DOMAIN_INPUTS };
 enum { OBS_BOUND_NONE = 0, OBS_BOUND_CONSTANT, OBS_BOUND_STRUCTURE };
@@ -119,6 +120,7 @@ typedef struct {
     long long corr_count[OBS_MAX_CORR];
     double corr_s[OBS_MAX_CORR][4];
     double last_x[OBS_MAX_IN];      /* last finite raw inputs */
+    double filt_z[OBS_MAX_FEAT];    /* state of each filter feature (scipy.signal.lfilter's z) */
     double ring[OBS_MAX_FEAT * OBS_MAX_RING];
     double sstate[OBS_MAX_SSTATE];
     double z[OBS_MAX_OUT], bound[OBS_MAX_OUT];

@@ -134,7 +134,7 @@ static int load_correction(ObsReader *r, ObsProgram *p, ObsCorrection *c)
 static int load_feature(ObsReader *r, ObsProgram *p, uint32_t j)
 {
     ObsFeature *f = &p->feat[j];
-    static const uint32_t need[OBS_N_OPS] = {1, 0, 2, 1, 2};
+    static const uint32_t need[OBS_N_OPS] = {1, 0, 2, 1, 2, 1, 1};
     uint32_t k, lag;
     if (obs_u32_max(r, &f->op, 0, OBS_N_OPS - 1, "feature op")) return -1;
     if (obs_u32_max(r, &f->nargs, 1, OBS_MAX_ARGS, "feature argument count")) return -1;
@@ -151,12 +151,17 @@ static int load_feature(ObsReader *r, ObsProgram *p, uint32_t j)
     }
     if (obs_u32_max(r, &f->nweights, 0, OBS_MAX_ARGS, "feature weight count")) return -1;
     if ((f->op == OBS_OP_LINEAR && f->nweights != f->nargs) || (f->op == OBS_OP_RATIO && f->nweights != 1) ||
-        (f->op != OBS_OP_LINEAR && f->op != OBS_OP_RATIO && f->nweights != 0))
+        (f->op == OBS_OP_FILTER && f->nweights != 3) || (f->op == OBS_OP_DIGRESSIVE && f->nweights != 2) ||
+        ((f->op == OBS_OP_INPUT || f->op == OBS_OP_PRODUCT || f->op == OBS_OP_ABS) && f->nweights != 0))
         return obs_fail(r, "feature %u: %u weights do not fit op %u", (unsigned)j, (unsigned)f->nweights,
                         (unsigned)f->op);
     if (obs_f64s(r, f->weights, f->nweights, "feature weights")) return -1;
     if (f->op == OBS_OP_RATIO && !(f->weights[0] > 0))
         return obs_fail(r, "feature %u: ratio floor %g must be > 0", (unsigned)j, f->weights[0]);
+    if (f->op == OBS_OP_FILTER && !(fabs(f->weights[0]) < 1))
+        return obs_fail(r, "feature %u: filter pole %g must lie inside (-1, 1)", (unsigned)j, f->weights[0]);
+    if (f->op == OBS_OP_DIGRESSIVE && !(f->weights[0] > 0 && f->weights[0] <= 1 && f->weights[1] > 0))
+        return obs_fail(r, "feature %u: digressive needs digressivity in (0, 1] and knee > 0", (unsigned)j);
     if (obs_u32(r, &lag, "feature lag")) return -1;
     f->lag = (int32_t)lag;
     if (f->lag < -1 || f->lag >= OBS_MAX_RING)
