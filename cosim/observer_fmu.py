@@ -61,13 +61,13 @@ def _real(parent: ET.Element, name: str, causality: str, unit: str, description:
     ET.SubElement(sv, "Real", attrs)
 
 
-def source_xml(spec: ObserverSpec, version: str = "1") -> str:
+def source_xml(spec: ObserverSpec) -> str:
     """The source model description (modelDescription/README.md rules) of the observer of ``spec``."""
     sel = spec.selection.get("selected", spec.structure.get("type"))
     desc = (f"Virtual sensor {spec.sensor} ({spec.structure.get('type')}, {sel}) sampled every "
             f"{spec.sample_time * 1e3:g} ms, identified on {training_summary(spec)}; spec sha256 {spec_digest(spec)}")
     root = ET.Element("fmiModelDescription", {"fmiVersion": "2.0", "modelName": spec.model_name,
-                                              "description": desc, "author": "vsensor", "version": version})
+                                              "description": desc, "author": "vsensor"})
     ET.SubElement(root, "DefaultExperiment", {"startTime": "0", "stopTime": "10",
                                               "stepSize": repr(float(spec.sample_time))})
     va = ET.SubElement(ET.SubElement(root, "VendorAnnotations"), "Tool", {"name": "vsensor"})
