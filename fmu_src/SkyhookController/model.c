@@ -192,28 +192,30 @@ static double lead_velocity(VsInstance *c, int k, double v, double h)
 }
 
 /* Advance the estimators over h (h = 0: initialise them) and compute the outputs. */
-static void update(VsInstance *c, double h)
+/* Stage 1: the five-accelerometer estimate of the modal velocities (planar fit of the three body
+ * accelerometers, then leaky integration), kept in the state; a[] are the body accelerations. */
+static void accelerometer_estimate(VsInstance *c, double h, const double a[3], const double x[4],
+                                   const double y[4])
 {
-    const ModelState *r = &M;
-    double a_fl = finite_or_zero(R(body_accel_fl)), a_fr = finite_or_zero(R(body_accel_fr));
-    double a_rl = finite_or_zero(R(body_accel_rl));
-    double stroke[4], v[4], vel[3], modal[3], target[4], x[4], y[4];
-    double a_front, a_rear, roll_acc, pitch_acc, heave_acc, tau = R(integrator_time_constant);
-    double td = R(stroke_derivative_time_constant), tc = R(complementary_time_constant);
-    int k, j;
-
-    /* five-accelerometer estimate: planar fit, then leaky integration */
-    corners(c, x, y);
-    roll_acc = (a_fl - a_fr) / (y[0] - y[1]);
-    a_front = 0.5 * (a_fl + a_fr) - 0.5 * (y[0] + y[1]) * roll_acc;  /* at y = 0, x = lf */
-    a_rear = a_rl - y[2] * roll_acc;                                   /* at y = 0, x = -lr */
+    const double tau = R(integrator_time_constant);
+    double a_front, a_rear, roll_acc, pitch_acc, heave_acc;
+    roll_acc = (a[0] - a[1]) / (y[0] - y[1]);
+    a_front = 0.5 * (a[0] + a[1]) - 0.5 * (y[0] + y[1]) * roll_acc;  /* at y = 0, x = lf */
+    a_rear = a[2] - y[2] * roll_acc;                                   /* at y = 0, x = -lr */
     pitch_acc = (a_rear - a_front) / (x[0] - x[2]);
     heave_acc = a_front + x[0] * pitch_acc;
     M.heave_vel = vs_lag(M.heave_vel, heave_acc * tau, tau, h);
     M.roll_rate = vs_lag(M.roll_rate, roll_acc * tau, tau, h);
     M.pitch_rate = vs_lag(M.pitch_rate, pitch_acc * tau, tau, h);
+}
 
-    /* stroke velocities */
+/* Stage 2: the stroke velocities v[] (backward difference, low-passed; at the front, in mode 1,
+ * blended with the wheel-minus-body accelerations by a complementary filter). */
+static void stroke_velocities(VsInstance *c, double h, const double a[3], double v[4])
+{
+    const double td = R(stroke_derivative_time_constant), tc = R(complementary_time_constant);
+    double stroke[4];
+    int k;
     stroke[0] = finite_or_zero(R(stroke_fl));
     stroke[1] = finite_or_zero(R(stroke_fr));
     stroke[2] = finite_or_zero(R(stroke_rl));
@@ -229,14 +231,18 @@ static void update(VsInstance *c, double h)
     }
     if (I(mode) == SKYHOOK_MODE_ACCELEROMETERS) {
         double rel[2];
-        rel[0] = finite_or_zero(R(wheel_accel_fl)) - a_fl;
-        rel[1] = finite_or_zero(R(wheel_accel_fr)) - a_fr;
+        rel[0] = finite_or_zero(R(wheel_accel_fl)) - a[0];
+        rel[1] = finite_or_zero(R(wheel_accel_fr)) - a[1];
         for (k = 0; k < 2; k++) {
             M.stroke_vel_front[k] = vs_lag(M.stroke_vel_front[k], v[k] + tc * rel[k], tc, h);
             v[k] = M.stroke_vel_front[k];
         }
     }
+}
 
+/* Stage 3: the modal velocities the controller uses: external (mode 2) or the estimate. */
+static void modal_velocities(VsInstance *c, double vel[3])
+{
     if (I(mode) == SKYHOOK_MODE_EXTERNAL) {
         vel[0] = finite_or_zero(R(heave_velocity_in));
         vel[1] = finite_or_zero(R(roll_rate_in));
@@ -249,8 +255,16 @@ static void update(VsInstance *c, double h)
     R(heave_velocity_used) = vel[0];
     R(roll_rate_used) = vel[1];
     R(pitch_rate_used) = vel[2];
+}
 
-    /* corner forces and currents */
+/* Stage 4: corner forces (modal demand allocated, groundhook, clipped to the damper's band at the
+ * lead stroke velocity) and the currents that give them, rate-limited; target[] the forces. */
+static void corner_currents(VsInstance *c, double h, const double vel[3], const double v[4],
+                            const double x[4], const double y[4], double target[4])
+{
+    const ModelState *r = &M;
+    double modal[3];
+    int k, j;
     modal_demand(c, h, vel, modal);
     for (k = 0; k < 4; k++) {
         double f = 0.0, i_cmd, vp = lead_velocity(c, k, v[k], h);
@@ -269,6 +283,11 @@ static void update(VsInstance *c, double h)
                              M.current[k] + R(current_rate_max) * h);
         M.current[k] = i_cmd;
     }
+}
+
+/* Stage 5: the outputs of this step. */
+static void write_outputs(VsInstance *c, const double v[4], const double target[4])
+{
     R(damper_current_fl) = M.current[0];
     R(damper_current_fr) = M.current[1];
     R(damper_current_rl) = M.current[2];
@@ -281,6 +300,20 @@ static void update(VsInstance *c, double h)
     R(force_target_fr) = target[1];
     R(force_target_rl) = target[2];
     R(force_target_rr) = target[3];
+}
+
+static void update(VsInstance *c, double h)
+{
+    double a[3], v[4], vel[3], target[4], x[4], y[4];
+    a[0] = finite_or_zero(R(body_accel_fl));
+    a[1] = finite_or_zero(R(body_accel_fr));
+    a[2] = finite_or_zero(R(body_accel_rl));
+    corners(c, x, y);
+    accelerometer_estimate(c, h, a, x, y);
+    stroke_velocities(c, h, a, v);
+    modal_velocities(c, vel);
+    corner_currents(c, h, vel, v, x, y, target);
+    write_outputs(c, v, target);
 }
 
 fmi2Status model_initialize(VsInstance *c)
