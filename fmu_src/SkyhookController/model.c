@@ -102,31 +102,7 @@ static void setup_allocation(VsInstance *c)
 
 static fmi2Status check_parameters(VsInstance *c)
 {
-    static const struct { const char *name; int vr; } positive[] = {
-        {"lf", VR_lf}, {"lr", VR_lr}, {"track_front", VR_track_front},
-        {"track_rear", VR_track_rear}, {"integrator_time_constant", VR_integrator_time_constant},
-        {"stroke_derivative_time_constant", VR_stroke_derivative_time_constant},
-        {"complementary_time_constant", VR_complementary_time_constant},
-    };
-    static const struct { const char *name; int vr; } non_negative[] = {
-        {"c_heave", VR_c_heave}, {"c_roll", VR_c_roll}, {"c_pitch", VR_c_pitch},
-        {"current_rate_max", VR_current_rate_max}, {"add_heave", VR_add_heave},
-        {"add_roll", VR_add_roll}, {"add_pitch", VR_add_pitch},
-        {"sh_add_crossover", VR_sh_add_crossover}, {"groundhook", VR_groundhook},
-        {"acceleration_filter_time_constant", VR_acceleration_filter_time_constant},
-        {"stroke_velocity_lead", VR_stroke_velocity_lead},
-        {"velocity_filter_time_constant", VR_velocity_filter_time_constant},
-        {"stroke_velocity_envelope_time_constant", VR_stroke_velocity_envelope_time_constant},
-    };
-    size_t k;
-    for (k = 0; k < sizeof positive / sizeof positive[0]; k++)
-        if (!(c->st.r[positive[k].vr] > 0.0))
-            return vs_error(c, "parameter %s = %g must be > 0", positive[k].name,
-                            c->st.r[positive[k].vr]);
-    for (k = 0; k < sizeof non_negative / sizeof non_negative[0]; k++)
-        if (!(c->st.r[non_negative[k].vr] >= 0.0))
-            return vs_error(c, "parameter %s = %g must be >= 0", non_negative[k].name,
-                            c->st.r[non_negative[k].vr]);
+    /* single-parameter ranges are min/max in SkyhookController.xml, checked by the layer */
     M.current_lo = fmax(R(current_limit_min), R(damper_current_min));
     M.current_hi = fmin(R(current_limit_max), R(damper_current_max));
     if (!(M.current_lo <= M.current_hi))
