@@ -40,11 +40,11 @@ from .master import simulate
 from .metrics import ride
 from .metrics.views import plant_log
 from .scenarios import manoeuvres
+from .units import KMH
 from .scenarios.spec import Scenario
 from .system import Value
 from .vehicle import SkyhookMode, VehicleSetup, vehicle_system
 
-KMH = 1.0 / 3.6
 #: the body-motion quantities (plant truth) and their units
 MOTION: Mapping[str, str] = {"heave_velocity": "m/s", "roll_rate": "rad/s", "pitch_rate": "rad/s"}
 UNITS: Mapping[str, str] = {"case": "", "setting": "", "current": "A", "a_w": "m/s2", **MOTION, "tyre_load": "N"}

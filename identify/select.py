@@ -16,6 +16,8 @@ import numpy as np
 import pandas as pd
 from tqdm import tqdm
 
+from vsensor.cosim.units import RAD_TO_DEG
+
 from . import corrections as corr
 from .dataset import Dataset, Experiment
 from .linear import LinearDVS
@@ -166,7 +168,7 @@ def candidate_table(spec: ObserverSpec) -> pd.DataFrame:
         return df
     units = {}
     for k, p in enumerate(spec.outputs):
-        f, unit = (180 / np.pi, "deg/s") if p.unit == "rad/s" else (1.0, p.unit)
+        f, unit = (RAD_TO_DEG, "deg/s") if p.unit == "rad/s" else (1.0, p.unit)
         short = p.name.replace("_virtual", "")
         for stat in ("rms", "max"):
             col = f"{stat}_{short}"

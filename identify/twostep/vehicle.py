@@ -16,10 +16,10 @@ from functools import lru_cache
 import numpy as np
 
 from vsensor.cosim.model_description import load_source
+from vsensor.cosim.units import G as GRAVITY
 
 from ..dataset import Experiment
 
-GRAVITY = 9.80665
 CORNERS = ("fl", "fr", "rl", "rr")
 
 
