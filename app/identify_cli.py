@@ -5,18 +5,6 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from vsensor.cosim.build import build_or_reuse
-
-
-def _fmu_dir(args: argparse.Namespace, default: Path) -> Path:
-    """--fmus, or the FMUs built (or reused while their sources are unchanged) into ``default``."""
-    if getattr(args, "fmus", None):
-        d = Path(args.fmus)
-        if not (d / "VehiclePlant.fmu").is_file():
-            raise ValueError(f"--fmus {d}: no VehiclePlant.fmu there (build them with `vsensor build --out {d}`)")
-        return d
-    build_or_reuse(default)
-    return default
 
 
 def _cmd_collect(args: argparse.Namespace) -> int:
@@ -25,7 +13,8 @@ def _cmd_collect(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {out} is a file, not a folder")
-    result = collect(out, _fmu_dir(args, out / "fmus"), default_design(quick=args.quick), progress=True)
+    from vsensor.cli import _fmus
+    result = collect(out, _fmus(args, out), default_design(quick=args.quick), progress=True)
     summary = result.dataset.summary()
     counts = summary.groupby("split")["duration"].agg(["count", "sum"])
     print(f"dataset {out}: {len(result.dataset)} experiments ({len(result.ran)} run, {len(result.reused)} reused)")

@@ -8,7 +8,7 @@ import numpy as np
 import pandas as pd
 from scipy import signal
 
-from vsensor.cosim.scenarios.roads import RandomRoadSpec, RoadProfile, bump_1cos, fade_in_road, random_road
+from vsensor.cosim.scenarios.roads import RandomRoadSpec, RoadProfile, bump_road, fade_in_road, random_road
 from vsensor.cosim.scenarios.spec import Scenario, controls_table, flat_road
 from vsensor.cosim.units import KMH
 
@@ -105,10 +105,10 @@ def one_sided_bump(speed: float, height: float, side: str = "left", length: floa
     """A 1-cos bump (``height`` > 0) or pothole (< 0) [m] under one track only."""
     stop = (distance + length) / speed + after
     total = speed * stop + 80.0
-    x = np.concatenate(([0.0], distance + np.linspace(0.0, length, 64), [total]))
-    h = bump_1cos(x, distance, length, height)
-    zero = np.zeros_like(h)
-    profile = RoadProfile(x, h if side == "left" else zero, h if side == "right" else zero)
+    both = bump_road(distance, length, height, total)
+    zero = np.zeros_like(both.left)
+    profile = RoadProfile(both.distance, both.left if side == "left" else zero,
+                          both.right if side == "right" else zero)
     t = np.array([0.0, stop])
     kind = "bump" if height > 0 else "pothole"
     return _scenario(f"{kind}_{side}_{speed / KMH:.0f}kmh_{abs(height) * 1000:.0f}mm",
