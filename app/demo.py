@@ -1,12 +1,11 @@
-"""The main job on the built-in defaults: build every FMU (reusing those whose
-sources are unchanged since an earlier demo), then verify the
-vehicle loop with its physical sensors: the FMVSS 126 sine with dwell at
-6.5 A with the ESP off and on, and a class C road at 80 km/h with passive
-dampers and with the skyhook on its five accelerometers; then the seed's
-subject: collect the identification campaign, identify the yaw-rate sensor
-(with and without ay) and the modal-velocity sensor directly from the data,
-and score them on held-out experiments.  Everything goes to OUT (see
-summary.md there)."""
+"""The main job on the built-in defaults, in stages (each announced, timed and reused when up to
+date): build every FMU; the vehicle loop on its physical sensors (the FMVSS 126 sine with dwell at
+6.5 A with the ESP off and on; a class C road with passive dampers and the skyhook on its five
+accelerometers, and the skyhook against the passive sweep); then the seed's subject: collect the
+identification campaign, identify the yaw-rate sensor (with and without ay) and the modal-velocity
+sensor directly from the data, score them on held-out experiments beside the two-step filters, and
+package them as FMUs.  Everything goes to OUT: ``report.html`` (self-contained), ``tables/*.csv``,
+``summary.md`` and ``summary.json``, the FMUs in ``fmus/``, the specs in ``specs/``."""
 
 from __future__ import annotations
 
@@ -14,11 +13,18 @@ import json
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 
 from vsensor.cosim.build import build_or_reuse
 from vsensor.cosim.run_scenario import RunResult, characteristic_amplitude, run_scenario
 from vsensor.cosim.scenarios.catalog import DEG, RunOptions
 from vsensor.cosim.vehicle import SkyhookMode, VehicleSetup
+
+from .demo_sections import comfort_section, identification_section, package_observers
+from .report import Report
+from .stages import Stages
+
+STAGES = ("build", "esp-sensors", "ride", "collect", "identify", "evaluate", "package", "report")
 
 
 def _mean_aw(r: RunResult) -> float:
@@ -27,42 +33,88 @@ def _mean_aw(r: RunResult) -> float:
 
 def run_demo(out: Path, quick: bool = False) -> Path:
     out.mkdir(parents=True, exist_ok=True)
-    for b, reused in build_or_reuse(out / "fmus"):
-        print(f"{'reused' if reused else 'built'} {b.name:<20} {b.guid}  {b.path}")
+    stages = Stages(STAGES)
+    report = Report(out, "vsensor demo" + (" (quick)" if quick else ""))
+    lines: list[str] = ["# vsensor demo", ""]
+    summary: dict[str, object] = {}
+    try:
+        _run(out, quick, stages, report, lines, summary)
+    finally:
+        (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
+        (out / "summary.md").write_text("\n".join(lines) + "\n")
+        path = report.write(stages.table())
+        print(f"report: {path}")
+    return out / "summary.md"
+
+
+def _run(out: Path, quick: bool, stages: Stages, report: Report, lines: list[str],
+         summary: dict[str, object]) -> None:
     fmus = out / "fmus"
-    A = characteristic_amplitude(VehicleSetup(), RunOptions(), fmus, out / "sis")
-    print(f"characteristic amplitude A = {A / DEG:.1f} deg")
-    lines = ["# vsensor demo", "", f"Characteristic amplitude A = {A / DEG:.1f} deg (slowly increasing steer, both ways).",
-             "", "## FMVSS 126 sine with dwell, 6.5 A, 80 km/h", "",
-             "| ESP | ratio at 1.000 s | ratio at 1.750 s | lateral displacement [m] | spin | passed |",
-             "|---|---|---|---|---|---|"]
-    summary: dict[str, object] = {"A_deg": A / DEG}
-    options = RunOptions(A_deg=A / DEG)
-    for esp in (False, True):
-        r = run_scenario("sine-with-dwell", options, VehicleSetup(esp_enabled=esp), fmus,
-                         out / f"sine_with_dwell_esp_{'on' if esp else 'off'}")
-        m = r.metrics["result"]
-        passed = m["passed"]
-        summary[f"sine_with_dwell_esp_{'on' if esp else 'off'}"] = m
-        lines.append(f"| {'on' if esp else 'off'} | {m['ratio_1000']:.3f} | {m['ratio_1750']:.3f} | "
-                     f"{m['lateral_displacement']:.2f} | {m['spin']} | {passed} |")
-        print(f"sine with dwell 6.5 A, ESP {'on' if esp else 'off'}: ratio 1.75 s = {m['ratio_1750']:.3f}, "
-              f"spin = {m['spin']}, passed = {passed}")
-    lines += ["", "## Ride, ISO 8608 class C, 80 km/h", "", "| dampers | Wk-RMS body acceleration [m/s2] | "
-              "RMS dynamic tyre load [N] |", "|---|---|---|"]
-    for mode in (SkyhookMode.PASSIVE, SkyhookMode.ACCELEROMETERS):
-        r = run_scenario("ride", RunOptions(road_class="C", speed_kmh=80.0), VehicleSetup(skyhook_mode=mode),
-                         fmus, out / f"ride_C_80_{mode.name.lower()}")
-        aw, load = _mean_aw(r), r.metrics["result"]["tyre_load"]["mean_dynamic"]
-        summary[f"ride_{mode.name.lower()}"] = {"a_w_mean": aw, "tyre_load_mean_dynamic": load}
-        lines.append(f"| {mode.name.lower()} | {aw:.3f} | {load:.0f} |")
-        print(f"ride class C 80 km/h, {mode.name.lower()}: a_w = {aw:.3f} m/s2, dynamic tyre load = {load:.0f} N")
-    from vsensor.identify.pipeline import run_chain, summary_json, summary_lines
-    chain = run_chain(out, fmus, quick=quick)
-    lines += ["", *summary_lines(chain)]
-    summary["identification"] = summary_json(chain)
-    (out / "summary.json").write_text(json.dumps(summary, indent=1, default=float))
-    report = out / "summary.md"
-    report.write_text("\n".join(lines) + "\n")
-    print(f"summary: {report}")
-    return report
+    with stages("build", str(fmus)):
+        rows = []
+        for b, reused in build_or_reuse(fmus):
+            print(f"{'reused' if reused else 'built'} {b.name:<20} {b.guid}  {b.path}")
+            rows.append({"fmu": b.name, "guid": b.guid, "status": "reused" if reused else "built"})
+        report.heading("FMUs")
+        report.table("fmus", pd.DataFrame(rows), f"FMI 2.0 co-simulation FMUs in {fmus}")
+
+    with stages("esp-sensors", "FMVSS 126 sine with dwell, ESP off and on"):
+        A = characteristic_amplitude(VehicleSetup(), RunOptions(), fmus, out / "sis")
+        print(f"characteristic amplitude A = {A / DEG:.1f} deg")
+        summary["A_deg"] = A / DEG
+        lines += [f"Characteristic amplitude A = {A / DEG:.1f} deg (slowly increasing steer, both ways).",
+                  "", "## FMVSS 126 sine with dwell, 6.5 A, 80 km/h", "",
+                  "| ESP | ratio at 1.000 s | ratio at 1.750 s | lateral displacement [m] | spin | passed |",
+                  "|---|---|---|---|---|---|"]
+        options, rows = RunOptions(A_deg=A / DEG), []
+        for esp in (False, True):
+            tag = "on" if esp else "off"
+            r = run_scenario("sine-with-dwell", options, VehicleSetup(esp_enabled=esp), fmus,
+                             out / f"sine_with_dwell_esp_{tag}")
+            m = r.metrics["result"]
+            summary[f"sine_with_dwell_esp_{tag}"] = m
+            lines.append(f"| {tag} | {m['ratio_1000']:.3f} | {m['ratio_1750']:.3f} | "
+                         f"{m['lateral_displacement']:.2f} | {m['spin']} | {m['passed']} |")
+            rows.append({"ESP": tag, "ratio_1000": m["ratio_1000"], "ratio_1750": m["ratio_1750"],
+                         "lateral_displacement_m": m["lateral_displacement"], "spin": m["spin"],
+                         "passed": m["passed"]})
+            print(f"sine with dwell 6.5 A, ESP {tag}: ratio 1.75 s = {m['ratio_1750']:.3f}, "
+                  f"spin = {m['spin']}, passed = {m['passed']}")
+        report.heading("ESP on its physical sensors: FMVSS 126 sine with dwell")
+        report.paragraph(f"Characteristic amplitude A = {A / DEG:.1f} deg (slowly increasing steer, both ways); "
+                         "runs at 6.5 A, 80 km/h, mu = 1.")
+        report.table("sine_with_dwell", pd.DataFrame(rows), "Sine with dwell at 6.5 A: ratios (limits 0.35 and "
+                     "0.20), lateral displacement at 1.07 s (limit 1.83 m)")
+        for tag in ("off", "on"):
+            png = out / f"sine_with_dwell_esp_{tag}" / "sine-with-dwell.png"
+            if png.is_file():
+                report.figure(png, f"Sine with dwell at 6.5 A, ESP {tag}")
+
+    with stages("ride", "class C at 80 km/h; the skyhook against the passive sweep"):
+        lines += ["", "## Ride, ISO 8608 class C, 80 km/h", "", "| dampers | Wk-RMS body acceleration [m/s2] | "
+                  "RMS dynamic tyre load [N] |", "|---|---|---|"]
+        for mode in (SkyhookMode.PASSIVE, SkyhookMode.ACCELEROMETERS):
+            r = run_scenario("ride", RunOptions(road_class="C", speed_kmh=80.0), VehicleSetup(skyhook_mode=mode),
+                             fmus, out / f"ride_C_80_{mode.name.lower()}")
+            aw, load = _mean_aw(r), r.metrics["result"]["tyre_load"]["mean_dynamic"]
+            summary[f"ride_{mode.name.lower()}"] = {"a_w_mean": aw, "tyre_load_mean_dynamic": load}
+            lines.append(f"| {mode.name.lower()} | {aw:.3f} | {load:.0f} |")
+            print(f"ride class C 80 km/h, {mode.name.lower()}: a_w = {aw:.3f} m/s2, dynamic tyre load = {load:.0f} N")
+        comfort_section(report, fmus, out / "ride_study", quick)
+
+    from vsensor.identify.pipeline import ChainResult, collect_stage, evaluate_stage, identify_stage, summary_json, \
+        summary_lines
+    with stages("collect", "the identification campaign" + (" (quick)" if quick else "")):
+        dataset = collect_stage(out, fmus, quick)
+    with stages("identify", "yaw rate with and without ay, modal velocities"):
+        specs = identify_stage(out, dataset)
+    with stages("evaluate", "held-out test experiments, DVS against the two-step filters"):
+        comps = evaluate_stage(out, dataset, specs, two_step=True)
+        chain = ChainResult(dataset, specs, comps)
+        lines += ["", *summary_lines(chain)]
+        summary["identification"] = summary_json(chain)
+        identification_section(report, chain, out)
+    with stages("package", "the identified specs as observer FMUs"):
+        package_observers(report, specs, fmus)
+    with stages("report"):
+        pass

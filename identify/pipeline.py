@@ -39,32 +39,55 @@ def _data_digest(data_dir: Path) -> str:
     return h.hexdigest()[:16]
 
 
-def run_chain(out: Path, fmu_dir: Path, quick: bool = False, two_step: bool = False,
-              log=print) -> ChainResult:  # noqa: ANN001
-    """Collect into OUT/data, identify into OUT/specs, evaluate into OUT/identify/<sensor>."""
-    data_dir, spec_dir = out / "data", out / "specs"
+def collect_stage(out: Path, fmu_dir: Path, quick: bool = False, log=print) -> Dataset:  # noqa: ANN001
+    """Collect the default (or quick) campaign into OUT/data, reusing the experiments up to date."""
+    data_dir = out / "data"
     log(f"collect: {'quick' if quick else 'default'} campaign into {data_dir}")
     result = collect(data_dir, fmu_dir, default_design(quick=quick), progress=True)
     if result.failed:
         log(f"collect: {len(result.failed)} experiment(s) failed: " + "; ".join(n for n, _ in result.failed))
     if not (data_dir / INDEX).exists():
         raise RuntimeError(f"collect wrote no dataset index in {data_dir}")
-    digest = _data_digest(data_dir)
+    return result.dataset
+
+
+def identify_stage(out: Path, dataset: Dataset, log=print) -> dict[str, Path]:  # noqa: ANN001
+    """Identify every sensor of :data:`SENSORS` into OUT/specs (a spec is reused while the dataset it
+    was identified from is unchanged)."""
+    digest = _data_digest(out / "data")
+    spec_dir = out / "specs"
     spec_dir.mkdir(parents=True, exist_ok=True)
-    specs, comps = {}, {}
+    specs = {}
     for kind in SENSORS:
         path, stamp = spec_dir / f"{kind.name}.json", spec_dir / f"{kind.name}.data-digest"
         if path.exists() and stamp.exists() and stamp.read_text() == digest:
             log(f"identify {kind.name}: reused {path}")
         else:
-            spec = identify(kind, result.dataset, progress=True)
+            spec = identify(kind, dataset, progress=True)
             path.write_text(spec.to_json())
             stamp.write_text(digest)
             log(f"identify {kind.name}: selected {spec.selection.get('selected')} -> {path}")
         specs[kind.name] = path
-        table, _ = evaluate_specs([path], result.dataset, out / "identify" / kind.name, two_step=two_step)
-        comps[kind.name] = comparison(table, "truth")
-    return ChainResult(result.dataset, specs, comps)
+    return specs
+
+
+def evaluate_stage(out: Path, dataset: Dataset, specs: dict[str, Path], two_step: bool = False
+                   ) -> dict[str, pd.DataFrame]:
+    """Score each spec (and on request the two-step baselines) on the test split into
+    OUT/identify/<sensor>; returns the comparison against the truth per sensor."""
+    comps = {}
+    for name, path in specs.items():
+        table, _ = evaluate_specs([path], dataset, out / "identify" / name, two_step=two_step)
+        comps[name] = comparison(table, "truth")
+    return comps
+
+
+def run_chain(out: Path, fmu_dir: Path, quick: bool = False, two_step: bool = False,
+              log=print) -> ChainResult:  # noqa: ANN001
+    """Collect into OUT/data, identify into OUT/specs, evaluate into OUT/identify/<sensor>."""
+    dataset = collect_stage(out, fmu_dir, quick, log)
+    specs = identify_stage(out, dataset, log)
+    return ChainResult(dataset, specs, evaluate_stage(out, dataset, specs, two_step))
 
 
 def summary_lines(chain: ChainResult) -> list[str]:

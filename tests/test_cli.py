@@ -3,6 +3,7 @@ bad options or files get a clear error that names them."""
 
 from __future__ import annotations
 
+import html
 import json
 import math
 import subprocess
@@ -231,7 +232,17 @@ def test_vsensor_demo(tmp_path):
     proc = subprocess.run([str(exe), "demo", "--out", str(out), "--quick"], capture_output=True, text=True,
                           cwd=tmp_path, timeout=1800)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert sorted(p.name for p in (out / "fmus").glob("*.fmu")) == sorted(f"{n}.fmu" for n in FMU_NAMES)
+    observers = ["YawRateObserver", "ModalVelocityObserver"]
+    assert sorted(p.name for p in (out / "fmus").glob("*.fmu")) == sorted(f"{n}.fmu" for n in [*FMU_NAMES, *observers])
+    assert (out / "fmus" / "no_ay" / "YawRateObserver.fmu").is_file()
+    page = (out / "report.html").read_text()
+    claims = pd.read_csv(out / "tables" / "claims.csv")
+    assert len(claims) >= 10 and set(claims["met"].dropna().astype(str)) <= {"True", "False"}
+    for claim in claims["claim"]:
+        assert html.escape(claim) in page
+    stages = pd.read_csv(out / "tables" / "stages.csv")
+    assert list(stages["status"]) == ["done"] * len(stages) and len(stages) >= 8
+    assert "<script" not in page and page.count("data:image/png;base64,") >= 5
     summary = json.loads((out / "summary.json").read_text())
     print(f"demo: A = {summary['A_deg']:.2f} deg, ride a_w passive {summary['ride_passive']['a_w_mean']:.3f}, "
           f"skyhook {summary['ride_accelerometers']['a_w_mean']:.3f} m/s2")
