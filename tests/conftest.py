@@ -7,6 +7,7 @@ import shutil
 from collections.abc import Callable
 from pathlib import Path
 
+import vsensor  # noqa: F401  (first: one BLAS thread per test worker, see vsensor/__init__.py)
 import pytest
 from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
 from fmpy import extract, read_model_description

@@ -96,6 +96,34 @@ def test_kalman_filter_converges_on_synthetic_single_track() -> None:
     assert abs(np.mean(sig.r_rear[late] - x[late, 1])) > 10 * abs(np.mean(err))
 
 
+def test_scanned_filter_equals_the_step_by_step_recursion() -> None:
+    """The stationary part of kalman.run is a prefix scan: it must equal x_k+1 = F_k x_k + g_k
+    stepped one sample at a time, on a scheduled, invalid-masked run."""
+    from vsensor.identify.twostep import kalman
+    n = 3001
+    model, sig, x, noise = _synthetic(n, 5, 0.002, -0.001, 0.1)
+    gains = design_gains(model, noise, True, H)
+    y = np.column_stack([sig.ay, sig.r_front, sig.r_rear])[:, : gains.C.shape[1]]
+    rng = np.random.default_rng(1)
+    valid = rng.random(y.shape) > 0.05
+    x0 = np.zeros(gains.Ad.shape[1])
+    got = kalman.run(gains, sig.v, sig.delta[:, None], y, x0, valid=valid)
+    Ad, Bd, C, D, M, _ = gains.at(sig.v)
+    M = M * valid[:, None, :]
+    xs, want = x0.copy(), np.empty_like(got)
+    for k in range(n):
+        xs = xs + M[k] @ (y[k] - D[k] @ sig.delta[k:k + 1] - C[k] @ xs)
+        want[k] = xs
+        xs = Ad[k] @ xs + Bd[k] @ sig.delta[k:k + 1]
+    assert np.max(np.abs(got - want)) <= 1e-9 * np.max(np.abs(want))
+    F = rng.normal(size=(7, 2, 2)) * 0.5
+    g = rng.normal(size=(7, 2))
+    seq = [np.ones(2)]
+    for k in range(6):
+        seq.append(F[k] @ seq[-1] + g[k])
+    assert np.allclose(kalman.affine_scan(F, g, np.ones(2)), np.array(seq), rtol=1e-12, atol=1e-12)
+
+
 def _experiment_from(sig: YawSignals, model, x: np.ndarray, split: str, name: str) -> Experiment:
     """The synthetic run as a dataset experiment (wheel speeds of radius 0.3 m, tracks 1.5/1.48 m)."""
     p = plant_defaults()

@@ -95,16 +95,41 @@ def run(gains: ScheduledGains, v: np.ndarray, u: np.ndarray, y: np.ndarray, x0: 
     R = gains.R
     nx = x.size
     eye = np.eye(nx)
-    for k in range(n):
+    start = min(warm_up, n) if P is not None else 0
+    for k in range(start):                      # the time-varying start, sample by sample
         Ck = C[k]
-        if P is not None and k < warm_up:
-            S = Ck @ P @ Ck.T + (R if valid is None else R + np.diag(np.where(valid[k], 0.0, 1e12)))
-            Mk = np.linalg.solve(S, Ck @ P).T
-            P = (eye - Mk @ Ck) @ P
-            P = Ad[k] @ P @ Ad[k].T + Qd[k]
-        else:
-            Mk = M[k]
+        S = Ck @ P @ Ck.T + (R if valid is None else R + np.diag(np.where(valid[k], 0.0, 1e12)))
+        Mk = np.linalg.solve(S, Ck @ P).T
+        P = (eye - Mk @ Ck) @ P
+        P = Ad[k] @ P @ Ad[k].T + Qd[k]
         x = x + Mk @ (yd[k] - Ck @ x)
         out[k] = x
         x = Ad[k] @ x + Bu[k]
+    if start < n:                               # the stationary gains: a linear recursion, scanned
+        s = slice(start, n)
+        IMC = eye - np.einsum("nij,njk->nik", M[s], C[s])
+        Myd = np.einsum("nij,nj->ni", M[s], yd[s])
+        prior = affine_scan(np.einsum("nij,njk->nik", Ad[s], IMC),
+                            np.einsum("nij,nj->ni", Ad[s], Myd) + Bu[s], x)
+        out[s] = np.einsum("nij,nj->ni", IMC, prior) + Myd
+    return out
+
+
+def affine_scan(F: np.ndarray, g: np.ndarray, x0: np.ndarray) -> np.ndarray:
+    """The states of x_k+1 = F_k x_k + g_k from x_0 = ``x0``: returns x_0 … x_n-1 (n, nx).
+
+    An inclusive prefix scan of the affine maps (Hillis-Steele, log2 n vectorised passes of
+    batched products) instead of n Python steps; for a stable filter the composed maps contract,
+    so the result equals the step-by-step recursion to rounding."""
+    n = F.shape[0]
+    Fs, gs = F.copy(), g.copy()
+    shift = 1
+    while shift < n - 1:
+        later_F, later_g = Fs[shift:].copy(), gs[shift:].copy()
+        Fs[shift:] = later_F @ Fs[:-shift]
+        gs[shift:] = np.einsum("nij,nj->ni", later_F, gs[:-shift]) + later_g
+        shift *= 2
+    out = np.empty_like(g)
+    out[0] = x0
+    out[1:] = np.einsum("nij,j->ni", Fs[:-1], x0) + gs[:-1]
     return out
