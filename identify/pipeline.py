@@ -71,14 +71,34 @@ def identify_stage(out: Path, dataset: Dataset, log=print) -> dict[str, Path]:  
     return specs
 
 
-def evaluate_stage(out: Path, dataset: Dataset, specs: dict[str, Path], two_step: bool = False
-                   ) -> dict[str, pd.DataFrame]:
+def _code_digest() -> str:
+    """A hash of the identify package's sources (what scores and baselines are computed with)."""
+    h = hashlib.sha256()
+    for p in sorted(Path(__file__).parent.rglob("*.py")):
+        h.update(p.relative_to(Path(__file__).parent).as_posix().encode())
+        h.update(p.read_bytes())
+    return h.hexdigest()[:16]
+
+
+def evaluate_stage(out: Path, dataset: Dataset, specs: dict[str, Path], two_step: bool = False,
+                   log=print) -> dict[str, pd.DataFrame]:  # noqa: ANN001
     """Score each spec (and on request the two-step baselines) on the test split into
-    OUT/identify/<sensor>; returns the comparison against the truth per sensor."""
+    OUT/identify/<sensor>; returns the comparison against the truth per sensor. A sensor's scores
+    are reused while its spec, the dataset, the request and the identify code are unchanged."""
     comps = {}
+    data = _data_digest(out / "data")
     for name, path in specs.items():
-        table, _ = evaluate_specs([path], dataset, out / "identify" / name, two_step=two_step)
+        folder = out / "identify" / name
+        stamp = hashlib.sha256(path.read_bytes()).hexdigest()[:16] + f"-{data}-{two_step}-{_code_digest()}"
+        record, table_csv = folder / "scores.digest", folder / "comparison_truth.csv"
+        if record.is_file() and table_csv.is_file() and record.read_text() == stamp:
+            log(f"evaluate {name}: reused {table_csv}")
+            comps[name] = pd.read_csv(table_csv)
+            continue
+        record.unlink(missing_ok=True)
+        table, _ = evaluate_specs([path], dataset, folder, two_step=two_step)
         comps[name] = comparison(table, "truth")
+        record.write_text(stamp)
     return comps
 
 
