@@ -7,11 +7,15 @@ Wiring (all names from INTERFACES.md)::
     driver  -> plant     steering, drive torque, road heights, frictions,
                          road bank angle                                      (delayed)
     plant   -> driver    vx, x, y, yaw
-    driver  -> esp       brake_demand
+    driver  -> esp       brake_demand, drive_torque (-> drive_torque_request)
     plant   -> esp       steering_wheel_angle_sensor, wheel speeds, yaw_rate_sensor, ay_sensor
-    esp     -> plant     brake torques                                        (delayed)
+    esp     -> plant     brake torques, drive torque (traction control)       (delayed)
     plant   -> skyhook   body and wheel accelerometers, strokes
     skyhook -> plant     damper currents                                      (delayed)
+
+A FaultInjector on an input that has a signal qualifier (``esp.yaw_rate_sensor`` with
+``esp.yaw_rate_sensor_valid``) also sends its ``signal_valid`` to that qualifier: a NaN or
+invalid-signal fault then reaches the consumer as a substitute value flagged invalid, as on a bus.
 
 Every loop is cut at the plant's inputs: the plant steps first on the
 controllers' outputs of the previous communication point (one step, 5 ms by
@@ -88,12 +92,6 @@ class VehicleSetup:
             raise ValueError(f"virtual_sensors = {self.virtual_sensors!r} is not 'none' or 'truth'")
         if not self.step_size > 0:
             raise ValueError(f"step_size = {self.step_size} must be > 0")
-        for f in self.faults:
-            if f.fault_type == FaultType.NAN:
-                raise ValueError(
-                    f"fault on {f.target}: a NaN fault cannot reach a vsensor FMU, whose FMI layer refuses "
-                    "non-finite inputs with fmi2Error (the run would stop at the fault); model a lost "
-                    "signal with stuck-last, stuck-value or dropout instead")
 
 
 #: The ideal virtual sensors: the plant's truth where a virtual sensor would deliver it.
@@ -127,6 +125,10 @@ def _virtual_connections(setup: VehicleSetup) -> list[tuple[str, str]]:
     return extra
 
 
+#: Inputs that come with a signal qualifier (a Boolean input, true while the value is valid).
+QUALIFIERS = {f"{ESP}.yaw_rate_sensor": f"{ESP}.yaw_rate_sensor_valid"}
+
+
 def plant_to_controllers() -> list[tuple[str, str]]:
     """The plant's sensor outputs wired to the driver, the ESP and the skyhook."""
     pairs = [(f"{PLANT}.{v}", f"{DRIVER}.{v}") for v in ("vx", "x", "y", "yaw")]
@@ -134,7 +136,8 @@ def plant_to_controllers() -> list[tuple[str, str]]:
     pairs += [(f"{PLANT}.wheel_speed_{c}", f"{ESP}.wheel_speed_{c}") for c in CORNERS]
     pairs += [(f"{PLANT}.yaw_rate_sensor", f"{ESP}.yaw_rate_sensor"),
               (f"{PLANT}.ay_sensor", f"{ESP}.ay_sensor"),
-              (f"{DRIVER}.brake_demand", f"{ESP}.brake_demand")]
+              (f"{DRIVER}.brake_demand", f"{ESP}.brake_demand"),
+              (f"{DRIVER}.drive_torque", f"{ESP}.drive_torque_request")]
     pairs += [(f"{PLANT}.{v}", f"{SKYHOOK}.{v}") for v in
               ("body_accel_fl", "body_accel_fr", "body_accel_rl", "wheel_accel_fl", "wheel_accel_fr")]
     pairs += [(f"{PLANT}.stroke_{c}", f"{SKYHOOK}.stroke_{c}") for c in CORNERS]
@@ -143,7 +146,8 @@ def plant_to_controllers() -> list[tuple[str, str]]:
 
 def controllers_to_plant() -> list[tuple[str, str]]:
     """The actuations: these are the delayed (cut) connections."""
-    pairs = [(f"{DRIVER}.{v}", f"{PLANT}.{v}") for v in ("steering_wheel_angle", "drive_torque")]
+    pairs = [(f"{DRIVER}.steering_wheel_angle", f"{PLANT}.steering_wheel_angle"),
+             (f"{ESP}.drive_torque", f"{PLANT}.drive_torque")]
     pairs += [(f"{DRIVER}.road_height_{c}", f"{PLANT}.road_height_{c}") for c in CORNERS]
     pairs += [(f"{DRIVER}.friction_{c}", f"{PLANT}.friction_{c}") for c in CORNERS]
     pairs.append((f"{DRIVER}.road_bank_angle", f"{PLANT}.road_bank_angle"))
@@ -219,6 +223,8 @@ def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
         system.add(name, fmu_dir / "FaultInjector.fmu", **fault.parameters())
         system.connect(source, f"{name}.signal_in")
         system.connect(f"{name}.signal_out", target)
+        if target in QUALIFIERS:
+            system.connect(f"{name}.signal_valid", QUALIFIERS[target])
     unknown = set(faults) - wired
     if unknown:
         raise ValueError(f"faults on {sorted(unknown)}: no such connection in the vehicle loop "

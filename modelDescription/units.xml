@@ -20,6 +20,7 @@
   <Unit name="N.s/m"><BaseUnit kg="1" s="-1"/></Unit>
   <Unit name="N/rad"><BaseUnit kg="1" m="1" s="-2" rad="-1"/></Unit>
   <Unit name="N.m"><BaseUnit kg="1" m="2" s="-2"/></Unit>
+  <Unit name="N.m/s"><BaseUnit kg="1" m="2" s="-3"/></Unit>
   <Unit name="N.m/rad"><BaseUnit kg="1" m="2" s="-2" rad="-1"/></Unit>
   <Unit name="N.m.s/rad"><BaseUnit kg="1" m="2" s="-1" rad="-1"/></Unit>
   <Unit name="N.m/A"><BaseUnit kg="1" m="2" s="-2" A="-1"/></Unit>

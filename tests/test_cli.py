@@ -9,6 +9,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -201,7 +202,6 @@ def test_a_run_failing_midway_keeps_the_rows_it_computed(fmu_dir, fmu_path, tmp_
     (["--yaw-source", "auto"], "needs a virtual yaw-rate sensor"),
     (["--yaw-source", "virtual"], "needs a virtual yaw-rate sensor"),
     (["--skyhook", "external"], "needs modal velocities"),
-    (["--fault", "esp.yaw_rate_sensor:nan:1"], "NaN fault cannot reach"),
 ])
 def test_modes_without_what_they_need_are_refused(argv, needle, fmu_dir, fmu_path, tmp_path, capsys):
     fmu_path("VehiclePlant")
@@ -219,6 +219,21 @@ def test_limp_home_with_an_ideal_virtual_sensor(fmu_dir, fmu_path, tmp_path):
     assert 1.2 < latched.min() < 1.7
     late = df["time"] > latched.min() + 0.05
     assert (df["esp.yaw_rate_used"][late] - df["plant.yaw_rate"][late]).abs().max() < 1e-12
+
+
+@pytest.mark.parametrize("kind", ["nan", "invalid"])
+def test_a_lost_yaw_rate_signal_is_detected_instead_of_stopping_the_run(kind, fmu_dir, fmu_path, tmp_path):
+    """The FaultInjector carries the last valid value flagged invalid; the ESP goes to limp-home at
+    the sample that sees the qualifier (the ESP steps after the FaultInjector)."""
+    fmu_path("VehiclePlant")
+    assert main(["run", "step-steer", "--A", "22.7", "--yaw-source", "auto", "--virtual-sensors", "truth",
+                 "--fault", f"esp.yaw_rate_sensor:{kind}:1.2", "--fmus", str(fmu_dir),
+                 "--out", str(tmp_path), "--no-plots"]) == 0
+    df = pd.read_parquet(tmp_path / "results.parquet")
+    assert df["time"].iloc[-1] > 5.0 and np.isfinite(df["esp.yaw_rate_used"]).all()
+    invalid = ~df["fault_esp_yaw_rate_sensor.signal_valid"]
+    assert df["time"][invalid].min() == pytest.approx(1.2, abs=0.0051)     # the first step from 1.2 s
+    assert df["esp.limp_home"][invalid].all() and not df["esp.limp_home"][~invalid].any()
 
 
 def test_vsensor_demo(tmp_path):

@@ -20,7 +20,8 @@ KP, KI, DEAD_BAND = 10000.0, 20000.0, 0.035
 G = 9.80665
 WHEELS = ("fl", "fr", "rl", "rr")
 INPUTS = ("steering_wheel_angle", "yaw_rate_sensor", "yaw_rate_virtual", "ay_sensor", "brake_demand",
-          "monitor_reset")
+          "monitor_reset", "drive_torque_request")
+BOOLEAN_INPUTS = ("monitor_reset", "yaw_rate_sensor_valid")
 
 
 @pytest.fixture(scope="module")
@@ -37,9 +38,10 @@ def run(fmu, stop=1.0, params=None, **signals):
     speed = signals.pop("speed", 20.0)
     values = {f"wheel_speed_{w}": np.full_like(t, speed / R_WHEEL) for w in WHEELS}
     values.update({n: np.zeros_like(t) for n in INPUTS})
+    values["yaw_rate_sensor_valid"] = np.ones_like(t)
     for name, sig in signals.items():
         values[name] = sig(t) if callable(sig) else np.full_like(t, float(sig))
-    dtype = [("time", float)] + [(n, bool if n == "monitor_reset" else float) for n in values]
+    dtype = [("time", float)] + [(n, bool if n in BOOLEAN_INPUTS else float) for n in values]
     inputs = np.zeros(t.size, dtype=dtype)
     inputs["time"] = t
     for name, v in values.items():
@@ -256,3 +258,54 @@ def test_stability_braking_while_the_driver_brakes_releases_the_other_side_first
     full_front, full_rear = 0.5 * 0.65 * 2000.0, 0.5 * 0.35 * 2000.0
     assert (res["brake_torque_fl"][late] < full_front).all()
     assert (res["brake_torque_fr"][late] >= full_front).all() and (res["brake_torque_rr"][late] >= full_rear).all()
+
+
+def test_invalid_qualifier_is_a_fault_within_one_sample_and_goes_to_limp_home(fmu):
+    """yaw_rate_sensor_valid false from 1.0 s (the sensor's value, here a plausible one, is
+    flagged lost): sensor_fault and fault_code 8 at the first sample that sees it, limp-home with
+    source auto, and the invalid value is never used."""
+    t_fault = 1.0
+    valid = lambda t: t < t_fault
+    sensor = lambda t: np.where(t < t_fault, virtual(t), 0.25)
+    res = run(fmu, stop=1.5, params={"yaw_rate_source": 2}, yaw_rate_sensor=sensor, yaw_rate_virtual=virtual,
+              yaw_rate_sensor_valid=valid)
+    t = res["time"]
+    seen = held(valid, t) == 0                  # outputs computed from an invalid qualifier
+    assert not res["sensor_fault"][~seen].any() and res["sensor_fault"][seen].all()
+    assert ((res["fault_code"][seen] & 8) == 8).all() and not (res["fault_code"][~seen] & 8).any()
+    assert res["limp_home"][seen].all()
+    np.testing.assert_allclose(res["yaw_rate_used"][seen], held(virtual, t[seen]), atol=1e-9)
+    # source sensor: the controller keeps the last valid value instead of the flagged one
+    own = run(fmu, stop=1.5, yaw_rate_sensor=sensor, yaw_rate_virtual=virtual, yaw_rate_sensor_valid=valid)
+    np.testing.assert_allclose(own["yaw_rate_used"][seen], sensor(np.array([t_fault - H]))[0], atol=1e-12)
+    assert not own["limp_home"].any() and own["sensor_fault"][seen].all()
+
+
+def test_drive_torque_passes_through_without_wheel_spin(fmu):
+    res = run(fmu, stop=0.2, drive_torque_request=lambda t: 1500.0 * t)
+    np.testing.assert_allclose(res["drive_torque"], 1500.0 * held(lambda t: t, res["time"]), atol=1e-9)
+    assert not res["asr_active"].any()
+
+
+@pytest.mark.parametrize("spinning", ["fl", "fr"])
+def test_traction_control_reduces_torque_and_brakes_the_spinning_wheel(fmu, spinning):
+    """Both front wheels at 20 % drive slip from 0.1 s: the drive torque falls, no wheel is braked;
+    one front wheel alone at 30 %: it is braked, the other is not."""
+    spin = lambda t: np.where(t < 0.1, 20.0, 20.0 * 1.2) / R_WHEEL
+    both = run(fmu, stop=0.4, drive_torque_request=1500.0, wheel_speed_fl=spin, wheel_speed_fr=spin)
+    t = both["time"]
+    assert both["drive_torque"][t < 0.1].min() == pytest.approx(1500.0)
+    assert both["drive_torque"][-1] < 500.0 and both["asr_active"][-1]
+    assert both["drive_slip_fl"][-1] == pytest.approx(0.2)
+    assert (both["asr_brake_torque_fl"] == 0).all() and (both["brake_torque_fr"] == 0).all()
+    one = run(fmu, stop=0.4, drive_torque_request=1500.0,
+              **{f"wheel_speed_{spinning}": lambda t: np.where(t < 0.1, 20.0, 26.0) / R_WHEEL})
+    other = "fr" if spinning == "fl" else "fl"
+    assert one[f"asr_brake_torque_{spinning}"][-1] > 500.0
+    assert one[f"brake_torque_{spinning}"][-1] == pytest.approx(one[f"asr_brake_torque_{spinning}"][-1])
+    assert (one[f"brake_torque_{other}"] == 0).all()
+    assert one["drive_torque"][-1] == pytest.approx(1500.0)     # the other wheel does not slip
+    off = run(fmu, stop=0.4, params={"asr_enabled": False}, drive_torque_request=1500.0,
+              wheel_speed_fl=spin, wheel_speed_fr=spin)
+    np.testing.assert_allclose(off["drive_torque"], 1500.0)
+    assert (off["brake_torque_fl"] == 0).all()

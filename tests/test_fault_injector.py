@@ -11,15 +11,17 @@ H = 0.01
 START, DURATION = 0.5, 0.3
 
 
-def _run(ld, fault_type: int, magnitude: float, duration: float = DURATION, seed: int = 1):
+def _run(ld, fault_type: int, magnitude: float, duration: float = DURATION, seed: int = 1,
+         substitute: int = 0, substitute_value: float = 0.0, with_valid: bool = False):
     fmu, log = ld.slave()
     vr = ld.vr
-    fmu.setInteger([vr["fault_type"], vr["seed"]], [fault_type, seed])
-    fmu.setReal([vr["start_time"], vr["duration"], vr["magnitude"]], [START, duration, magnitude])
+    fmu.setInteger([vr["fault_type"], vr["seed"], vr["substitute"]], [fault_type, seed, substitute])
+    fmu.setReal([vr["start_time"], vr["duration"], vr["magnitude"], vr["substitute_value"]],
+                [START, duration, magnitude, substitute_value])
     fmu.setupExperiment(startTime=0.0)
     fmu.enterInitializationMode()
     fmu.exitInitializationMode()
-    t, u, y, active = [], [], [], []
+    t, u, y, active, valid = [], [], [], [], []
     for k in range(100):
         uk = 1.0 + 2.0 * k * H                     # the input held over [t_k, t_k+1]
         fmu.setReal([vr["signal_in"]], [uk])
@@ -28,8 +30,10 @@ def _run(ld, fault_type: int, magnitude: float, duration: float = DURATION, seed
         u.append(uk)
         y.append(fmu.getReal([vr["signal_out"]])[0])
         active.append(fmu.getBoolean([vr["fault_active"]])[0])
+        valid.append(fmu.getBoolean([vr["signal_valid"]])[0])
     fmu.freeInstance()
-    return np.array(t), np.array(u), np.array(y), np.array(active, dtype=bool)
+    out = np.array(t), np.array(u), np.array(y), np.array(active, dtype=bool)
+    return (*out, np.array(valid, dtype=bool)) if with_valid else out
 
 
 @pytest.fixture(scope="module")
@@ -77,10 +81,45 @@ def test_delay(fi):
     np.testing.assert_allclose(y[on], u[on] - 2.0 * 0.05, atol=1e-9)
 
 
-def test_nan(fi):
-    t, u, y, active = _run(fi, int(FaultType.NAN), 0.0)
+@pytest.mark.parametrize("kind", [FaultType.NAN, FaultType.INVALID])
+def test_lost_signal_holds_the_last_valid_value_flagged_invalid(fi, kind):
+    """A NaN or an invalid-signal fault: signal_out carries what a bus would (the last valid value,
+    never a NaN) and signal_valid is false exactly while the fault is active."""
+    t, u, y, active, valid = _run(fi, int(kind), 0.0, with_valid=True)
     w = _window(t)
-    assert np.isnan(y[w]).all() and not np.isnan(y[~w]).any() and (active == w).all()
+    assert (active == w).all() and (valid == ~w).all()
+    assert np.isfinite(y).all()
+    np.testing.assert_allclose(y[w], u[np.argmax(w) - 1], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(y[~w], u[~w], rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize("kind", [FaultType.NAN, FaultType.INVALID])
+def test_lost_signal_with_a_defined_substitute(fi, kind):
+    t, u, y, _, valid = _run(fi, int(kind), 0.0, substitute=1, substitute_value=-7.5, with_valid=True)
+    w = _window(t)
+    assert (y[w] == -7.5).all() and (valid == ~w).all()
+
+
+def test_raw_nan_on_request(fi):
+    """substitute nan: the nan fault passes the NaN itself (a raw signal with no bus); an invalid
+    fault still holds the last valid value."""
+    t, u, y, _, valid = _run(fi, int(FaultType.NAN), 0.0, substitute=2, with_valid=True)
+    w = _window(t)
+    assert np.isnan(y[w]).all() and not np.isnan(y[~w]).any() and (valid == ~w).all()
+    _, _, y2, _ = _run(fi, int(FaultType.INVALID), 0.0, substitute=2)
+    assert np.isfinite(y2).all()
+
+
+@pytest.mark.parametrize("kind", [k for k in FaultType if k not in (FaultType.NAN, FaultType.INVALID, FaultType.DROPOUT)])
+def test_other_faults_keep_the_signal_valid(fi, kind):
+    *_, valid = _run(fi, int(kind), 0.5, with_valid=True)
+    assert valid.all()
+
+
+def test_dropout_is_flagged_invalid(fi):
+    t, _, y, _, valid = _run(fi, int(FaultType.DROPOUT), 0.0, with_valid=True)
+    w = _window(t)
+    assert (valid == ~w).all() and (y[w] == 0.0).all()
 
 
 def test_permanent_fault_with_zero_duration(fi):

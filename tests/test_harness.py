@@ -3,7 +3,7 @@
 
 FaultInjector semantics used here (fault active from t = 0 for ever):
 fault_type 3 adds ``magnitude``, 4 adds ``magnitude * t``, 5 multiplies by
-``magnitude``, 9 outputs NaN from ``start_time``; the output at a
+``magnitude``, 9 with substitute 2 outputs NaN from ``start_time``; the output at a
 communication point is computed from the input held over the step just taken.
 """
 
@@ -216,12 +216,13 @@ def test_results_columns_dtypes_and_units(fi: Path, tmp_path: Path) -> None:
     s.add("f", fi)
     s.connect("v.signal_out", "f.signal_in")
     df = simulate(s, progress=False)
-    assert list(df.columns) == ["time", "v.signal_out", "v.fault_active", "f.signal_out",
-                                "f.fault_active"]
+    assert list(df.columns) == ["time", "v.signal_out", "v.fault_active", "v.signal_valid",
+                                "f.signal_out", "f.fault_active", "f.signal_valid"]
     assert len(df) == 11
     np.testing.assert_allclose(df["time"], 0.5 + 0.05 * np.arange(11), rtol=0, atol=1e-12)
     assert df.attrs["units"] == {"time": "s", "v.signal_out": "m/s", "v.fault_active": "",
-                                 "f.signal_out": "", "f.fault_active": ""}
+                                 "v.signal_valid": "", "f.signal_out": "", "f.fault_active": "",
+                                 "f.signal_valid": ""}
     assert df["v.signal_out"].dtype == np.float64 and df["v.fault_active"].dtype == bool
     assert df["v.fault_active"].all() and not df["f.fault_active"].any()
     assert (df["f.signal_out"] == 1.0).all()
@@ -239,7 +240,7 @@ def test_progress_bar_runs(fi: Path) -> None:
 def test_fmu_error_mid_run_names_instance_time_call_and_keeps_rows(fi: Path) -> None:
     """A outputs NaN from t = 0.5; B refuses it in fmi2SetReal during the step from 0.49."""
     s = System(step_size=H, stop_time=1.0)
-    s.add("A", fi, fault_type=NAN, start_time=0.5, signal_in=1.0)
+    s.add("A", fi, fault_type=NAN, substitute=2, start_time=0.5, signal_in=1.0)   # the raw NaN
     s.add("B", fi, fault_type=OFFSET, magnitude=2.0)
     s.connect("A.signal_out", "B.signal_in")
     with pytest.raises(FMUError) as info:

@@ -320,6 +320,24 @@ def split_mu_braking(speed: float = SPEED_80, friction_left: float = 1.0, fricti
     )
 
 
+def full_throttle(speed: float = 30.0 * KMH, friction_left: float = 0.3, friction_right: float = 0.3,
+                  throttle_start: float = 0.5, duration: float = 3.0, target: float = 250.0 * KMH) -> Scenario:
+    """Full throttle, steering straight: hold ``speed`` [m/s] until ``throttle_start`` [s], then a step
+    of the speed target to ``target`` [m/s] (the speed controller saturates at the Driver's
+    ``drive_torque_max``) held for ``duration`` [s], on ``friction_left`` / ``friction_right`` [-]
+    (traction control: wheel spin under power)."""
+    stop_time = throttle_start + duration
+    return _scenario(
+        f"full_throttle_{friction_left:g}_{friction_right:g}",
+        f"Full throttle from {speed / KMH:.0f} km/h, friction {friction_left:g} left, {friction_right:g} right",
+        speed, stop_time,
+        _controls(stop_time, vx=([throttle_start, throttle_start + STEP], [speed, target])),
+        {"manoeuvre": "full_throttle", "throttle_start": throttle_start, "speed": speed,
+         "friction_left": friction_left, "friction_right": friction_right},
+        friction=(friction_left, friction_right),
+    )
+
+
 # ---- ride -----------------------------------------------------------------------------------------
 
 def ride(road_class: str, speed: float, duration: float = 20.0, seed: int = 0, fade_in: float = 10.0,

@@ -1,9 +1,10 @@
 /* EspController: yaw stability control with a monitored yaw-rate sensor.
  *
  * Vehicle speed v from the rear (non-driven) wheel speeds times the rolling
- * radius: their mean, or their maximum while braking (brake_demand above
- * braking_threshold or stability braking), so that one locking wheel does not
- * pull the estimate down.
+ * radius: their mean, or the maximum of all four while braking (brake_demand
+ * above braking_threshold or stability braking), so that one locking wheel
+ * does not pull the estimate down (of the rear two while a drive torque is
+ * requested: a driven wheel may spin).
  *
  * Reference yaw rate r_ref = v delta / (L + K_us v^2), delta = steering-wheel
  * angle / steering_ratio, limited to +-mu_estimate g / v, then lagged by
@@ -35,10 +36,22 @@
  * the controller uses yaw_rate_virtual from then on, until monitor_reset (or
  * fmi2Reset).
  *
+ *   8 qualifier: yaw_rate_sensor_valid false (the sensor, or the bus, says the
+ *     value is lost or implausible): sensor_fault rises at this sample, without
+ *     debouncing, and the value is not used (the last valid one is kept);
+ *
  * NaN: the FMI layer refuses non-finite values in fmi2SetReal (fmi2Error), so
- * a master cannot forward a FaultInjector's NaN into this FMU; the monitor
- * nevertheless treats a non-finite reading as out of range and the controller
- * keeps the last finite value, so nothing NaN reaches the outputs.
+ * a lost value arrives as a substitute with its qualifier false (see the
+ * FaultInjector); the monitor nevertheless treats a non-finite reading as out
+ * of range and the controller keeps the last finite value, so nothing NaN
+ * reaches the outputs.
+ *
+ * Traction control (front-wheel drive): drive slip of each front wheel
+ * (w R - v) / max(v, 1 m/s); drive_torque = drive_torque_request less a
+ * one-sided PI on the smaller slip beyond asr_slip_target, and a front wheel
+ * slipping beyond asr_brake_slip and by asr_brake_slip_difference more than the
+ * other is braked by a one-sided PI (split friction: the spinning wheel is held
+ * so that the other one drives).
  *
  * Outputs at a communication point come from the inputs held over the step
  * just taken. */
@@ -115,8 +128,9 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int kinemat
         M.latched = 0;
         M.anchored = 0;
     }
+    if (!B(yaw_rate_sensor_valid)) code |= ESP_FAULT_QUALIFIER;
     if (!isfinite(raw) || fabs(raw) >= R(sensor_range)) code |= ESP_FAULT_RANGE;
-    if (v > R(monitor_min_speed) && !(code & ESP_FAULT_RANGE)) {
+    if (v > R(monitor_min_speed) && !(code & (ESP_FAULT_RANGE | ESP_FAULT_QUALIFIER))) {
         if (!M.anchored || fabs(raw - M.stuck_anchor) > R(stuck_tolerance)) {
             M.stuck_anchor = raw;
             M.ref_min = M.ref_max = ref;
@@ -134,6 +148,8 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int kinemat
     if (B(monitor_reset)) code = 0;
 
     M.debounce = vs_clamp(M.debounce + (code ? h : -h), 0.0, R(debounce_time));
+    /* the sensor itself says its value is invalid: no debouncing, faulty at this sample */
+    if (code & ESP_FAULT_QUALIFIER) M.debounce = R(debounce_time);
     if (M.debounce >= R(debounce_time)) M.fault = 1;
     else if (M.debounce <= 0.0) M.fault = 0;
     if (M.fault && I(yaw_rate_source) == YAW_RATE_SOURCE_AUTO) M.latched = 1;
@@ -148,7 +164,8 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int kinemat
 /* Stage 0: the inputs the stages share, finite (a model never trusts its inputs). */
 static void read_inputs(VsInstance *c, double w[4])
 {
-    if (isfinite(R(yaw_rate_sensor))) M.last_sensor = R(yaw_rate_sensor);
+    /* a value the sensor flags invalid is not used: the last valid one is kept */
+    if (isfinite(R(yaw_rate_sensor)) && B(yaw_rate_sensor_valid)) M.last_sensor = R(yaw_rate_sensor);
     if (isfinite(R(yaw_rate_virtual))) M.last_virtual = R(yaw_rate_virtual);
     w[0] = finite_or(R(wheel_speed_fl), 0.0);
     w[1] = finite_or(R(wheel_speed_fr), 0.0);
@@ -157,12 +174,16 @@ static void read_inputs(VsInstance *c, double w[4])
 }
 
 /* Stage 1: vehicle speed (the rear wheels' mean; under braking the fastest wheel, the one
- * that slips least) and the kinematic yaw rate from the rear wheels. */
+ * that slips least, of the rear wheels only while a drive torque is requested) and the
+ * kinematic yaw rate from the rear wheels. */
 static double estimate_speed(VsInstance *c, const double w[4])
 {
     const double radius = R(rolling_radius);
     const int braking = finite_or(R(brake_demand), 0.0) > R(braking_threshold) || M.stability_braking;
-    double v = radius * (braking ? fmax(fmax(w[0], w[1]), fmax(w[2], w[3])) : 0.5 * (w[2] + w[3]));
+    /* under drive torque a driven (front) wheel may spin: only the rear wheels count */
+    const int driving = finite_or(R(drive_torque_request), 0.0) > 0.0;
+    const double rear_max = fmax(w[2], w[3]);
+    double v = radius * (braking ? (driving ? rear_max : fmax(fmax(w[0], w[1]), rear_max)) : 0.5 * (w[2] + w[3]));
     if (v < 0.0) v = 0.0;
     R(vehicle_speed) = v;
     R(yaw_rate_kinematic) = radius * (w[3] - w[2]) / R(track_rear);
@@ -250,8 +271,50 @@ static void allocate_brakes(VsInstance *c, double mz, int oversteer, double tq[4
     for (k = 0; k < 4; k++) tq[k] = vs_clamp(tq[k], 0.0, R(brake_torque_max));
 }
 
+/* PI with a one-sided integral: integrates e over h within [0, limit / ki] and returns
+ * kp e + ki integral, within [0, limit]. */
+static double one_sided_pi(double *integral, double e, double h, double kp, double ki, double limit)
+{
+    *integral = vs_clamp(*integral + e * h, 0.0, ki > 0.0 ? limit / ki : 0.0);
+    return vs_clamp(kp * e + ki * *integral, 0.0, limit);
+}
+
+/* Stage 8, traction control over the step h (front-wheel drive): the drive slip of each front
+ * wheel against the vehicle speed v from the rear wheels; the drive torque is reduced while the
+ * less-slipping driven wheel slips beyond asr_slip_target, and a driven wheel slipping beyond
+ * asr_brake_slip and by asr_brake_slip_difference beyond the other is braked (on split friction the spinning wheel is held and the other one
+ * drives).  Adds the traction brake torques to tq[0..1] and sets drive_torque. */
+static void traction_control(VsInstance *c, double h, double v, const double w[4], double tq[4])
+{
+    const double request = fmax(finite_or(R(drive_torque_request), 0.0), 0.0);
+    const double vref = v > 1.0 ? v : 1.0;     /* slip of a crawling car: against 1 m/s */
+    double slip[2], brake[2] = {0.0, 0.0}, reduction = 0.0;
+    int k;
+    for (k = 0; k < 2; k++) slip[k] = (w[k] * R(rolling_radius) - v) / vref;
+    R(drive_slip_fl) = slip[0];
+    R(drive_slip_fr) = slip[1];
+    if (B(asr_enabled) && request > 0.0) {
+        reduction = one_sided_pi(&M.asr_integral, fmin(slip[0], slip[1]) - R(asr_slip_target), h,
+                                 R(asr_torque_kp), R(asr_torque_ki), request);
+        for (k = 0; k < 2; k++) {
+            /* beyond asr_brake_slip, and by asr_brake_slip_difference beyond the other wheel */
+            const double e = fmin(slip[k] - R(asr_brake_slip), slip[k] - slip[1 - k] - R(asr_brake_slip_difference));
+            brake[k] = one_sided_pi(&M.asr_brake_integral[k], e, h,
+                                    R(asr_brake_kp), R(asr_brake_ki), R(asr_brake_torque_max));
+            tq[k] = fmin(tq[k] + brake[k], R(brake_torque_max));
+        }
+    } else {
+        M.asr_integral = 0.0;
+        M.asr_brake_integral[0] = M.asr_brake_integral[1] = 0.0;
+    }
+    R(asr_brake_torque_fl) = brake[0];
+    R(asr_brake_torque_fr) = brake[1];
+    B(asr_active) = (reduction > 0.0 || brake[0] > 0.0 || brake[1] > 0.0) ? fmi2True : fmi2False;
+    R(drive_torque) = request - reduction;
+}
+
 /* Outputs after a step h (h = 0 at initialisation): the stages in order, then anti-lock
- * braking (stage 7) on the allocated torques. */
+ * braking (stage 7) on the allocated torques, then traction control (stage 8). */
 static void update(VsInstance *c, double h)
 {
     double w[4], tq[4], v, r_ref, r, e, mz;
@@ -264,6 +327,7 @@ static void update(VsInstance *c, double h)
     mz = yaw_moment(c, h, v, e);
     allocate_brakes(c, mz, e * r < 0.0, tq);   /* oversteer: yaws more than, or against, the reference */
     B(abs_active) = anti_lock(c, h, v, w, tq) ? fmi2True : fmi2False;
+    traction_control(c, h, v, w, tq);
     R(brake_torque_fl) = tq[0];
     R(brake_torque_fr) = tq[1];
     R(brake_torque_rl) = tq[2];
@@ -291,6 +355,8 @@ fmi2Status model_initialize(VsInstance *c)
         M.abs_gain[k] = 1.0;
         M.abs_active[k] = 0;
     }
+    M.asr_integral = 0.0;
+    M.asr_brake_integral[0] = M.asr_brake_integral[1] = 0.0;
     update(c, 0.0);
     return fmi2OK;
 }

@@ -7,7 +7,7 @@
 #endif
 
 /* Bits of the fault_code output. */
-enum { ESP_FAULT_RANGE = 1, ESP_FAULT_STUCK = 2, ESP_FAULT_RESIDUAL = 4 };
+enum { ESP_FAULT_RANGE = 1, ESP_FAULT_STUCK = 2, ESP_FAULT_RESIDUAL = 4, ESP_FAULT_QUALIFIER = 8 };
 
 typedef struct {
     /* yaw-moment controller */
@@ -28,6 +28,9 @@ typedef struct {
     /* anti-lock braking: the share of each wheel's brake torque let through, in [0, 1] */
     double abs_gain[4];
     int abs_active[4];        /* release phase of the wheel (slip beyond abs_slip_release) */
+    /* traction control */
+    double asr_integral;      /* integral of the drive slip beyond asr_slip_target, s */
+    double asr_brake_integral[2]; /* per driven (front) wheel: integral of its slip beyond asr_brake_slip, s */
 } ModelState;
 
 typedef struct {

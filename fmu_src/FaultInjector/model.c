@@ -1,5 +1,7 @@
 /* FaultInjector: applies one sensor fault to signal_in while
- * start_time <= t < start_time + duration.  Outputs at a communication point
+ * start_time <= t < start_time + duration; signal_valid is the signal
+ * qualifier a sensor sends on a bus, false during dropout, nan and invalid
+ * faults.  Outputs at a communication point
  * are computed from the input held over the step just taken (in a
  * Gauss-Seidel master that is the upstream output at the same point). */
 #include <math.h>
@@ -62,10 +64,21 @@ static int is_active(const VsInstance *c, double t)
     return R(duration) <= 0.0 || t < R(start_time) + R(duration);
 }
 
+/* What signal_out carries while the sensor's value is lost (nan) or flagged invalid: what a
+ * bus would carry, never a NaN unless substitute asks for the raw NaN of a nan fault. */
+static double substitute(const VsInstance *c, int nan_fault)
+{
+    switch (I(substitute)) {
+    case SUBSTITUTE_VALUE: return R(substitute_value);
+    case SUBSTITUTE_NAN: return nan_fault ? NAN : M.last_healthy;
+    default: return M.last_healthy;
+    }
+}
+
 static void update_output(VsInstance *c, double t)
 {
     double u = R(signal_in), y = u;
-    int active = is_active(c, t);
+    int active = is_active(c, t), valid = 1;
     push_history(c, t, u);
     if (active) {
         switch (I(fault_type)) {
@@ -75,9 +88,10 @@ static void update_output(VsInstance *c, double t)
         case FAULT_TYPE_DRIFT: y = u + R(magnitude) * (t - R(start_time)); break;
         case FAULT_TYPE_GAIN: y = u * R(magnitude); break;
         case FAULT_TYPE_NOISE: y = u + R(magnitude) * vs_rng_normal(&M.rng); break;
-        case FAULT_TYPE_DROPOUT: y = 0.0; break;
+        case FAULT_TYPE_DROPOUT: y = 0.0; valid = 0; break;
         case FAULT_TYPE_DELAY: y = delayed(c, t - R(magnitude)); break;
-        case FAULT_TYPE_NAN: y = NAN; break;
+        case FAULT_TYPE_NAN: y = substitute(c, 1); valid = 0; break;
+        case FAULT_TYPE_INVALID: y = substitute(c, 0); valid = 0; break;
         default: break;
         }
     } else {
@@ -85,6 +99,7 @@ static void update_output(VsInstance *c, double t)
     }
     R(signal_out) = y;
     B(fault_active) = active ? fmi2True : fmi2False;
+    B(signal_valid) = valid ? fmi2True : fmi2False;
 }
 
 fmi2Status model_initialize(VsInstance *c)
