@@ -195,7 +195,8 @@ def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
     esp = dict(setup.esp)
     if f"{ESP}.yaw_rate_virtual" not in {t for _, t in virtual}:
         # nothing feeds the virtual yaw rate: monitor the sensor against the wheel-speed kinematics
-        esp.setdefault("monitor_reference", int(MonitorReference.KINEMATIC))
+        # and the lateral acceleration together
+        esp.setdefault("monitor_reference", int(MonitorReference.KINEMATIC_AND_LATERAL_ACCELERATION))
     system.add(ESP, fmu_dir / "EspController.fmu", enabled=bool(setup.esp_enabled),
                yaw_rate_source=int(setup.yaw_rate_source), **esp)
     if setup.with_skyhook:

@@ -30,5 +30,7 @@
   <Unit name="kg/m3"><BaseUnit kg="1" m="-3"/></Unit>
   <Unit name="N.s"><BaseUnit kg="1" m="1" s="-1"/></Unit>
   <Unit name="rad.s2/m"><BaseUnit rad="1" s="2" m="-1"/><DisplayUnit name="deg/g" factor="561.8796561619687"/></Unit>
+  <Unit name="s2/m"><BaseUnit s="2" m="-1"/></Unit>
+  <Unit name="s6/m3"><BaseUnit s="6" m="-3"/></Unit>
   <Unit name="1"><BaseUnit/></Unit>
 </UnitDefinitions>

@@ -17,6 +17,7 @@ from vsensor.cosim.build import build_fmu
 H = 0.002
 R_WHEEL, L, K_US, RATIO, TRACK = 0.3, 2.6, 0.0029, 15.0, 1.5
 KP, KI, DEAD_BAND = 10000.0, 20000.0, 0.035
+DEBOUNCE = 0.05
 G = 9.80665
 WHEELS = ("fl", "fr", "rl", "rr")
 INPUTS = ("steering_wheel_angle", "yaw_rate_sensor", "yaw_rate_virtual", "ay_sensor", "brake_demand",
@@ -178,8 +179,10 @@ def test_monitor_latches_limp_home_with_source_auto(fmu, fault):
     assert not limp[t < t_fault].any() and not res["sensor_fault"][t < t_fault].any()
     t_latch = t[np.argmax(limp)]
     assert limp.any() and t_latch < t_fault + 0.6, "fault not detected in time"
-    if fault != "stuck":   # immediate conditions: exactly the debounce time
-        assert t_latch == pytest.approx(t_fault + 0.2, abs=2 * H)
+    if fault == "range":   # an immediate condition: exactly the debounce time
+        assert t_latch == pytest.approx(t_fault + DEBOUNCE, abs=2 * H)
+    if fault == "offset":  # the residual's lag first: 0.2 rad/s crosses 0.06 after 0.02 ln(0.2/0.14) s
+        assert t_latch == pytest.approx(t_fault + DEBOUNCE + 0.02 * math.log(0.2 / 0.14), abs=2 * H)
     assert limp[t >= t_latch].all()                           # latched, even once healthy again
     after = t > t_latch
     np.testing.assert_allclose(res["yaw_rate_used"][after], held(virtual, t[after]), atol=1e-9)

@@ -53,7 +53,7 @@ def test_existing_enum_names_and_cli_choices_are_kept():
     from vsensor.cosim.vehicle import FaultType, SkyhookMode, YawRateSource
     assert FaultType is enums.FaultType and FaultType.STUCK_VALUE == 1 and FaultType.NAN == 9
     assert list(FAULT_TYPES) == ["none", "stuck-value", "stuck-last", "offset", "drift", "gain", "noise",
-                                 "dropout", "delay", "nan"]
+                                 "dropout", "delay", "nan", "invalid"]
     assert YAW_SOURCES == {"sensor": YawRateSource.SENSOR, "virtual": YawRateSource.VIRTUAL,
                            "auto": YawRateSource.AUTO}
     assert list(SKYHOOK_MODES) == ["passive", "accelerometers", "external"] and SkyhookMode.EXTERNAL == 2
@@ -67,9 +67,9 @@ def test_enumeration_parameters_are_set_as_integers(fmu_path):
     assert (res["signal_out"] == 2.5).all()
     messages: list[str] = []
     with pytest.raises(Exception):
-        simulate_fmu(fi, stop_time=0.1, step_size=0.01, start_values={"fault_type": 10},
+        simulate_fmu(fi, stop_time=0.1, step_size=0.01, start_values={"fault_type": 11},
                      logger=lambda *a: messages.append(a[-1].decode()))
-    assert any("fault_type = 10 is not one of 0 (none), 1 (stuck_value)" in m for m in messages), messages
+    assert any("fault_type = 11 is not one of 0 (none), 1 (stuck_value)" in m for m in messages), messages
 
 
 def _init_messages(ld, name: str, value: float) -> tuple[bool, str]:

@@ -320,6 +320,24 @@ def split_mu_braking(speed: float = SPEED_80, friction_left: float = 1.0, fricti
     )
 
 
+def braking_in_turn(angle: float, speed: float = 100.0 * KMH, lead: float = 1.0, ramp_time: float = 0.3,
+                    brake_start: float = 4.0, brake_demand: float = 2500.0, brake_ramp: float = 0.2,
+                    after: float = 3.0, friction: float = 1.0) -> Scenario:
+    """Braking in a turn: steer to ``angle`` [rad] in ``ramp_time`` [s] from ``lead`` [s] at ``speed``
+    [m/s] (speed held), then at ``brake_start`` [s] release the throttle and raise the total brake
+    torque to ``brake_demand`` [N.m] in ``brake_ramp`` [s], steering held, for ``after`` [s]."""
+    stop_time = brake_start + after
+    return _scenario(
+        f"braking_in_turn_{angle / DEG:.1f}deg_{brake_demand:g}Nm",
+        f"Braking in a turn: {angle / DEG:.1f} deg at {speed / KMH:.0f} km/h, then {brake_demand:g} N.m",
+        speed, stop_time,
+        _controls(stop_time, steering=([lead, lead + ramp_time], [0.0, angle]), vx=speed,
+                  hold=_release(brake_start), brake=([brake_start, brake_start + brake_ramp], [0.0, brake_demand])),
+        {"manoeuvre": "braking_in_turn", "angle": angle, "brake_start": brake_start, "speed": speed},
+        friction=(friction, friction),
+    )
+
+
 def full_throttle(speed: float = 30.0 * KMH, friction_left: float = 0.3, friction_right: float = 0.3,
                   throttle_start: float = 0.5, duration: float = 3.0, target: float = 250.0 * KMH) -> Scenario:
     """Full throttle, steering straight: hold ``speed`` [m/s] until ``throttle_start`` [s], then a step

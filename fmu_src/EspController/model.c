@@ -106,21 +106,63 @@ static int anti_lock(VsInstance *c, double h, double v, const double w[4], doubl
     return any;
 }
 
-/* Stage 2, the yaw-rate sensor monitor over the step h (h = 0 at initialisation).  With
- * kinematic_valid false (a rear wheel slipping under anti-lock control) the
- * rear-wheel kinematic reference is not trusted and its residual not checked. */
-static void monitor(VsInstance *c, double h, double v, double r_kin, int kinematic_valid)
+/* The kinematic yaw rate corrected for the rolling radii under load transfer: a lateral
+ * acceleration ay loads the outer rear wheel and unloads the inner one, whose radii then differ by
+ * R (c1 ay + c3 ay^3) and make the plain kinematic yaw rate read v (c1 ay + c3 ay^3) / track_rear
+ * too much. */
+static double kinematic_corrected(VsInstance *c, double v, double r_kin, double ay)
 {
-    double raw = R(yaw_rate_sensor), ref, residual;
-    int code = 0;
+    return r_kin - v * ay * (R(kinematic_ay_correction) + R(kinematic_ay_correction_cubic) * ay * ay) / R(track_rear);
+}
 
-    switch (I(monitor_reference)) {
-    case MONITOR_REFERENCE_KINEMATIC: ref = r_kin; break;
-    case MONITOR_REFERENCE_LATERAL_ACCELERATION: ref = finite_or(R(ay_sensor), 0.0) / (v > 0.1 ? v : 0.1); break;
-    default: ref = M.last_virtual; break;
+/* Stage 2, the yaw-rate sensor monitor over the step h (h = 0 at initialisation).  untrusted:
+ * the rear wheels do not roll freely now (braking, a rear wheel under anti-lock or stability
+ * braking); with |ay| beyond kinematic_ay_max (an inner rear wheel may lift) the kinematic
+ * reference is not trusted either, and for kinematic_hold_time after either. */
+static void monitor(VsInstance *c, double h, double v, double r_kin, int untrusted)
+{
+    const double raw = R(yaw_rate_sensor), ay = finite_or(R(ay_sensor), 0.0);
+    const double r_kin_c = kinematic_corrected(c, v, r_kin, ay);
+    const double r_ay = R(ay_reference_factor) * ay / (v > 0.1 ? v : 0.1);
+    const double tau = R(residual_filter_time_constant);
+    const double threshold = R(residual_threshold) + R(residual_threshold_ay) * fabs(ay);
+    const int reference = I(monitor_reference);
+    double ref, residual, step;
+    int code = 0, kinematic_trusted, exceeded;
+
+    if (untrusted || fabs(ay) > R(kinematic_ay_max)) M.kinematic_hold = R(kinematic_hold_time);
+    else M.kinematic_hold = fmax(M.kinematic_hold - h, 0.0);
+    kinematic_trusted = M.kinematic_hold <= 0.0;
+    R(yaw_rate_kinematic_corrected) = r_kin_c;
+
+    /* filtered residuals against each reference (the sensor's last valid value) */
+    if (h > 0.0) {
+        M.residual_filtered[0] = vs_lag(M.residual_filtered[0], M.last_sensor - M.last_virtual, tau, h);
+        M.residual_filtered[1] = vs_lag(M.residual_filtered[1], M.last_sensor - r_kin_c, tau, h);
+        M.residual_filtered[2] = vs_lag(M.residual_filtered[2], M.last_sensor - r_ay, tau, h);
+    } else {
+        M.residual_filtered[0] = M.last_sensor - M.last_virtual;
+        M.residual_filtered[1] = M.last_sensor - r_kin_c;
+        M.residual_filtered[2] = M.last_sensor - r_ay;
     }
-    residual = M.last_sensor - ref;
+    switch (reference) {
+    case MONITOR_REFERENCE_KINEMATIC:
+    case MONITOR_REFERENCE_KINEMATIC_AND_LATERAL_ACCELERATION:
+        ref = r_kin_c; residual = M.residual_filtered[1]; break;
+    case MONITOR_REFERENCE_LATERAL_ACCELERATION: ref = r_ay; residual = M.residual_filtered[2]; break;
+    default: ref = M.last_virtual; residual = M.residual_filtered[0]; break;
+    }
     R(yaw_rate_residual) = residual;
+    switch (reference) {
+    case MONITOR_REFERENCE_KINEMATIC:
+        exceeded = kinematic_trusted && fabs(residual) > threshold; break;
+    case MONITOR_REFERENCE_LATERAL_ACCELERATION:
+        exceeded = fabs(residual) > threshold; break;
+    case MONITOR_REFERENCE_KINEMATIC_AND_LATERAL_ACCELERATION:
+        exceeded = kinematic_trusted && fabs(M.residual_filtered[1]) > threshold
+                   && fabs(M.residual_filtered[2]) > threshold; break;
+    default: exceeded = fabs(residual) > threshold; break;
+    }
 
     if (B(monitor_reset)) {
         M.debounce = 0.0;
@@ -130,6 +172,17 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int kinemat
     }
     if (!B(yaw_rate_sensor_valid)) code |= ESP_FAULT_QUALIFIER;
     if (!isfinite(raw) || fabs(raw) >= R(sensor_range)) code |= ESP_FAULT_RANGE;
+    if (!(code & (ESP_FAULT_RANGE | ESP_FAULT_QUALIFIER))) {
+        /* noise: sample-to-sample steps beyond what yaw_acceleration_max allows, averaged */
+        step = M.have_previous && h > 0.0 ? fmax(fabs(raw - M.previous_sensor) - R(yaw_acceleration_max) * h, 0.0) : 0.0;
+        M.noise = h > 0.0 ? vs_lag(M.noise, step, R(noise_time_constant), h) : 0.0;
+        M.previous_sensor = raw;
+        M.have_previous = 1;
+        if (M.noise > R(noise_threshold)) code |= ESP_FAULT_NOISE;
+    } else {
+        M.have_previous = 0;
+    }
+    R(yaw_rate_noise) = M.noise;
     if (v > R(monitor_min_speed) && !(code & (ESP_FAULT_RANGE | ESP_FAULT_QUALIFIER))) {
         if (!M.anchored || fabs(raw - M.stuck_anchor) > R(stuck_tolerance)) {
             M.stuck_anchor = raw;
@@ -140,8 +193,7 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int kinemat
             if (ref > M.ref_max) M.ref_max = ref;
             if (M.ref_max - M.ref_min > R(stuck_excitation)) code |= ESP_FAULT_STUCK;
         }
-        if (fabs(residual) > R(residual_threshold) && (kinematic_valid || I(monitor_reference) != MONITOR_REFERENCE_KINEMATIC))
-            code |= ESP_FAULT_RESIDUAL;
+        if (exceeded) code |= ESP_FAULT_RESIDUAL;
     } else {
         M.anchored = 0;
     }
@@ -188,6 +240,14 @@ static double estimate_speed(VsInstance *c, const double w[4])
     R(vehicle_speed) = v;
     R(yaw_rate_kinematic) = radius * (w[3] - w[2]) / R(track_rear);
     return v;
+}
+
+/* Whether the rear wheels may not roll freely: the driver brakes, or at the last update a rear
+ * wheel was under anti-lock control or braked by the stability control. */
+static int rear_wheels_braked(const VsInstance *c)
+{
+    return finite_or(R(brake_demand), 0.0) > R(braking_threshold) || M.abs_active[2] || M.abs_active[3]
+           || R(brake_torque_rl) > 0.0 || R(brake_torque_rr) > 0.0;
 }
 
 /* Stage 3: the reference yaw rate, limited by friction and lagged. */
@@ -320,7 +380,7 @@ static void update(VsInstance *c, double h)
     double w[4], tq[4], v, r_ref, r, e, mz;
     read_inputs(c, w);
     v = estimate_speed(c, w);
-    monitor(c, h, v, R(yaw_rate_kinematic), !(M.abs_active[2] || M.abs_active[3]));
+    monitor(c, h, v, R(yaw_rate_kinematic), rear_wheels_braked(c));
     r_ref = reference_yaw_rate(c, h, v);
     r = select_yaw_rate(c);
     e = r_ref - r;
@@ -351,6 +411,11 @@ fmi2Status model_initialize(VsInstance *c)
     M.latched = 0;
     M.anchored = 0;
     M.stuck_anchor = M.ref_min = M.ref_max = 0.0;
+    M.kinematic_hold = 0.0;
+    M.residual_filtered[0] = M.residual_filtered[1] = M.residual_filtered[2] = 0.0;
+    M.noise = 0.0;
+    M.previous_sensor = 0.0;
+    M.have_previous = 0;
     for (k = 0; k < 4; k++) {
         M.abs_gain[k] = 1.0;
         M.abs_active[k] = 0;

@@ -7,7 +7,7 @@
 #endif
 
 /* Bits of the fault_code output. */
-enum { ESP_FAULT_RANGE = 1, ESP_FAULT_STUCK = 2, ESP_FAULT_RESIDUAL = 4, ESP_FAULT_QUALIFIER = 8 };
+enum { ESP_FAULT_RANGE = 1, ESP_FAULT_STUCK = 2, ESP_FAULT_RESIDUAL = 4, ESP_FAULT_QUALIFIER = 8, ESP_FAULT_NOISE = 16 };
 
 typedef struct {
     /* yaw-moment controller */
@@ -25,6 +25,11 @@ typedef struct {
     double stuck_anchor;      /* sensor value the stuck check compares with */
     double ref_min, ref_max;  /* range of the reference signal since the anchor was set */
     int anchored;
+    double kinematic_hold;    /* time left before the kinematic reference is trusted again, s */
+    double residual_filtered[3]; /* sensor minus the virtual, kinematic and ay references, lagged */
+    double noise;             /* lagged sample-to-sample steps beyond yaw_acceleration_max h */
+    double previous_sensor;   /* the sensor at the last update (noise check) */
+    int have_previous;
     /* anti-lock braking: the share of each wheel's brake torque let through, in [0, 1] */
     double abs_gain[4];
     int abs_active[4];        /* release phase of the wheel (slip beyond abs_slip_release) */
