@@ -115,11 +115,15 @@ static double kinematic_corrected(VsInstance *c, double v, double r_kin, double 
     return r_kin - v * ay * (R(kinematic_ay_correction) + R(kinematic_ay_correction_cubic) * ay * ay) / R(track_rear);
 }
 
-/* Stage 2, the yaw-rate sensor monitor over the step h (h = 0 at initialisation).  untrusted:
- * the rear wheels do not roll freely now (braking, a rear wheel under anti-lock or stability
- * braking); with |ay| beyond kinematic_ay_max (an inner rear wheel may lift) the kinematic
- * reference is not trusted either, and for kinematic_hold_time after either. */
-static void monitor(VsInstance *c, double h, double v, double r_kin, int untrusted)
+/* Stage 2, the yaw-rate sensor monitor over the step h (h = 0 at initialisation).  braked: 1
+ * while only the stability control brakes a rear wheel, 2 while the driver brakes or a rear wheel
+ * is under anti-lock control (the rear wheels do not roll freely); with |ay| beyond
+ * kinematic_ay_max an inner rear wheel may lift.  The kinematic reference is not trusted in any of
+ * these, nor for kinematic_hold_time after; in mode kinematic_and_lateral_acceleration the
+ * lateral-acceleration reference is then used alone (threshold raised with the activity of ay:
+ * ay / v - r is the sideslip rate of transients), except under braking or beyond
+ * kinematic_ay_max. */
+static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
 {
     const double raw = R(yaw_rate_sensor), ay = finite_or(R(ay_sensor), 0.0);
     const double r_kin_c = kinematic_corrected(c, v, r_kin, ay);
@@ -127,12 +131,24 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int untrust
     const double tau = R(residual_filter_time_constant);
     const double threshold = R(residual_threshold) + R(residual_threshold_ay) * fabs(ay);
     const int reference = I(monitor_reference);
-    double ref, residual, step;
-    int code = 0, kinematic_trusted, exceeded;
+    const int hard = braked >= 2 || fabs(ay) > R(kinematic_ay_max);
+    double ref, residual, step, threshold_ay_alone;
+    int code = 0, kinematic_trusted, ay_alone, exceeded;
 
-    if (untrusted || fabs(ay) > R(kinematic_ay_max)) M.kinematic_hold = R(kinematic_hold_time);
-    else M.kinematic_hold = fmax(M.kinematic_hold - h, 0.0);
+    M.kinematic_hold = (braked || hard) ? R(kinematic_hold_time) : fmax(M.kinematic_hold - h, 0.0);
+    M.hard_hold = hard ? R(kinematic_hold_time) : fmax(M.hard_hold - h, 0.0);
     kinematic_trusted = M.kinematic_hold <= 0.0;
+    ay_alone = !kinematic_trusted && M.hard_hold <= 0.0;
+    /* activity of ay: peak hold of the rate of ay through the lag ay_activity_filter_time,
+     * decaying with ay_activity_time */
+    if (h > 0.0) {
+        const double ay_f = vs_lag(M.ay_filtered, ay, R(ay_activity_filter_time), h);
+        M.ay_activity = fmax(fabs(ay_f - M.ay_filtered) / h, M.ay_activity * exp(-h / R(ay_activity_time)));
+        M.ay_filtered = ay_f;
+    } else {
+        M.ay_filtered = ay;
+    }
+    threshold_ay_alone = threshold + R(residual_threshold_ay_rate) * M.ay_activity;
     R(yaw_rate_kinematic_corrected) = r_kin_c;
 
     /* filtered residuals against each reference (the sensor's last valid value) */
@@ -159,8 +175,9 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int untrust
     case MONITOR_REFERENCE_LATERAL_ACCELERATION:
         exceeded = fabs(residual) > threshold; break;
     case MONITOR_REFERENCE_KINEMATIC_AND_LATERAL_ACCELERATION:
-        exceeded = kinematic_trusted && fabs(M.residual_filtered[1]) > threshold
-                   && fabs(M.residual_filtered[2]) > threshold; break;
+        exceeded = kinematic_trusted ? fabs(M.residual_filtered[1]) > threshold && fabs(M.residual_filtered[2]) > threshold
+                                     : ay_alone && fabs(M.residual_filtered[2]) > threshold_ay_alone;
+        break;
     default: exceeded = fabs(residual) > threshold; break;
     }
 
@@ -242,12 +259,12 @@ static double estimate_speed(VsInstance *c, const double w[4])
     return v;
 }
 
-/* Whether the rear wheels may not roll freely: the driver brakes, or at the last update a rear
- * wheel was under anti-lock control or braked by the stability control. */
+/* Whether the rear wheels may not roll freely: 2 the driver brakes or, at the last update, a rear
+ * wheel was under anti-lock control; 1 a rear wheel was braked by the stability control; 0 free. */
 static int rear_wheels_braked(const VsInstance *c)
 {
-    return finite_or(R(brake_demand), 0.0) > R(braking_threshold) || M.abs_active[2] || M.abs_active[3]
-           || R(brake_torque_rl) > 0.0 || R(brake_torque_rr) > 0.0;
+    if (finite_or(R(brake_demand), 0.0) > R(braking_threshold) || M.abs_active[2] || M.abs_active[3]) return 2;
+    return R(brake_torque_rl) > 0.0 || R(brake_torque_rr) > 0.0;
 }
 
 /* Stage 3: the reference yaw rate, limited by friction and lagged. */
@@ -411,7 +428,9 @@ fmi2Status model_initialize(VsInstance *c)
     M.latched = 0;
     M.anchored = 0;
     M.stuck_anchor = M.ref_min = M.ref_max = 0.0;
-    M.kinematic_hold = 0.0;
+    M.kinematic_hold = M.hard_hold = 0.0;
+    M.ay_activity = 0.0;
+    M.ay_filtered = 0.0;
     M.residual_filtered[0] = M.residual_filtered[1] = M.residual_filtered[2] = 0.0;
     M.noise = 0.0;
     M.previous_sensor = 0.0;

@@ -26,6 +26,9 @@ typedef struct {
     double ref_min, ref_max;  /* range of the reference signal since the anchor was set */
     int anchored;
     double kinematic_hold;    /* time left before the kinematic reference is trusted again, s */
+    double hard_hold;         /* the same for braking, anti-lock or |ay| beyond kinematic_ay_max, s */
+    double ay_activity;       /* decaying peak hold of |d/dt of the lagged ay|, m/s3 */
+    double ay_filtered;       /* ay_sensor through the lag ay_activity_filter_time, m/s2 */
     double residual_filtered[3]; /* sensor minus the virtual, kinematic and ay references, lagged */
     double noise;             /* lagged sample-to-sample steps beyond yaw_acceleration_max h */
     double previous_sensor;   /* the sensor at the last update (noise check) */

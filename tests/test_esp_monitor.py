@@ -1,0 +1,155 @@
+"""The EspController's yaw-rate sensor monitor in the closed vehicle loop (real FMUs), with no
+virtual sensor feeding it: zero false alarms over severe fault-free manoeuvres and rough roads with
+each monitor reference that needs none (kinematic, lateral acceleration, both), and the detection
+time of each fault type in straight driving and in a steady turn.
+
+The fault-free runs carry two more EspController instances that only listen (same inputs, their
+outputs go nowhere), one per single reference, so that one run checks all three references."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from vsensor.cosim.master import simulate
+from vsensor.cosim.scenarios import manoeuvres as m
+from vsensor.cosim.scenarios.spec import Scenario
+from vsensor.cosim.units import DEG, KMH
+from vsensor.cosim.vehicle import (ESP, Fault, FaultType, MonitorReference, VehicleSetup, YawRateSource,
+                                   plant_to_controllers, vehicle_system)
+
+A = 22.7 * DEG                    # the plant's FMVSS 126 characteristic amplitude (test_closed_loop)
+LISTENERS = {"esp_kinematic": MonitorReference.KINEMATIC,
+             "esp_lateral_acceleration": MonitorReference.LATERAL_ACCELERATION}
+
+
+@pytest.fixture(scope="module")
+def fmus(fmu_dir, fmu_path):
+    for name in ("VehiclePlant", "Driver", "EspController", "SkyhookController", "FaultInjector"):
+        fmu_path(name)
+    return fmu_dir
+
+
+def severe_manoeuvres() -> list[Scenario]:
+    """Fault-free, severe: step steer 0.66 g at 120 km/h, sine with dwell, lane change, split-mu
+    braking, braking in a turn, full throttle, the ISO 4138 circle to 0.8 g, rough roads."""
+    scs = [m.step_steer(d * 35 * DEG, 120 * KMH) for d in (1, -1)]
+    scs += [m.sine_with_dwell(A, k, d) for k in (3.0, 5.0, 6.5) for d in (1, -1)]
+    scs += [m.lane_change(60 * KMH), m.split_mu_braking(), m.split_mu_braking(friction_left=0.3, friction_right=1.0)]
+    scs += [m.braking_in_turn(d * 25 * DEG, brake_demand=b) for d, b in ((1, 2500.0), (-1, 5000.0))]
+    scs += [m.full_throttle(), m.full_throttle(friction_left=1.0)]
+    scs += [m.steady_state_circle(direction=d) for d in (1, -1)]
+    scs += [m.ride(c, v * KMH, duration=30.0, seed=s) for c, v, s in
+            (("C", 80, 0), ("C", 100, 1), ("D", 60, 2), ("D", 80, 3), ("E", 40, 4))]
+    return scs
+
+
+def _listening(setup_esp: dict) -> tuple[dict, tuple[tuple[str, str], ...]]:
+    extra = {name: (None, {"monitor_reference": int(ref), **setup_esp}) for name, ref in LISTENERS.items()}
+    conns = tuple((s, t.replace(f"{ESP}.", f"{name}.", 1)) for name in LISTENERS
+                  for s, t in plant_to_controllers() if t.startswith(f"{ESP}."))
+    return extra, conns
+
+
+def test_no_false_alarm_over_severe_fault_free_manoeuvres(fmus, tmp_path):
+    extra, conns = _listening({})
+    setup = VehicleSetup(extra={k: (fmus / "EspController.fmu", v) for k, (_, v) in extra.items()},
+                         extra_connections=conns)
+    rows, seconds = [], 0.0
+    for sc in severe_manoeuvres():
+        df = simulate(vehicle_system(sc, fmus, tmp_path / sc.name, setup), progress=False)
+        seconds += float(df["time"].iloc[-1])
+        row = {"scenario": sc.name, "duration": float(df["time"].iloc[-1]),
+               "max_ay_g": float(df["plant.ay"].abs().max() / 9.80665)}
+        for name, label in ((ESP, "both"), ("esp_kinematic", "kinematic"),
+                            ("esp_lateral_acceleration", "lateral_acceleration")):
+            row[f"alarm_{label}"] = bool(df[f"{name}.sensor_fault"].any())
+            row[f"residual_samples_{label}"] = int(((df[f"{name}.fault_code"] & 4) > 0).sum())
+        rows.append(row)
+    table = pd.DataFrame(rows)
+    table.to_csv(tmp_path / "false_alarms.csv", index=False)
+    print(table.to_string(index=False))
+    alarms = {label: int(table[f"alarm_{label}"].sum()) for label in ("both", "kinematic", "lateral_acceleration")}
+    print(f"fault-free: {len(table)} runs, {seconds / 60:.1f} min of driving, peak ay up to "
+          f"{table['max_ay_g'].max():.2f} g; runs with a false alarm: {alarms}")
+    assert table["max_ay_g"].max() > 0.8 and seconds > 5 * 60
+    # both references together (the vehicle loop's default without a virtual sensor): none at all
+    assert alarms["both"] == 0, table[table["alarm_both"]]
+    # the kinematic reference alone: none in the handling manoeuvres (step steer 0.66 g at 120 km/h
+    # included); on rough roads the wheel speeds themselves are too disturbed for it alone
+    handling = ~table["scenario"].str.startswith("ride_")
+    assert not table["alarm_kinematic"][handling].any(), table[handling & table["alarm_kinematic"]]
+    # the lateral acceleration alone reads the sideslip rate of every transient as yaw rate (it is
+    # only a plausibility check); shown, not asserted
+
+
+#: fault type label -> (FaultType, magnitude [signal unit]); sign flip is a gain of -1
+FAULTS = {
+    "stuck zero": (FaultType.STUCK_VALUE, 0.0),
+    "stuck last": (FaultType.STUCK_LAST, 0.0),
+    "offset 5 deg/s": (FaultType.OFFSET, 5 * DEG),
+    "offset 10 deg/s": (FaultType.OFFSET, 10 * DEG),
+    "drift 2 deg/s2": (FaultType.DRIFT, 2 * DEG),
+    "noise 5 deg/s": (FaultType.NOISE, 5 * DEG),
+    "dropout": (FaultType.DROPOUT, 0.0),
+    "sign flip": (FaultType.GAIN, -1.0),
+    "gain 0.5": (FaultType.GAIN, 0.5),
+    "invalid": (FaultType.INVALID, 0.0),
+    "nan": (FaultType.NAN, 0.0),
+}
+FAULT_START = 4.0
+#: the faults of 5 deg/s and more at their onset (straight driving: the yaw rate is about zero, so
+#: a stuck, sign-flipped or halved sensor reads right there)
+LARGE = {"straight": ("offset 5 deg/s", "offset 10 deg/s", "noise 5 deg/s", "dropout", "invalid", "nan"),
+         "steady turn": ("stuck zero", "offset 5 deg/s", "offset 10 deg/s", "noise 5 deg/s", "dropout",
+                         "sign flip", "gain 0.5", "invalid", "nan")}
+
+
+#: Known exceptions to the 100 ms: a sensor reading half the yaw rate in a steady turn makes the
+#: ESP brake the inner rear wheel at once (it sees understeer), which takes the kinematic reference
+#: away; with both references the lateral acceleration alone finds it later, with the kinematic
+#: reference alone (limit None) not at all.
+SLOWER = {"kinematic_and_lateral_acceleration": {("steady turn", "gain 0.5"): 1.0},
+          "kinematic": {("steady turn", "gain 0.5"): None}}
+
+
+def _conditions() -> dict[str, Scenario]:
+    return {"straight": m.straight_line(80 * KMH, duration=FAULT_START + 3.0),
+            "steady turn": m.step_steer(m.step_steer_angle(A, 4.0), 80 * KMH, hold=FAULT_START + 2.0)}
+
+
+@pytest.mark.parametrize("reference", ["kinematic_and_lateral_acceleration", "kinematic"])
+def test_detection_time_per_fault_type(fmus, tmp_path, reference):
+    rows = []
+    for cond, sc in _conditions().items():
+        for label, (kind, magnitude) in FAULTS.items():
+            setup = VehicleSetup(yaw_rate_source=YawRateSource.AUTO, virtual_sensors="truth",
+                                 esp={"monitor_reference": int(MonitorReference[reference.upper()])},
+                                 faults=(Fault("esp.yaw_rate_sensor", kind, FAULT_START, 0.0, magnitude),))
+            df = simulate(vehicle_system(sc, fmus, tmp_path / f"{cond}_{label}", setup), progress=False)
+            t = df["time"].to_numpy()
+            fault = df["esp.sensor_fault"].to_numpy()
+            late = t >= FAULT_START - 1e-9
+            r = df["plant.yaw_rate"][late].abs().mean()
+            detected = bool(fault[late].any())
+            rows.append({"condition": cond, "fault": label, "yaw_rate_deg_s": float(r / DEG),
+                         "false_alarm_before": bool(fault[~late].any()), "detected": detected,
+                         "detection_time_s": float(t[late][np.argmax(fault[late])] - FAULT_START) if detected
+                         else math.nan,
+                         "limp_home": bool(df["esp.limp_home"].iloc[-1])})
+    table = pd.DataFrame(rows)
+    table.to_csv(tmp_path / "detection.csv", index=False)
+    print(f"monitor reference {reference}:\n" + table.to_string(index=False))
+    assert not table["false_alarm_before"].any()
+    for cond, labels in LARGE.items():
+        for label in labels:
+            limit = SLOWER.get(reference, {}).get((cond, label), 0.1)
+            row = table[(table["condition"] == cond) & (table["fault"] == label)].iloc[0]
+            if limit is None:
+                continue
+            assert row["detected"] and row["detection_time_s"] <= limit + 1e-9, row
+    assert (table["detected"] == table["limp_home"]).all()
