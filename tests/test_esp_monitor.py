@@ -79,10 +79,9 @@ def test_no_false_alarm_over_severe_fault_free_manoeuvres(fmus, tmp_path):
     assert table["max_ay_g"].max() > 0.8 and seconds > 5 * 60
     # both references together (the vehicle loop's default without a virtual sensor): none at all
     assert alarms["both"] == 0, table[table["alarm_both"]]
-    # the kinematic reference alone: none in the handling manoeuvres (step steer 0.66 g at 120 km/h
-    # included); on rough roads the wheel speeds themselves are too disturbed for it alone
-    handling = ~table["scenario"].str.startswith("ride_")
-    assert not table["alarm_kinematic"][handling].any(), table[handling & table["alarm_kinematic"]]
+    # the kinematic reference alone (step steer 0.66 g at 120 km/h included; not trusted on a
+    # rough road, where the wheel speeds themselves are disturbed): none either
+    assert alarms["kinematic"] == 0, table[table["alarm_kinematic"]]
     # the lateral acceleration alone reads the sideslip rate of every transient as yaw rate (it is
     # only a plausibility check); shown, not asserted
 

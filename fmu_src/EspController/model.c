@@ -150,6 +150,12 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
     }
     threshold_ay_alone = threshold + R(residual_threshold_ay_rate) * M.ay_activity;
     R(yaw_rate_kinematic_corrected) = r_kin_c;
+    /* roughness of the kinematic yaw rate: its steps beyond yaw_acceleration_max h, averaged */
+    if (h > 0.0)
+        M.kinematic_noise = vs_lag(M.kinematic_noise, fmax(fabs(r_kin - M.previous_kinematic) - R(yaw_acceleration_max) * h, 0.0),
+                                   R(kinematic_noise_time_constant), h);
+    M.previous_kinematic = r_kin;
+    R(yaw_rate_kinematic_noise) = M.kinematic_noise;
 
     /* filtered residuals against each reference (the sensor's last valid value) */
     if (h > 0.0) {
@@ -170,8 +176,9 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
     }
     R(yaw_rate_residual) = residual;
     switch (reference) {
-    case MONITOR_REFERENCE_KINEMATIC:
-        exceeded = kinematic_trusted && fabs(residual) > threshold; break;
+    case MONITOR_REFERENCE_KINEMATIC:     /* alone, it is not trusted on a rough road either */
+        exceeded = kinematic_trusted && M.kinematic_noise <= R(kinematic_noise_threshold) && fabs(residual) > threshold;
+        break;
     case MONITOR_REFERENCE_LATERAL_ACCELERATION:
         exceeded = fabs(residual) > threshold; break;
     case MONITOR_REFERENCE_KINEMATIC_AND_LATERAL_ACCELERATION:
@@ -430,6 +437,8 @@ fmi2Status model_initialize(VsInstance *c)
     M.stuck_anchor = M.ref_min = M.ref_max = 0.0;
     M.kinematic_hold = M.hard_hold = 0.0;
     M.ay_activity = 0.0;
+    M.kinematic_noise = 0.0;
+    M.previous_kinematic = 0.0;
     M.ay_filtered = 0.0;
     M.residual_filtered[0] = M.residual_filtered[1] = M.residual_filtered[2] = 0.0;
     M.noise = 0.0;

@@ -29,6 +29,8 @@ typedef struct {
     double hard_hold;         /* the same for braking, anti-lock or |ay| beyond kinematic_ay_max, s */
     double ay_activity;       /* decaying peak hold of |d/dt of the lagged ay|, m/s3 */
     double ay_filtered;       /* ay_sensor through the lag ay_activity_filter_time, m/s2 */
+    double kinematic_noise;   /* lagged steps of the kinematic yaw rate beyond yaw_acceleration_max h, rad/s */
+    double previous_kinematic; /* kinematic yaw rate at the last update, rad/s */
     double residual_filtered[3]; /* sensor minus the virtual, kinematic and ay references, lagged */
     double noise;             /* lagged sample-to-sample steps beyond yaw_acceleration_max h */
     double previous_sensor;   /* the sensor at the last update (noise check) */
