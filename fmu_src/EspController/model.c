@@ -1,9 +1,10 @@
 /* EspController: yaw stability control with a monitored yaw-rate sensor.
  *
  * Vehicle speed v from the rear (non-driven) wheel speeds times the rolling
- * radius: their mean, or their maximum while braking (brake_demand above
- * braking_threshold or stability braking), so that one locking wheel does not
- * pull the estimate down.
+ * radius: their mean, or the maximum of all four while braking (brake_demand
+ * above braking_threshold or stability braking), so that one locking wheel
+ * does not pull the estimate down (of the rear two while a drive torque is
+ * requested: a driven wheel may spin).
  *
  * Reference yaw rate r_ref = v delta / (L + K_us v^2), delta = steering-wheel
  * angle / steering_ratio, limited to +-mu_estimate g / v, then lagged by
@@ -35,10 +36,22 @@
  * the controller uses yaw_rate_virtual from then on, until monitor_reset (or
  * fmi2Reset).
  *
+ *   8 qualifier: yaw_rate_sensor_valid false (the sensor, or the bus, says the
+ *     value is lost or implausible): sensor_fault rises at this sample, without
+ *     debouncing, and the value is not used (the last valid one is kept);
+ *
  * NaN: the FMI layer refuses non-finite values in fmi2SetReal (fmi2Error), so
- * a master cannot forward a FaultInjector's NaN into this FMU; the monitor
- * nevertheless treats a non-finite reading as out of range and the controller
- * keeps the last finite value, so nothing NaN reaches the outputs.
+ * a lost value arrives as a substitute with its qualifier false (see the
+ * FaultInjector); the monitor nevertheless treats a non-finite reading as out
+ * of range and the controller keeps the last finite value, so nothing NaN
+ * reaches the outputs.
+ *
+ * Traction control (front-wheel drive): drive slip of each front wheel
+ * (w R - v) / max(v, 1 m/s); drive_torque = drive_torque_request less a
+ * one-sided PI on the smaller slip beyond asr_slip_target, and a front wheel
+ * slipping beyond asr_brake_slip and by asr_brake_slip_difference more than the
+ * other is braked by a one-sided PI (split friction: the spinning wheel is held
+ * so that the other one drives).
  *
  * Outputs at a communication point come from the inputs held over the step
  * just taken. */
@@ -93,21 +106,87 @@ static int anti_lock(VsInstance *c, double h, double v, const double w[4], doubl
     return any;
 }
 
-/* Stage 2, the yaw-rate sensor monitor over the step h (h = 0 at initialisation).  With
- * kinematic_valid false (a rear wheel slipping under anti-lock control) the
- * rear-wheel kinematic reference is not trusted and its residual not checked. */
-static void monitor(VsInstance *c, double h, double v, double r_kin, int kinematic_valid)
+/* The kinematic yaw rate corrected for the rolling radii under load transfer: a lateral
+ * acceleration ay loads the outer rear wheel and unloads the inner one, whose radii then differ by
+ * R (c1 ay + c3 ay^3) and make the plain kinematic yaw rate read v (c1 ay + c3 ay^3) / track_rear
+ * too much. */
+static double kinematic_corrected(VsInstance *c, double v, double r_kin, double ay)
 {
-    double raw = R(yaw_rate_sensor), ref, residual;
-    int code = 0;
+    return r_kin - v * ay * (R(kinematic_ay_correction) + R(kinematic_ay_correction_cubic) * ay * ay) / R(track_rear);
+}
 
-    switch (I(monitor_reference)) {
-    case MONITOR_REFERENCE_KINEMATIC: ref = r_kin; break;
-    case MONITOR_REFERENCE_LATERAL_ACCELERATION: ref = finite_or(R(ay_sensor), 0.0) / (v > 0.1 ? v : 0.1); break;
-    default: ref = M.last_virtual; break;
+/* Stage 2, the yaw-rate sensor monitor over the step h (h = 0 at initialisation).  braked: 1
+ * while only the stability control brakes a rear wheel, 2 while the driver brakes or a rear wheel
+ * is under anti-lock control (the rear wheels do not roll freely); with |ay| beyond
+ * kinematic_ay_max an inner rear wheel may lift.  The kinematic reference is not trusted in any of
+ * these, nor for kinematic_hold_time after; in mode kinematic_and_lateral_acceleration the
+ * lateral-acceleration reference is then used alone (threshold raised with the activity of ay:
+ * ay / v - r is the sideslip rate of transients), except under braking or beyond
+ * kinematic_ay_max. */
+static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
+{
+    const double raw = R(yaw_rate_sensor), ay = finite_or(R(ay_sensor), 0.0);
+    const double r_kin_c = kinematic_corrected(c, v, r_kin, ay);
+    const double r_ay = R(ay_reference_factor) * ay / (v > 0.1 ? v : 0.1);
+    const double tau = R(residual_filter_time_constant);
+    const double threshold = R(residual_threshold) + R(residual_threshold_ay) * fabs(ay);
+    const int reference = I(monitor_reference);
+    const int hard = braked >= 2 || fabs(ay) > R(kinematic_ay_max);
+    double ref, residual, step, threshold_ay_alone;
+    int code = 0, kinematic_trusted, ay_alone, exceeded;
+
+    M.kinematic_hold = (braked || hard) ? R(kinematic_hold_time) : fmax(M.kinematic_hold - h, 0.0);
+    M.hard_hold = hard ? R(kinematic_hold_time) : fmax(M.hard_hold - h, 0.0);
+    kinematic_trusted = M.kinematic_hold <= 0.0;
+    ay_alone = !kinematic_trusted && M.hard_hold <= 0.0;
+    /* activity of ay: peak hold of the rate of ay through the lag ay_activity_filter_time,
+     * decaying with ay_activity_time */
+    if (h > 0.0) {
+        const double ay_f = vs_lag(M.ay_filtered, ay, R(ay_activity_filter_time), h);
+        M.ay_activity = fmax(fabs(ay_f - M.ay_filtered) / h, M.ay_activity * exp(-h / R(ay_activity_time)));
+        M.ay_filtered = ay_f;
+    } else {
+        M.ay_filtered = ay;
     }
-    residual = M.last_sensor - ref;
+    threshold_ay_alone = threshold + R(residual_threshold_ay_rate) * M.ay_activity;
+    R(yaw_rate_kinematic_corrected) = r_kin_c;
+    /* roughness of the kinematic yaw rate: its steps beyond yaw_acceleration_max h, averaged */
+    if (h > 0.0)
+        M.kinematic_noise = vs_lag(M.kinematic_noise, fmax(fabs(r_kin - M.previous_kinematic) - R(yaw_acceleration_max) * h, 0.0),
+                                   R(kinematic_noise_time_constant), h);
+    M.previous_kinematic = r_kin;
+    R(yaw_rate_kinematic_noise) = M.kinematic_noise;
+
+    /* filtered residuals against each reference (the sensor's last valid value) */
+    if (h > 0.0) {
+        M.residual_filtered[0] = vs_lag(M.residual_filtered[0], M.last_sensor - M.last_virtual, tau, h);
+        M.residual_filtered[1] = vs_lag(M.residual_filtered[1], M.last_sensor - r_kin_c, tau, h);
+        M.residual_filtered[2] = vs_lag(M.residual_filtered[2], M.last_sensor - r_ay, tau, h);
+    } else {
+        M.residual_filtered[0] = M.last_sensor - M.last_virtual;
+        M.residual_filtered[1] = M.last_sensor - r_kin_c;
+        M.residual_filtered[2] = M.last_sensor - r_ay;
+    }
+    switch (reference) {
+    case MONITOR_REFERENCE_KINEMATIC:
+    case MONITOR_REFERENCE_KINEMATIC_AND_LATERAL_ACCELERATION:
+        ref = r_kin_c; residual = M.residual_filtered[1]; break;
+    case MONITOR_REFERENCE_LATERAL_ACCELERATION: ref = r_ay; residual = M.residual_filtered[2]; break;
+    default: ref = M.last_virtual; residual = M.residual_filtered[0]; break;
+    }
     R(yaw_rate_residual) = residual;
+    switch (reference) {
+    case MONITOR_REFERENCE_KINEMATIC:     /* alone, it is not trusted on a rough road either */
+        exceeded = kinematic_trusted && M.kinematic_noise <= R(kinematic_noise_threshold) && fabs(residual) > threshold;
+        break;
+    case MONITOR_REFERENCE_LATERAL_ACCELERATION:
+        exceeded = fabs(residual) > threshold; break;
+    case MONITOR_REFERENCE_KINEMATIC_AND_LATERAL_ACCELERATION:
+        exceeded = kinematic_trusted ? fabs(M.residual_filtered[1]) > threshold && fabs(M.residual_filtered[2]) > threshold
+                                     : ay_alone && fabs(M.residual_filtered[2]) > threshold_ay_alone;
+        break;
+    default: exceeded = fabs(residual) > threshold; break;
+    }
 
     if (B(monitor_reset)) {
         M.debounce = 0.0;
@@ -115,8 +194,20 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int kinemat
         M.latched = 0;
         M.anchored = 0;
     }
+    if (!B(yaw_rate_sensor_valid)) code |= ESP_FAULT_QUALIFIER;
     if (!isfinite(raw) || fabs(raw) >= R(sensor_range)) code |= ESP_FAULT_RANGE;
-    if (v > R(monitor_min_speed) && !(code & ESP_FAULT_RANGE)) {
+    if (!(code & (ESP_FAULT_RANGE | ESP_FAULT_QUALIFIER))) {
+        /* noise: sample-to-sample steps beyond what yaw_acceleration_max allows, averaged */
+        step = M.have_previous && h > 0.0 ? fmax(fabs(raw - M.previous_sensor) - R(yaw_acceleration_max) * h, 0.0) : 0.0;
+        M.noise = h > 0.0 ? vs_lag(M.noise, step, R(noise_time_constant), h) : 0.0;
+        M.previous_sensor = raw;
+        M.have_previous = 1;
+        if (M.noise > R(noise_threshold)) code |= ESP_FAULT_NOISE;
+    } else {
+        M.have_previous = 0;
+    }
+    R(yaw_rate_noise) = M.noise;
+    if (v > R(monitor_min_speed) && !(code & (ESP_FAULT_RANGE | ESP_FAULT_QUALIFIER))) {
         if (!M.anchored || fabs(raw - M.stuck_anchor) > R(stuck_tolerance)) {
             M.stuck_anchor = raw;
             M.ref_min = M.ref_max = ref;
@@ -126,14 +217,15 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int kinemat
             if (ref > M.ref_max) M.ref_max = ref;
             if (M.ref_max - M.ref_min > R(stuck_excitation)) code |= ESP_FAULT_STUCK;
         }
-        if (fabs(residual) > R(residual_threshold) && (kinematic_valid || I(monitor_reference) != MONITOR_REFERENCE_KINEMATIC))
-            code |= ESP_FAULT_RESIDUAL;
+        if (exceeded) code |= ESP_FAULT_RESIDUAL;
     } else {
         M.anchored = 0;
     }
     if (B(monitor_reset)) code = 0;
 
     M.debounce = vs_clamp(M.debounce + (code ? h : -h), 0.0, R(debounce_time));
+    /* the sensor itself says its value is invalid: no debouncing, faulty at this sample */
+    if (code & ESP_FAULT_QUALIFIER) M.debounce = R(debounce_time);
     if (M.debounce >= R(debounce_time)) M.fault = 1;
     else if (M.debounce <= 0.0) M.fault = 0;
     if (M.fault && I(yaw_rate_source) == YAW_RATE_SOURCE_AUTO) M.latched = 1;
@@ -148,7 +240,8 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int kinemat
 /* Stage 0: the inputs the stages share, finite (a model never trusts its inputs). */
 static void read_inputs(VsInstance *c, double w[4])
 {
-    if (isfinite(R(yaw_rate_sensor))) M.last_sensor = R(yaw_rate_sensor);
+    /* a value the sensor flags invalid is not used: the last valid one is kept */
+    if (isfinite(R(yaw_rate_sensor)) && B(yaw_rate_sensor_valid)) M.last_sensor = R(yaw_rate_sensor);
     if (isfinite(R(yaw_rate_virtual))) M.last_virtual = R(yaw_rate_virtual);
     w[0] = finite_or(R(wheel_speed_fl), 0.0);
     w[1] = finite_or(R(wheel_speed_fr), 0.0);
@@ -157,16 +250,28 @@ static void read_inputs(VsInstance *c, double w[4])
 }
 
 /* Stage 1: vehicle speed (the rear wheels' mean; under braking the fastest wheel, the one
- * that slips least) and the kinematic yaw rate from the rear wheels. */
+ * that slips least, of the rear wheels only while a drive torque is requested) and the
+ * kinematic yaw rate from the rear wheels. */
 static double estimate_speed(VsInstance *c, const double w[4])
 {
     const double radius = R(rolling_radius);
     const int braking = finite_or(R(brake_demand), 0.0) > R(braking_threshold) || M.stability_braking;
-    double v = radius * (braking ? fmax(fmax(w[0], w[1]), fmax(w[2], w[3])) : 0.5 * (w[2] + w[3]));
+    /* under drive torque a driven (front) wheel may spin: only the rear wheels count */
+    const int driving = finite_or(R(drive_torque_request), 0.0) > 0.0;
+    const double rear_max = fmax(w[2], w[3]);
+    double v = radius * (braking ? (driving ? rear_max : fmax(fmax(w[0], w[1]), rear_max)) : 0.5 * (w[2] + w[3]));
     if (v < 0.0) v = 0.0;
     R(vehicle_speed) = v;
     R(yaw_rate_kinematic) = radius * (w[3] - w[2]) / R(track_rear);
     return v;
+}
+
+/* Whether the rear wheels may not roll freely: 2 the driver brakes or, at the last update, a rear
+ * wheel was under anti-lock control; 1 a rear wheel was braked by the stability control; 0 free. */
+static int rear_wheels_braked(const VsInstance *c)
+{
+    if (finite_or(R(brake_demand), 0.0) > R(braking_threshold) || M.abs_active[2] || M.abs_active[3]) return 2;
+    return R(brake_torque_rl) > 0.0 || R(brake_torque_rr) > 0.0;
 }
 
 /* Stage 3: the reference yaw rate, limited by friction and lagged. */
@@ -250,20 +355,63 @@ static void allocate_brakes(VsInstance *c, double mz, int oversteer, double tq[4
     for (k = 0; k < 4; k++) tq[k] = vs_clamp(tq[k], 0.0, R(brake_torque_max));
 }
 
+/* PI with a one-sided integral: integrates e over h within [0, limit / ki] and returns
+ * kp e + ki integral, within [0, limit]. */
+static double one_sided_pi(double *integral, double e, double h, double kp, double ki, double limit)
+{
+    *integral = vs_clamp(*integral + e * h, 0.0, ki > 0.0 ? limit / ki : 0.0);
+    return vs_clamp(kp * e + ki * *integral, 0.0, limit);
+}
+
+/* Stage 8, traction control over the step h (front-wheel drive): the drive slip of each front
+ * wheel against the vehicle speed v from the rear wheels; the drive torque is reduced while the
+ * less-slipping driven wheel slips beyond asr_slip_target, and a driven wheel slipping beyond
+ * asr_brake_slip and by asr_brake_slip_difference beyond the other is braked (on split friction the spinning wheel is held and the other one
+ * drives).  Adds the traction brake torques to tq[0..1] and sets drive_torque. */
+static void traction_control(VsInstance *c, double h, double v, const double w[4], double tq[4])
+{
+    const double request = fmax(finite_or(R(drive_torque_request), 0.0), 0.0);
+    const double vref = v > 1.0 ? v : 1.0;     /* slip of a crawling car: against 1 m/s */
+    double slip[2], brake[2] = {0.0, 0.0}, reduction = 0.0;
+    int k;
+    for (k = 0; k < 2; k++) slip[k] = (w[k] * R(rolling_radius) - v) / vref;
+    R(drive_slip_fl) = slip[0];
+    R(drive_slip_fr) = slip[1];
+    if (B(asr_enabled) && request > 0.0) {
+        reduction = one_sided_pi(&M.asr_integral, fmin(slip[0], slip[1]) - R(asr_slip_target), h,
+                                 R(asr_torque_kp), R(asr_torque_ki), request);
+        for (k = 0; k < 2; k++) {
+            /* beyond asr_brake_slip, and by asr_brake_slip_difference beyond the other wheel */
+            const double e = fmin(slip[k] - R(asr_brake_slip), slip[k] - slip[1 - k] - R(asr_brake_slip_difference));
+            brake[k] = one_sided_pi(&M.asr_brake_integral[k], e, h,
+                                    R(asr_brake_kp), R(asr_brake_ki), R(asr_brake_torque_max));
+            tq[k] = fmin(tq[k] + brake[k], R(brake_torque_max));
+        }
+    } else {
+        M.asr_integral = 0.0;
+        M.asr_brake_integral[0] = M.asr_brake_integral[1] = 0.0;
+    }
+    R(asr_brake_torque_fl) = brake[0];
+    R(asr_brake_torque_fr) = brake[1];
+    B(asr_active) = (reduction > 0.0 || brake[0] > 0.0 || brake[1] > 0.0) ? fmi2True : fmi2False;
+    R(drive_torque) = request - reduction;
+}
+
 /* Outputs after a step h (h = 0 at initialisation): the stages in order, then anti-lock
- * braking (stage 7) on the allocated torques. */
+ * braking (stage 7) on the allocated torques, then traction control (stage 8). */
 static void update(VsInstance *c, double h)
 {
     double w[4], tq[4], v, r_ref, r, e, mz;
     read_inputs(c, w);
     v = estimate_speed(c, w);
-    monitor(c, h, v, R(yaw_rate_kinematic), !(M.abs_active[2] || M.abs_active[3]));
+    monitor(c, h, v, R(yaw_rate_kinematic), rear_wheels_braked(c));
     r_ref = reference_yaw_rate(c, h, v);
     r = select_yaw_rate(c);
     e = r_ref - r;
     mz = yaw_moment(c, h, v, e);
     allocate_brakes(c, mz, e * r < 0.0, tq);   /* oversteer: yaws more than, or against, the reference */
     B(abs_active) = anti_lock(c, h, v, w, tq) ? fmi2True : fmi2False;
+    traction_control(c, h, v, w, tq);
     R(brake_torque_fl) = tq[0];
     R(brake_torque_fr) = tq[1];
     R(brake_torque_rl) = tq[2];
@@ -287,10 +435,21 @@ fmi2Status model_initialize(VsInstance *c)
     M.latched = 0;
     M.anchored = 0;
     M.stuck_anchor = M.ref_min = M.ref_max = 0.0;
+    M.kinematic_hold = M.hard_hold = 0.0;
+    M.ay_activity = 0.0;
+    M.kinematic_noise = 0.0;
+    M.previous_kinematic = 0.0;
+    M.ay_filtered = 0.0;
+    M.residual_filtered[0] = M.residual_filtered[1] = M.residual_filtered[2] = 0.0;
+    M.noise = 0.0;
+    M.previous_sensor = 0.0;
+    M.have_previous = 0;
     for (k = 0; k < 4; k++) {
         M.abs_gain[k] = 1.0;
         M.abs_active[k] = 0;
     }
+    M.asr_integral = 0.0;
+    M.asr_brake_integral[0] = M.asr_brake_integral[1] = 0.0;
     update(c, 0.0);
     return fmi2OK;
 }
