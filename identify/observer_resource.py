@@ -12,12 +12,15 @@ from __future__ import annotations
 import struct
 import zlib
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
 from .corrections import AY, STEER, WHEELS, WheelRadiusCorrection
 from .features import ON_FEATURES, OPS
+from .signals import SensorKind
+from .signals import kind as sensor_kind
 from .spec import ObserverSpec, SpecError
 
 MAGIC = b"VSOBSERV"
@@ -50,35 +53,167 @@ class Writer:
         return b"".join(self.parts)
 
 
+@dataclass(frozen=True)
+class Front:
+    """The program's feature front end: per feature (op index, argument indices, weights, lag), the
+    feature names, and the normalisation of the lagged regressor."""
+
+    names: list[str]
+    features: list[tuple[int, list[int], list[float], int]]
+    mean: list[float]
+    scale: list[float]
+
+    def write(self, w: Writer) -> None:
+        w.u32(len(self.features))
+        for op, args, weights, lag in self.features:
+            w.u32(op, len(args), *args)
+            w.u32(len(weights))
+            if weights:
+                w.f64(weights)
+            w.i32(lag)
+        w.u32(sum(lag + 1 for *_, lag in self.features))
+        w.f64(self.mean)
+        w.f64(self.scale)
+
+
+EMPTY = Front([], [], [], [])
+
+
+def _dvs_front(s: Mapping[str, Any], ports: list[str]) -> Front:
+    """The DVS front end of ``s`` (port-name arguments mapped to the spec's input order)."""
+    inputs = list(s["inputs"])
+    if inputs != ports:
+        raise SpecError(f"structure.inputs {inputs} differ from the spec's inputs {ports}")
+    feats = s["features"]
+    names = [f["name"] for f in feats]
+    out = []
+    for j, f in enumerate(feats):
+        on_features = f["op"] in ON_FEATURES
+        args = [names.index(a) if on_features else ports.index(a) for a in f["args"]]
+        weights = list(f.get("weights", [])) if f["op"] in ("linear", "ratio", "filter", "digressive") else []
+        out.append((OPS.index(f["op"]), args, [float(v) for v in weights], int(s["lags"][j])))
+    return Front(names, out, list(s["normalisation"]["mean"]), list(s["normalisation"]["scale"]))
+
+
 def _linear_block(w: Writer, s: Mapping[str, Any], nz: int) -> None:
     w.u32(nz)
     w.f64(np.asarray(s["coefficients"], float))
     w.f64(np.asarray(s["intercept"], float))
 
 
-def _recursive(w: Writer, s: Mapping[str, Any], nz: int, names: Sequence[str]) -> None:
+def _recursive(w: Writer, s: Mapping[str, Any], nz: int, front: Front, ports: list[str]) -> None:
     _linear_block(w, s, nz)
     ar = np.asarray(s["ar"], float).reshape(nz, -1)
     w.u32(ar.shape[1])
     w.f64(ar)
 
 
-def _lpv(w: Writer, s: Mapping[str, Any], nz: int, names: Sequence[str]) -> None:
+def _lpv(w: Writer, s: Mapping[str, Any], nz: int, front: Front, ports: list[str]) -> None:
     sched = s["schedule"]
     w.u32(len(sched))
     for sc in sched:
-        w.u32(list(names).index(sc["feature"]), len(sc["knots"]))
+        w.u32(front.names.index(sc["feature"]), len(sc["knots"]))
         w.f64(sc["knots"])
     w.f64(np.asarray(s["coefficients"], float))
     w.f64(np.asarray(s["intercept"], float))
 
 
-#: structure type -> (code in obs_structures.c, writer of its block)
-STRUCTURES: dict[str, tuple[int, Callable[[Writer, Mapping[str, Any], int, Sequence[str]], None]]] = {
-    "linear": (1, lambda w, s, nz, names: _linear_block(w, s, nz)),
-    "recursive": (2, _recursive),
-    "lpv": (3, _lpv),
+# ---- nsm: taps of the delay line of the corrected inputs (identify.nsm.strided_regressor) --------------
+
+def _taps(kind: SensorKind, ports: list[str], nu: int, ny: int, stride: int) -> list[tuple[int, int]]:
+    """(input index, lag) of each column of ``strided_regressor(.., nu, ny, stride)``: y then u, signal by
+    signal, lags 0, stride, .., order * stride."""
+    groups = [(ny, kind.y)] if kind.y else []
+    return [(ports.index(p.name), stride * k) for order, sig in groups + [(nu, kind.u)] for p in sig
+            for k in range(order + 1)]
+
+
+def _nsm_front(s: Mapping[str, Any], ports: list[str]) -> Front:
+    prior = s["prior"]
+    return front_of(prior["structure"], ports) if prior["type"] == "structure" else EMPTY
+
+
+def _nsm(w: Writer, s: Mapping[str, Any], nz: int, front: Front, ports: list[str]) -> None:
+    kind = sensor_kind(s["sensor"])
+    taps = _taps(kind, ports, int(s["nu"]), int(s["ny"]), int(s["stride"]))
+    prior = s["prior"]
+    ptaps = (_taps(kind, ports, int(prior["nu"]), int(prior["ny"]), int(prior["stride"]))
+             if prior["type"] == "linear" else [])
+    depth = 1 + max(lag for _, lag in taps + ptaps)
+    points, values = np.asarray(s["points"], float), np.asarray(s["values"], float)
+    kinds = {"none": 0, "linear": 1, "structure": 2}
+    w.u32(nz, depth, len(taps), len(points), kinds[prior["type"]], len(ptaps))
+    w.u32(*[v for tap in taps for v in tap])
+    w.f64(s["normalisation"]["mean"])
+    w.f64(np.asarray(s["normalisation"]["transform"], float))
+    w.f64(s["gamma"])
+    w.f64(s["epsilon"])
+    w.f64(points)
+    w.f64(values)
+    if prior["type"] == "linear":
+        w.u32(*[v for tap in ptaps for v in tap])
+        w.f64(np.asarray(prior["coef"], float))
+        w.f64(prior["intercept"])
+    elif prior["type"] == "structure":
+        write_structure(w, prior["structure"], nz, front, ports)
+
+
+# ---- statespace: the model inputs and y as features (identify.statespace.input_matrix) -------------------
+
+def _statespace_front(s: Mapping[str, Any], ports: list[str]) -> Front:
+    kind = sensor_kind(s["sensor"])
+    idx = {p.name: ports.index(p.name) for p in kind.inputs}
+    wheels = [p.name for p in kind.u if p.name.startswith("wheel_speed_")]
+    mean4 = (OPS.index("linear"), [idx[n] for n in wheels], [1.0 / len(wheels)] * len(wheels))
+    if s["inputs"] == "raw":
+        feats = [(OPS.index("input"), [idx[p.name]], []) for p in kind.u]
+    else:
+        fl, fr, rl, rr = (idx[f"wheel_speed_{c}"] for c in ("fl", "fr", "rl", "rr"))
+        feats = [(OPS.index("input"), [idx[p.name]], []) for p in kind.u if p.name not in wheels]
+        feats += [(OPS.index("linear"), [fl, fr], [-1.0, 1.0]), (OPS.index("linear"), [rl, rr], [-1.0, 1.0]), mean4]
+    feats += [(OPS.index("input"), [idx[p.name]], []) for p in kind.y]
+    feats_l = [(op, a, wt, 0) for op, a, wt in feats] + [(*mean4, -1)]
+    n = len(feats)
+    return Front([f"v{i}" for i in range(n)] + ["schedule"], feats_l, [0.0] * n, [1.0] * n)
+
+
+def _statespace(w: Writer, s: Mapping[str, Any], nz: int, front: Front, ports: list[str]) -> None:
+    obs, model = s["observer"], s["model"]
+    a, b = np.asarray(model["A"], float), np.asarray(model["B"], float)
+    pts = np.asarray(s["schedule"]["points"], float)
+    w.u32(nz, a.shape[1], b.shape[2], front.names.index("schedule"), len(pts))
+    w.f64(pts)
+    for m in (a, b, model["c"], obs["A"], obs["B"], obs["C"], obs["D"]):
+        w.f64(np.asarray(m, float))
+
+
+Block = Callable[[Writer, Mapping[str, Any], int, Front, list[str]], None]
+
+#: structure type -> (code in obs_structures.c, its front end, writer of its block)
+STRUCTURES: dict[str, tuple[int, Callable[[Mapping[str, Any], list[str]], Front], Block]] = {
+    "linear": (1, _dvs_front, lambda w, s, nz, front, ports: _linear_block(w, s, nz)),
+    "recursive": (2, _dvs_front, _recursive),
+    "lpv": (3, _dvs_front, _lpv),
+    "nsm": (4, _nsm_front, _nsm),
+    "statespace": (5, _statespace_front, _statespace),
 }
+
+
+def _type(s: Mapping[str, Any]) -> str:
+    kind = str(s.get("type"))
+    if kind not in STRUCTURES:
+        raise SpecError(f"structure.type = {kind!r}: the observer FMU runs {', '.join(STRUCTURES)}")
+    return kind
+
+
+def front_of(s: Mapping[str, Any], ports: list[str]) -> Front:
+    return STRUCTURES[_type(s)][1](s, ports)
+
+
+def write_structure(w: Writer, s: Mapping[str, Any], nz: int, front: Front, ports: list[str]) -> None:
+    code, _, block = STRUCTURES[_type(s)]
+    w.u32(code)
+    block(w, s, nz, front, ports)
 
 
 def supported(spec: ObserverSpec) -> bool:
@@ -92,35 +227,8 @@ def _correction(w: Writer, c: WheelRadiusCorrection, ports: list[str], h: float)
     w.f64(c.initial)
 
 
-def _frontend(w: Writer, s: Mapping[str, Any], ports: list[str]) -> list[str]:
-    """The features (port-name arguments mapped to the spec's input order); returns the feature names."""
-    inputs = list(s["inputs"])
-    if inputs != ports:
-        raise SpecError(f"structure.inputs {inputs} differ from the spec's inputs {ports}")
-    feats = s["features"]
-    names = [f["name"] for f in feats]
-    w.u32(len(feats))
-    for j, f in enumerate(feats):
-        on_features = f["op"] in ON_FEATURES
-        args = [names.index(a) if on_features else ports.index(a) for a in f["args"]]
-        weights = list(f.get("weights", [])) if f["op"] in ("linear", "ratio", "filter", "digressive") else []
-        w.u32(OPS.index(f["op"]), len(args), *args)
-        w.u32(len(weights))
-        if weights:
-            w.f64(weights)
-        w.i32(int(s["lags"][j]))
-    width = sum(int(L) + 1 for L in s["lags"])
-    w.u32(width)
-    w.f64(s["normalisation"]["mean"])
-    w.f64(s["normalisation"]["scale"])
-    return names
-
-
 def resource_bytes(spec: ObserverSpec) -> bytes:
     """The binary resource of ``spec`` (raises :class:`SpecError` for a structure the engine lacks)."""
-    kind = str(spec.structure.get("type"))
-    if kind not in STRUCTURES:
-        raise SpecError(f"structure.type = {kind!r}: the observer FMU runs {', '.join(STRUCTURES)}")
     ports = [p.name for p in spec.inputs]
     nz = len(spec.outputs)
     w = Writer()
@@ -131,7 +239,9 @@ def resource_bytes(spec: ObserverSpec) -> bytes:
     w.u32(len(spec.corrections))
     for c in spec.corrections:
         _correction(w, c, ports, spec.sample_time)
-    names = _frontend(w, spec.structure, ports)
+    front = front_of(spec.structure, ports)
+    front.write(w)
+    names = front.names
     d = spec.domain
     w.u32(DOMAIN_OF[d.of if d else None], len(d.names) if d else 0)
     if d:
@@ -143,9 +253,7 @@ def resource_bytes(spec: ObserverSpec) -> bytes:
     w.u32(BOUND_TYPES[b.type if b else None])
     if b and b.type == "constant":
         w.f64(b.value)
-    code, block = STRUCTURES[kind]
-    w.u32(code)
-    block(w, spec.structure, nz, names)
+    write_structure(w, spec.structure, nz, front, ports)
     body = w.body()
     head = MAGIC + struct.pack("<IIQ", VERSION, 0, HEADER + len(body) + 4)
     data = head + body

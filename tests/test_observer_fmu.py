@@ -26,7 +26,9 @@ from vsensor.identify.observer_resource import HEADER, resource_bytes
 from vsensor.identify.select import Candidate, identify
 from vsensor.identify.linear import LinearDVS
 from vsensor.identify.lpv import LpvDVS
+from vsensor.identify.nsm import NSMEstimator
 from vsensor.identify.recursive import RecursiveDVS
+from vsensor.identify.statespace import StateSpaceEstimator
 from vsensor.identify.signals import kind
 from vsensor.identify.spec import ObserverSpec, predict
 
@@ -83,7 +85,26 @@ CASES = {
     "recursive-modal": ("modal", Candidate("recursive", "recursive", {},
                                            lambda: RecursiveDVS(nu=4, ny=4, nz=2, max_nfev=3, stride=8))),
     "linear-modal-physics": ("modal", Candidate("linear modal", "linear", {}, lambda: LinearDVS(4, 4, "modal"))),
+    "nsm-yaw": ("yaw-rate", Candidate("nsm", "nsm", {}, lambda: NSMEstimator(
+        nu=2, ny=2, stride=10, prior_nu=5, prior_ny=5, prior_stride=2, max_points=400, pool=5000, pair_samples=800))),
+    "nsm-no-ay-whiten": ("yaw-rate-no-ay", Candidate("nsm", "nsm", {}, lambda: NSMEstimator(
+        nu=3, ny=0, stride=4, prior="none", normalise="whiten", max_points=300, pool=4000, pair_samples=800))),
+    "nsm-modal-on-linear": ("modal", Candidate("nsm on linear", "nsm", {}, lambda: _NSMOnLinear())),
+    "statespace-yaw": ("yaw-rate", Candidate("statespace", "statespace", {}, lambda: StateSpaceEstimator(3, "raw"))),
+    "statespace-no-ay": ("yaw-rate-no-ay", Candidate("statespace", "statespace", {},
+                                                     lambda: StateSpaceEstimator(2, "differences"))),
 }
+"""Every structure identify produces; the NSM ones with a ridge prior (yaw rate), none (y = [], whitened
+regressor) and an identified linear DVS as the prior (modal: the FMU runs the linear structure nested)."""
+
+
+class _NSMOnLinear:
+    """NSM on the residual of a linear DVS fitted first on the same data."""
+
+    def fit(self, dataset, sensor):
+        base = LinearDVS(3, 3, "modal").fit(dataset, sensor)
+        return NSMEstimator(nu=1, ny=1, stride=5, prior=base, max_points=300, pool=4000,
+                            pair_samples=800).fit(dataset, sensor)
 
 
 @pytest.fixture(scope="module")
@@ -132,6 +153,46 @@ def test_outputs_equal_predict(case, step, observers, data):
         assert np.array_equal(valid, ref["valid"].to_numpy()[k])
         if step < 1:    # held between samples
             assert np.array_equal(out[1:5], np.repeat(out[:1], 4, axis=0))
+
+
+@pytest.mark.parametrize("case", ["nsm-yaw", "nsm-modal-on-linear", "statespace-no-ay", "linear-yaw"])
+def test_bound_and_valid_outputs(case, observers, data):
+    """``*_bound``: the NSM's pointwise worst-case bound (the estimator's own), else the constant
+    validation bound the spec documents; ``valid`` drops while an input is implausible or outside the
+    identified domain, and comes back."""
+    spec, fmu, unzip = observers[case]
+    e = _test_experiments(data, spec)[0]
+    names = [p.name for p in spec.inputs]
+    x = port_matrix(e, names, [p.column for p in spec.inputs])[:601]
+    _, out, valid = run(fmu, x, spec.sample_time, 1, unzip=unzip)
+    nz = len(spec.outputs)
+    if spec.structure["type"] == "nsm":
+        assert spec.bound.type == "structure"
+        est = spec.estimator()
+        from vsensor.identify.spec import as_experiment, corrected_inputs
+        half = est.predict_bound(as_experiment(spec, corrected_inputs(spec, pd.DataFrame(x, columns=names))))
+        np.testing.assert_allclose(out[:, nz:], half, rtol=RTOL, atol=RTOL * np.abs(half).max())
+        assert np.all(out[:, nz:] > 0) and np.ptp(out[:, nz:], axis=0).min() > 0     # pointwise, not constant
+    else:
+        assert spec.bound.type == "constant"
+        assert np.array_equal(out[:, nz:], np.tile(spec.bound.value, (len(out), 1)))
+    assert np.array_equal(valid, predict(spec, pd.DataFrame(x, columns=names))["valid"].to_numpy())
+    assert valid[:200].any()
+    broken = x.copy()
+    j = names.index("ay" if "ay" in names else names[-1])
+    broken[200:300, j] = 1e3                                  # far outside the plausible range
+    _, _, v = run(fmu, broken, spec.sample_time, 1, unzip=unzip)
+    assert np.array_equal(v, predict(spec, pd.DataFrame(broken, columns=names))["valid"].to_numpy())
+    assert not v[200:300].any() and np.array_equal(v[:200], valid[:200])
+    span = spec.domain.max[0] - spec.domain.min[0]
+    if spec.domain.of == "inputs":
+        outside = x.copy()
+        k = names.index(spec.domain.names[0])
+        outside[400:450, k] = spec.domain.max[0] + 0.5 * span if spec.domain.max[0] + 0.5 * span <= (
+            spec.inputs[k].max or np.inf) else spec.domain.min[0] - 0.5 * span
+        _, _, v = run(fmu, outside, spec.sample_time, 1, unzip=unzip)
+        ref = predict(spec, pd.DataFrame(outside, columns=names))["valid"].to_numpy()
+        assert np.array_equal(v, ref) and not v[400:450].any()
 
 
 def test_the_wheel_radius_correction_and_features_are_in_the_fmu(observers):
@@ -253,10 +314,10 @@ def test_state_restore_serialise_reset_and_three_instances(observers, loaded, da
         f.freeInstance()
 
 
-def _instantiate_with(observers, tmp_path, blob: bytes, recorder) -> tuple[bool, str]:
-    """Instantiate the linear observer with resources/observer.bin replaced by blob."""
-    spec, fmu, unzip = observers["linear-yaw"]
-    d = tmp_path / "u"
+def _instantiate_with(observers, tmp_path, blob: bytes, recorder, case: str = "linear-yaw") -> tuple[bool, str]:
+    """Instantiate the observer of ``case`` with resources/observer.bin replaced by blob."""
+    spec, fmu, unzip = observers[case]
+    d = tmp_path / f"u-{case}"
     if not d.exists():
         extract(str(fmu), str(d))
     (d / "resources" / "observer.bin").write_bytes(blob)
@@ -285,21 +346,108 @@ def _recrc(b: bytearray) -> bytes:
     return bytes(b)
 
 
-def test_truncated_flipped_and_inconsistent_resources_are_refused(observers, tmp_path, log_recorder):
-    spec, _, unzip = observers["linear-yaw"]
+@pytest.mark.parametrize("case", ["linear-yaw", "nsm-yaw", "nsm-modal-on-linear", "statespace-yaw"])
+def test_truncated_and_flipped_resources_are_refused(case, observers, tmp_path, log_recorder):
+    spec, _, unzip = observers[case]
     blob = (Path(unzip) / "resources" / "observer.bin").read_bytes()
+    assert blob == resource_bytes(spec)
+    assert _instantiate_with(observers, tmp_path, blob, log_recorder, case)[0]
     rng = np.random.default_rng(1)
     cuts = sorted(set([0, 1, 8, 23, 24, 27, 28, 100, len(blob) // 2, len(blob) - 5, len(blob) - 1]
                       + list(rng.integers(0, len(blob), 20))))
     for n in cuts:
-        ok, text = _instantiate_with(observers, tmp_path, blob[:n], log_recorder)
+        ok, text = _instantiate_with(observers, tmp_path, blob[:n], log_recorder, case)
         assert not ok and "observer resource" in text, (n, text)
     for pos in sorted(set(rng.integers(0, len(blob), 60)) | {0, 8, 12, 16, len(blob) - 1}):
         b = bytearray(blob)
         b[pos] ^= 0xFF
-        ok, text = _instantiate_with(observers, tmp_path, bytes(b), log_recorder)
+        ok, text = _instantiate_with(observers, tmp_path, bytes(b), log_recorder, case)
         assert not ok and ("checksum" in text or "magic" in text or "version" in text or "flags" in text
                            or "header says" in text), (pos, text)
+    # truncated inside the structure's block, size and checksum fixed up: the body's own bounds checks
+    start = len(resource_bytes(spec)) - len(_block(spec))
+    for n in sorted(set([start + 4, start + 8, start + 27, len(blob) - 12] + list(rng.integers(start, len(blob) - 4, 20)))):
+        b = bytearray(blob[:n] + b"\0\0\0\0")
+        b[16:24] = struct.pack("<Q", len(b))
+        ok, text = _instantiate_with(observers, tmp_path, _recrc(b), log_recorder, case)
+        assert not ok and ("truncated" in text or "trailing" in text or "outside" in text), (n, text)
+    # random flips with the checksum recomputed: refused or loaded, never a crash
+    for seed in range(100):
+        r = np.random.default_rng(seed)
+        b = bytearray(blob)
+        b[int(r.integers(start, len(blob) - 4))] ^= 1 << int(r.integers(0, 8))
+        _instantiate_with(observers, tmp_path, _recrc(b), log_recorder, case)
+
+
+def _block(spec: ObserverSpec) -> bytes:
+    """The structure's block (code onwards) and the checksum: what follows the common sections."""
+    return _block_of(spec.structure, spec) + b"crc!"
+
+
+def _patch(blob: bytes, spec: ObserverSpec, offset: int, fmt: str, *values) -> bytes:
+    """blob with ``values`` packed at ``offset`` bytes into the structure's block, checksum recomputed."""
+    b = bytearray(blob)
+    at = len(blob) - len(_block(spec)) + offset
+    b[at:at + struct.calcsize(fmt)] = struct.pack(fmt, *values)
+    return _recrc(b)
+
+
+def test_inconsistent_nsm_and_statespace_blocks_are_refused(observers, tmp_path, log_recorder):
+    """Each check of the new blocks, with a consistent size and checksum: dimensions, limits, NaN, signs."""
+    spec, _, unzip = observers["nsm-yaw"]
+    blob = (Path(unzip) / "resources" / "observer.bin").read_bytes()
+    # block: u32 code, n_out, depth, dim, N, prior, pdim, taps (2 u32 each), then f64 mean[dim], ...
+    code, nz, depth, dim, n, prior, pdim = struct.unpack("<7I", _block(spec)[:28])
+    assert (code, nz, prior) == (4, 1, 1) and dim == len(spec.structure["normalisation"]["mean"])
+    taps = 28
+    mean = taps + 8 * dim
+    gamma = mean + 8 * dim + 8 * dim * dim
+    points = gamma + 16 * nz
+    for offset, fmt, value, message in [
+            (4, "<I", 2, "nsm outputs"), (8, "<I", 0, "depth"), (8, "<I", 10 ** 6, "depth"),
+            (12, "<I", 0, "dimension"), (12, "<I", 10 ** 6, "dimension"), (12, "<I", dim + 1, ""),
+            (16, "<I", 10 ** 7, "nsm points"), (16, "<I", n + 1, ""), (20, "<I", 7, "prior kind"),
+            (24, "<I", pdim + 1, ""), (taps, "<I", 99, "input 99"), (taps + 4, "<I", depth, "lag"),
+            (mean, "<d", float("nan"), "not finite"), (gamma, "<d", -1.0, "gamma"),
+            (gamma + 8 * nz, "<d", -0.5, "epsilon"), (points + 8, "<d", float("inf"), "not finite")]:
+        ok, text = _instantiate_with(observers, tmp_path, _patch(blob, spec, offset, fmt, value), log_recorder,
+                                     "nsm-yaw")
+        assert not ok and message in text, (offset, value, text)
+    # the nested prior may not be an NSM itself, nor an unknown structure
+    spec, _, unzip = observers["nsm-modal-on-linear"]
+    blob = (Path(unzip) / "resources" / "observer.bin").read_bytes()
+    block = _block(spec)
+    nested = len(block) - 4 - len(_block_of(spec.structure["prior"]["structure"], spec))
+    for code, message in [(4, "nsm"), (77, "unknown structure type 77")]:
+        ok, text = _instantiate_with(observers, tmp_path, _patch(blob, spec, nested, "<I", code), log_recorder,
+                                     "nsm-modal-on-linear")
+        assert not ok and message in text, text
+    # state space: u32 code, n_out, nx, m, schedule feature, P; f64 points[P] increasing, matrices
+    spec, _, unzip = observers["statespace-yaw"]
+    blob = (Path(unzip) / "resources" / "observer.bin").read_bytes()
+    code, nz, nx, m, feat, npts = struct.unpack("<6I", _block(spec)[:24])
+    assert (code, nx, npts) == (5, 5, len(spec.structure["schedule"]["points"]))
+    for offset, fmt, value, message in [
+            (8, "<I", 0, "states"), (8, "<I", 33, "states"), (12, "<I", 99, "model inputs"),
+            (16, "<I", 99, "schedule: feature"), (20, "<I", 65, "scheduling points"), (20, "<I", npts + 1, "truncated"),
+            (24, "<d", 1e9, "not increasing"), (24 + 8 * npts + 16, "<d", float("nan"), "not finite")]:
+        ok, text = _instantiate_with(observers, tmp_path, _patch(blob, spec, offset, fmt, value), log_recorder,
+                                     "statespace-yaw")
+        assert not ok and message in text, (offset, value, text)
+
+
+def _block_of(structure, spec: ObserverSpec) -> bytes:
+    """The block of ``structure`` (a spec's or a nested one) as the resource holds it."""
+    from vsensor.identify.observer_resource import Writer, write_structure, front_of
+    ports = [p.name for p in spec.inputs]
+    w = Writer()
+    write_structure(w, structure, len(spec.outputs), front_of(spec.structure, ports), ports)
+    return w.body()
+
+
+def test_inconsistent_resources_are_refused(observers, tmp_path, log_recorder):
+    spec, _, unzip = observers["linear-yaw"]
+    blob = (Path(unzip) / "resources" / "observer.bin").read_bytes()
     # with a recomputed checksum the loader's own checks must catch inconsistent content
     b = bytearray(blob)
     b[HEADER:HEADER + 4] = struct.pack("<I", 99)          # 99 inputs
@@ -321,6 +469,9 @@ def test_truncated_flipped_and_inconsistent_resources_are_refused(observers, tmp
         b = bytearray(blob)
         b[int(r.integers(HEADER, len(blob) - 4))] ^= 1 << int(r.integers(0, 8))
         _instantiate_with(observers, tmp_path, _recrc(b), log_recorder)
+    # a resource larger than any observer may have
+    ok, text = _instantiate_with(observers, tmp_path, blob[:-4] + b"\0" * (64 << 20) + blob[-4:], log_recorder)
+    assert not ok and "oversized" in text, text
 
 
 def test_missing_resource_is_refused(observers, tmp_path, log_recorder):

@@ -100,7 +100,7 @@ void obs_sample(const ObsProgram *p, ObsState *s, const double *xin)
             pos = pos == 0 ? (int)R - 1 : pos - 1;
         }
     }
-    p->st.ops->step(&p->st, p, s->sstate, first, ws, fv, s->z, s->bound);
+    p->st.ops->step(&p->st, p, s->sstate, first, x, ws, fv, s->z, s->bound);
     if (p->bound_type == OBS_BOUND_CONSTANT) memcpy(s->bound, p->bound, p->n_out * sizeof(double));
     else if (p->bound_type == OBS_BOUND_NONE) for (k = 0; k < p->n_out; k++) s->bound[k] = NAN;
     for (k = 0; k < p->n_domain; k++) {

@@ -27,7 +27,7 @@
 #define OBS_MAX_RING 128       /* largest lag + 1 */
 #define OBS_MAX_WIDTH 2048     /* regressor entries */
 #define OBS_MAX_DOMAIN 64      /* quantities of the validity domain */
-#define OBS_MAX_SSTATE 1024    /* doubles of structure state */
+#define OBS_MAX_SSTATE 4096    /* doubles of structure state */
 #define OBS_MAX_DATA (1u << 22)/* doubles of structure data (coefficients) */
 #define OBS_MAX_FILE (64u << 20)
 #define OBS_ERRLEN 256
@@ -83,10 +83,10 @@ typedef struct {
     int has_bound;                  /* computes a pointwise bound */
     /* read the structure's block; set s->nstate, allocate s->data (one calloc) */
     int (*load)(ObsReader *r, struct ObsStructure *s, const struct ObsProgram *p);
-    /* one sample: ws the standardised regressor, f the features; first on the
-     * first sample (initialise the state from it) */
+    /* one sample: x the corrected inputs, ws the standardised regressor, f the
+     * features; first on the first sample (initialise the state from it) */
     void (*step)(const struct ObsStructure *s, const struct ObsProgram *p, double *state, int first,
-                 const double *ws, const double *f, double *z, double *bound);
+                 const double *x, const double *ws, const double *f, double *z, double *bound);
 } ObsStructureOps;
 
 typedef struct ObsStructure {
@@ -94,6 +94,7 @@ typedef struct ObsStructure {
     uint32_t dim[8];                /* the structure's own dimensions */
     size_t nstate, ndata;
     double *data;
+    struct ObsStructure *sub;       /* a nested structure (the NSM's prior), owned */
 } ObsStructure;
 
 typedef struct ObsProgram {
@@ -142,6 +143,10 @@ const ObsStructureOps *obs_structure_ops(uint32_t code);
 
 /* Shared by the DVS structures: coefficients[k] . ws + intercept[k]. */
 double obs_dot(const double *a, const double *b, size_t n);
+/* Read a structure code and its block into s (the registry's load); 0 or -1. */
+int obs_load_structure(ObsReader *r, ObsStructure *s, const struct ObsProgram *p, const char *what);
+/* Free a structure's data and its nested structures. */
+void obs_structure_free(ObsStructure *s);
 
 #if defined(__GNUC__)
 #pragma GCC visibility pop

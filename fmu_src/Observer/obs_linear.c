@@ -25,11 +25,11 @@ static int load(ObsReader *r, ObsStructure *s, const ObsProgram *p)
     return obs_load_linear_block(r, s, p, 0);
 }
 
-static void step(const ObsStructure *s, const ObsProgram *p, double *state, int first, const double *ws,
-                 const double *f, double *z, double *bound)
+static void step(const ObsStructure *s, const ObsProgram *p, double *state, int first, const double *x,
+                 const double *ws, const double *f, double *z, double *bound)
 {
     uint32_t k;
-    (void)state; (void)first; (void)f; (void)bound;
+    (void)state; (void)first; (void)x; (void)f; (void)bound;
     for (k = 0; k < p->n_out; k++)
         z[k] = obs_dot(s->data + (size_t)k * p->width, ws, p->width) + s->data[(size_t)p->n_out * p->width + k];
 }

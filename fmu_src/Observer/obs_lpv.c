@@ -63,14 +63,14 @@ static void hat(double rho, const double *kn, uint32_t n, double *phi)
     }
 }
 
-static void step(const ObsStructure *s, const ObsProgram *p, double *state, int first, const double *ws,
-                 const double *f, double *z, double *bound)
+static void step(const ObsStructure *s, const ObsProgram *p, double *state, int first, const double *x,
+                 const double *ws, const double *f, double *z, double *bound)
 {
     uint32_t ns = s->dim[0], K = s->dim[5], sc, j, k;
     double phi[MAX_SCHED][MAX_KNOTS];
     size_t base = MAX_SCHED * (MAX_KNOTS + 1);
     const double *coef = s->data + base, *icpt = coef + (size_t)p->n_out * K * p->width;
-    (void)state; (void)first; (void)bound;
+    (void)state; (void)first; (void)x; (void)bound;
     for (sc = 0; sc < ns; sc++) {
         const double *kb = s->data + sc * (MAX_KNOTS + 1);
         hat(f[s->dim[1 + sc]], kb + 1, (uint32_t)kb[0], phi[sc]);

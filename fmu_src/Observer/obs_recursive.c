@@ -28,12 +28,12 @@ static int load(ObsReader *r, ObsStructure *s, const ObsProgram *p)
     return 0;
 }
 
-static void step(const ObsStructure *s, const ObsProgram *p, double *state, int first, const double *ws,
-                 const double *f, double *z, double *bound)
+static void step(const ObsStructure *s, const ObsProgram *p, double *state, int first, const double *xc,
+                 const double *ws, const double *f, double *z, double *bound)
 {
     uint32_t k, j, nar = s->dim[0];
     size_t off = (size_t)p->n_out * (p->width + 1);
-    (void)f; (void)bound;
+    (void)xc; (void)f; (void)bound;
     for (k = 0; k < p->n_out; k++) {
         const double *ar = s->data + off + (size_t)k * nar;
         double *h = state + (size_t)k * nar;   /* h[j-1] = zhat_{t-j} */

@@ -170,9 +170,34 @@ static int load_feature(ObsReader *r, ObsProgram *p, uint32_t j)
     return 0;
 }
 
+int obs_load_structure(ObsReader *r, ObsStructure *s, const ObsProgram *p, const char *what)
+{
+    uint32_t code;
+    if (obs_u32(r, &code, what)) return -1;
+    s->ops = obs_structure_ops(code);
+    if (!s->ops) return obs_fail(r, "unknown structure type %u", (unsigned)code);
+    if (s->ops->load(r, s, p)) return obs_fail(r, "structure %s: invalid", s->ops->name);
+    if (s->nstate > OBS_MAX_SSTATE)
+        return obs_fail(r, "structure %s needs %u doubles of state, at most %d", s->ops->name,
+                        (unsigned)s->nstate, OBS_MAX_SSTATE);
+    return 0;
+}
+
+void obs_structure_free(ObsStructure *s)
+{
+    if (s->sub) {
+        obs_structure_free(s->sub);
+        free(s->sub);
+        s->sub = NULL;
+    }
+    free(s->data);
+    s->data = NULL;
+    s->ndata = 0;
+}
+
 static int load_body(ObsReader *r, ObsProgram *p)
 {
-    uint32_t k, width = 0, code;
+    uint32_t k, width = 0;
     if (obs_u32_max(r, &p->n_in, 1, OBS_MAX_IN, "number of inputs")) return -1;
     if (obs_u32_max(r, &p->n_out, 1, OBS_MAX_OUT, "number of outputs")) return -1;
     if (obs_f64s(r, &p->sample_time, 1, "sample_time")) return -1;
@@ -222,15 +247,9 @@ static int load_body(ObsReader *r, ObsProgram *p)
         for (k = 0; k < p->n_out; k++)
             if (p->bound[k] < 0) return obs_fail(r, "bound value[%u] = %g is negative", (unsigned)k, p->bound[k]);
     }
-    if (obs_u32(r, &code, "structure type")) return -1;
-    p->st.ops = obs_structure_ops(code);
-    if (!p->st.ops) return obs_fail(r, "unknown structure type %u", (unsigned)code);
+    if (obs_load_structure(r, &p->st, p, "structure type")) return -1;
     if (p->bound_type == OBS_BOUND_STRUCTURE && !p->st.ops->has_bound)
         return obs_fail(r, "bound type 'structure' but structure %s computes no bound", p->st.ops->name);
-    if (p->st.ops->load(r, &p->st, p)) return obs_fail(r, "structure %s: invalid", p->st.ops->name);
-    if (p->st.nstate > OBS_MAX_SSTATE)
-        return obs_fail(r, "structure %s needs %u doubles of state, at most %d", p->st.ops->name,
-                        (unsigned)p->st.nstate, OBS_MAX_SSTATE);
     if (r->pos != r->n) return obs_fail(r, "%u trailing bytes after the structure", (unsigned)(r->n - r->pos));
     return 0;
 }
@@ -291,8 +310,6 @@ int obs_load(ObsProgram *p, const unsigned char *buf, size_t n, char *err, size_
 
 void obs_free(ObsProgram *p)
 {
-    free(p->st.data);
-    p->st.data = NULL;
-    p->st.ndata = 0;
+    obs_structure_free(&p->st);
     p->loaded = 0;
 }

@@ -5,9 +5,10 @@
 
 #include "obs_engine.h"
 
-extern const ObsStructureOps obs_linear_ops, obs_recursive_ops, obs_lpv_ops;
+extern const ObsStructureOps obs_linear_ops, obs_recursive_ops, obs_lpv_ops, obs_nsm_ops, obs_statespace_ops;
 
-static const ObsStructureOps *const registry[] = {&obs_linear_ops, &obs_recursive_ops, &obs_lpv_ops};
+static const ObsStructureOps *const registry[] = {&obs_linear_ops, &obs_recursive_ops, &obs_lpv_ops, &obs_nsm_ops,
+                                                   &obs_statespace_ops};
 
 const ObsStructureOps *obs_structure_ops(uint32_t code)
 {
