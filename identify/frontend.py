@@ -21,16 +21,18 @@ from .signals import SensorKind
 
 
 def port_matrix(data: Experiment | pd.DataFrame, ports: Sequence[str], columns: Sequence[str]) -> np.ndarray:
-    """The samples (n, len(ports)) of each port: the DataFrame column named like the port, else the
-    dataset column it reads; a clear error naming the port when neither is there."""
+    """The samples (n, len(ports)) of each port: the dataset column it reads, else the column named
+    like the port; a clear error naming the port when neither is there. The dataset column comes
+    first: an experiment also holds the plant's truth, whose names can be a port's (the port ``ay``
+    reads ``ay_sensor``; ``ay`` is the true lateral acceleration)."""
     df = data.data if isinstance(data, Experiment) else data
     where = f"experiment {data.name!r}" if isinstance(data, Experiment) else "data"
     cols = []
     for port, column in zip(ports, columns):
-        if port in df.columns:
-            cols.append(df[port].to_numpy(float))
-        elif column in df.columns:
+        if column in df.columns:
             cols.append(df[column].to_numpy(float))
+        elif port in df.columns:
+            cols.append(df[port].to_numpy(float))
         else:
             raise ValueError(f"{where}: no column for input {port!r} (looked for {port!r} and {column!r})")
     return np.column_stack(cols) if cols else np.zeros((len(df), 0))
