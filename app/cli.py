@@ -12,7 +12,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from vsensor import __version__
-from vsensor.cosim.build import FMU_NAMES, BuildError, BuildResult, build_or_reuse
+from vsensor.cosim.build import BUILD_NAMES, FMU_NAMES, BuildError, BuildResult, build_or_reuse
 from vsensor.cosim.enums import FaultType, SkyhookMode, YawRateSource, cli_choices
 
 # the choices come from the FMUs' Enumeration types (modelDescription/*.xml)
@@ -37,7 +37,7 @@ def _build(out: Path, names: list[str] | None = None, cc: str | None = None,
            rebuild: bool = False) -> list[BuildResult]:
     """Build the FMUs into out, reusing those whose sources are unchanged; say which were which."""
     if rebuild:
-        for name in names or FMU_NAMES:
+        for name in names or BUILD_NAMES:
             (out / f"{name}.fmu.build.json").unlink(missing_ok=True)
     done = build_or_reuse(out, names, cc)
     reused = [r.name for r, again in done if again]
@@ -52,8 +52,8 @@ def _build(out: Path, names: list[str] | None = None, cc: str | None = None,
 def _cmd_build(args: argparse.Namespace) -> int:
     names = args.fmu or None
     for name in names or []:
-        if name not in FMU_NAMES:
-            raise UsageError(f"--fmu {name!r} is not one of {', '.join(FMU_NAMES)}")
+        if name not in BUILD_NAMES:
+            raise UsageError(f"--fmu {name!r} is not one of {', '.join(BUILD_NAMES)}")
     for r in _build(_folder("--out", args.out), names, cc=args.cc, rebuild=args.rebuild):
         print(f"{r.name:<20} {r.guid}  {r.path}")
     return 0
@@ -280,7 +280,7 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser("build", help="build the FMUs (FMI 2.0 co-simulation, binary + sources)")
     b.add_argument("--out", required=True, metavar="FOLDER", help="folder the .fmu files are written to")
     b.add_argument("--fmu", action="append", metavar="NAME",
-                   help=f"build only this FMU (repeatable; one of {', '.join(FMU_NAMES)})")
+                   help=f"build only this FMU (repeatable; one of {', '.join(BUILD_NAMES)})")
     b.add_argument("--cc", help="C compiler (default: $CC or cc)")
     b.add_argument("--rebuild", action="store_true",
                    help="build even the FMUs whose sources are unchanged since they were built")

@@ -7,7 +7,8 @@ input, fmi2DoStep and fmi2GetReal of every Real output (the baseline's one input
 and read as many times, so the calls cost the same), in turns of --chunk steps; each chunk
 counts with its least time over --repeat runs. Printed per observer: µs per step, the ratio to
 the baseline, and the model time per step (observer minus baseline: the engine's own cost; the
-issue's target is <= 1 µs for the linear forms).
+issue's targets are <= 1 µs for the linear forms, <= 50 µs for NSM; the example NSM specs have
+NSMEstimator's default reduced set of 2000 points).
 
     python benchmarks/observer.py [--steps 20000] [--chunk 500] [--repeat 5] [--spec SPEC.json ...]
 """
@@ -109,7 +110,10 @@ def main() -> None:
             specs = {"linear yaw nu=10": example_spec("yaw-rate", "linear", 10),
                      "linear yaw nu=30": example_spec("yaw-rate", "linear", 30),
                      "recursive modal nu=10": example_spec("modal", "recursive", 10),
-                     "lpv yaw x3 nu=20": example_spec("yaw-rate", "lpv", 20)}
+                     "lpv yaw x3 nu=20": example_spec("yaw-rate", "lpv", 20),
+                     "statespace yaw x4": example_spec("yaw-rate", "statespace"),
+                     "nsm yaw 2000 points": example_spec("yaw-rate", "nsm", 20),
+                     "nsm modal 2000 points": example_spec("modal", "nsm", 20)}
         base_fmu = build_fmu("FaultInjector", root / "base")
         steppers: dict[str, tuple[Stepper, ObserverSpec | None]] = {}
         baseline: dict[str, str] = {}
@@ -141,8 +145,13 @@ def main() -> None:
                   f"  width {_width(spec)}, against {baseline[k]}")
 
 
-def _width(spec: ObserverSpec) -> int:
-    return int(sum(int(L) + 1 for L in spec.structure.get("lags", [])))
+def _width(spec: ObserverSpec) -> str:
+    s = spec.structure
+    if s.get("type") == "nsm":
+        return f"{len(s['points'])} points x {len(s['points'][0])}"
+    if s.get("type") == "statespace":
+        return f"{len(s['states'])} states"
+    return str(int(sum(int(L) + 1 for L in s.get("lags", []))))
 
 
 if __name__ == "__main__":

@@ -29,6 +29,9 @@ if TYPE_CHECKING:
 
 #: Every FMU vsensor builds, in dependency-free order.
 FMU_NAMES = ("VehiclePlant", "Driver", "EspController", "SkyhookController", "FaultInjector")
+#: The observer FMUs `vsensor build` also makes, from the specs shipped in vsensor.identify.default_specs.
+OBSERVER_NAMES = ("YawRateObserver", "ModalVelocityObserver")
+BUILD_NAMES = FMU_NAMES + OBSERVER_NAMES
 
 CFLAGS = ("-std=c99", "-O2", "-fPIC", "-shared", "-Wall", "-Wextra", "-Wpedantic", "-Werror",
           "-fvisibility=hidden")
@@ -60,6 +63,13 @@ def available_models() -> list[str]:
     from .model_description import source_dir
     return [n for n in FMU_NAMES
             if (fmu_source_dir() / n / "model.c").is_file() and (source_dir() / f"{n}.xml").is_file()]
+
+
+def buildable_models() -> list[str]:
+    """What ``vsensor build`` makes by default: the available FMUs and each observer whose default
+    spec ships with the package."""
+    from vsensor.identify import default_specs
+    return available_models() + [n for n in OBSERVER_NAMES if default_specs.path(default_specs.FMUS[n]).is_file()]
 
 
 def _model_files(name: str) -> list[Path]:
@@ -103,9 +113,13 @@ def compile_binary(name: str, sources_dir: Path, out_so: Path, cc: str | None = 
 
 
 def build_fmu(name: str, out_dir: str | os.PathLike[str], cc: str | None = None) -> Path:
-    """Build <out_dir>/<name>.fmu and return its path."""
+    """Build <out_dir>/<name>.fmu and return its path (an observer from its shipped default spec)."""
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    if name in OBSERVER_NAMES:
+        from vsensor.identify import default_specs
+        from .observer_fmu import package
+        return package(default_specs.for_fmu(name), out_dir / f"{name}.fmu", cc)
     with tempfile.TemporaryDirectory(prefix=f"vsensor-{name}-") as tmp:
         root = Path(tmp)
         guid, xml = stage_sources(name, root / "sources")
@@ -136,9 +150,9 @@ def write_archive(name: str, root: Path, target: Path) -> None:
 
 def build_all(out_dir: str | os.PathLike[str], names: list[str] | None = None,
               cc: str | None = None) -> list[BuildResult]:
-    """Build every available FMU (or those named) into out_dir."""
+    """Build every buildable FMU (or those named) into out_dir."""
     results = []
-    for name in names or available_models():
+    for name in names or buildable_models():
         path = build_fmu(name, out_dir, cc)
         results.append(BuildResult(name, path, read_guid(path)))
     return results
@@ -165,8 +179,14 @@ def build_inputs_hash(name: str, cc: str | None = None) -> str:
     model descriptions (its own, shared parameter groups, units), the generator and build code, the FMI headers' fmpy and the compiler."""
     from . import model_description
     h = hashlib.sha256()
-    files = [p for d in (fmu_source_dir() / "common", fmu_source_dir() / name) for p in sorted(d.rglob("*"))
+    code = "Observer" if name in OBSERVER_NAMES else name
+    files = [p for d in (fmu_source_dir() / "common", fmu_source_dir() / code) for p in sorted(d.rglob("*"))
              if p.is_file() and "__pycache__" not in p.parts]
+    if name in OBSERVER_NAMES:   # the spec and what turns it into the model description and the resource
+        from vsensor.identify import default_specs, observer_resource
+        from . import observer_fmu
+        files += [default_specs.path(default_specs.FMUS[name]), Path(observer_fmu.__file__),
+                  Path(observer_resource.__file__)]
     # every source description: the model's own, the parameter groups it includes, units.xml
     files += sorted(model_description.source_dir().glob("*.xml"))
     files += [Path(__file__), Path(model_description.__file__)]
@@ -191,7 +211,7 @@ def build_or_reuse(out_dir: str | os.PathLike[str], names: list[str] | None = No
     its inputs recorded in <name>.fmu.build.json matches and the FMU is the one recorded."""
     out_dir = Path(out_dir)
     done = []
-    for name in names or available_models():
+    for name in names or buildable_models():
         target, record = out_dir / f"{name}.fmu", out_dir / f"{name}.fmu.build.json"
         inputs = build_inputs_hash(name, cc)
         try:

@@ -134,7 +134,9 @@ def example_spec(sensor: str = "yaw-rate", structure: str = "linear", order: int
     """A spec of ``structure`` with random coefficients and no training data (for conformance
     tests and benchmarks of the FMU, not an estimator): the turn features and the wheel-radius
     correction (yaw rate) or the physics features with their filters (modal) as identify makes them, a stable autoregressive part for
-    ``recursive``, three speed knots for ``lpv``."""
+    ``recursive``, three speed knots for ``lpv``; ``nsm``: ``order`` x 100 points of NSMEstimator's default
+    regressor (nu = ny = 2, stride 10) and ridge prior (orders 10, stride 2); ``statespace``: the yaw-rate
+    states at four speeds, stable."""
     import numpy as np
 
     from vsensor.identify.features import modal_features, yaw_features
@@ -145,6 +147,8 @@ def example_spec(sensor: str = "yaw-rate", structure: str = "linear", order: int
     from vsensor.identify.spec import Domain, ErrorBound, ports_of
 
     k = kind(sensor)
+    if structure in ("nsm", "statespace"):
+        return _example_raw(k, structure, order, seed)
     feats = modal_features(k) if k.name == MODAL.name else yaw_features(k)
     if structure == "lpv":
         feats = with_speed(feats)
@@ -166,6 +170,43 @@ def example_spec(sensor: str = "yaw-rate", structure: str = "linear", order: int
     domain = Domain("features", tuple(names), tuple([-1e3] * len(names)), tuple([1e3] * len(names)))
     spec = ObserverSpec(k.name, k.model_name, 0.005, inputs, outputs, {**head, **body}, default_corrections(k),
                         domain, ErrorBound("constant", tuple([0.01] * nz)),
+                        {"experiments": [], "duration": {}, "note": "example spec: random coefficients"},
+                        {"selected": f"example {structure}"})
+    return ObserverSpec.from_dict(spec.to_dict())
+
+
+def _example_raw(k, structure: str, order: int, seed: int) -> ObserverSpec:
+    """The example specs of the structures on the raw inputs (see :func:`example_spec`)."""
+    import numpy as np
+
+    from vsensor.identify.select import default_corrections
+    from vsensor.identify.spec import Domain, ErrorBound, ports_of
+
+    rng = np.random.default_rng(seed)
+    inputs, outputs = ports_of(k)
+    nz, nu, ny = len(outputs), len(k.u), len(k.y)
+    if structure == "nsm":
+        dim, pdim, n = nu * 3 + ny * 3, nu * 11 + ny * 11, 100 * order
+        s: dict = {"type": "nsm", "sensor": k.name, "nu": 2, "ny": 2 if ny else 0, "stride": 10, "norm": "euclidean",
+                   "normalisation": {"mean": rng.normal(0, 1, dim).tolist(), "transform": np.diag(rng.uniform(0.5, 2, dim)).tolist()},
+                   "prior": {"type": "linear", "nu": 10, "ny": 10 if ny else 0, "stride": 2,
+                             "coef": rng.normal(0, 0.01, (nz, pdim)).tolist(), "intercept": [0.0] * nz},
+                   "gamma": [0.1] * nz, "epsilon": [0.01] * nz,
+                   "points": rng.normal(0, 1, (n, dim)).tolist(), "values": rng.normal(0, 0.1, (n, nz)).tolist()}
+        bound = ErrorBound("structure", tuple([0.05] * nz))
+    else:
+        nx, p, m = len(k.states), 4, nu
+        a = np.array([0.9 * np.eye(nx) + rng.normal(0, 0.01, (nx, nx)) for _ in range(p)])
+        b = rng.normal(0, 0.01, (p, nx, m))
+        s = {"type": "statespace", "sensor": k.name, "inputs": "raw", "states": list(k.states),
+             "schedule": {"signal": "mean wheel speed", "unit": "rad/s", "points": [20.0, 50.0, 80.0, 110.0]},
+             "model": {"A": a.tolist(), "B": b.tolist(), "c": rng.normal(0, 0.01, (p, nx)).tolist()},
+             "observer": {"A": a.tolist(), "B": rng.normal(0, 0.01, (p, nx, m + ny + 1)).tolist(),
+                          "C": rng.normal(0, 1, (p, nz, nx)).tolist(), "D": rng.normal(0, 0.01, (p, nz, m + ny + 1)).tolist()}}
+        bound = ErrorBound("constant", tuple([0.01] * nz))
+    names = tuple(p.name for p in inputs)
+    domain = Domain("inputs", names, tuple([-1e3] * len(names)), tuple([1e3] * len(names)))
+    spec = ObserverSpec(k.name, k.model_name, 0.005, inputs, outputs, s, default_corrections(k), domain, bound,
                         {"experiments": [], "duration": {}, "note": "example spec: random coefficients"},
                         {"selected": f"example {structure}"})
     return ObserverSpec.from_dict(spec.to_dict())

@@ -13,7 +13,7 @@ import pandas as pd
 import pytest
 
 from vsensor.cli import main
-from vsensor.cosim.build import FMU_NAMES
+from vsensor.cosim.build import BUILD_NAMES
 
 
 def test_build_writes_every_fmu(tmp_path, capsys):
@@ -231,7 +231,7 @@ def test_vsensor_demo(tmp_path):
     proc = subprocess.run([str(exe), "demo", "--out", str(out), "--quick"], capture_output=True, text=True,
                           cwd=tmp_path, timeout=1800)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    assert sorted(p.name for p in (out / "fmus").glob("*.fmu")) == sorted(f"{n}.fmu" for n in FMU_NAMES)
+    assert sorted(p.name for p in (out / "fmus").glob("*.fmu")) == sorted(f"{n}.fmu" for n in BUILD_NAMES)
     summary = json.loads((out / "summary.json").read_text())
     print(f"demo: A = {summary['A_deg']:.2f} deg, ride a_w passive {summary['ride_passive']['a_w_mean']:.3f}, "
           f"skyhook {summary['ride_accelerometers']['a_w_mean']:.3f} m/s2")
@@ -262,5 +262,5 @@ def test_vsensor_demo(tmp_path):
                            cwd=tmp_path, timeout=1800)
     assert again.returncode == 0, again.stderr[-3000:]
     lines = again.stdout.splitlines()
-    assert sum(line.startswith("reused ") for line in lines) == len(FMU_NAMES)
+    assert sum(line.startswith("reused ") for line in lines) == len(BUILD_NAMES)
     assert sum(": reused " in line and line.startswith("identify ") for line in lines) == 3
