@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from vsensor.cosim.build import build_or_reuse
+from vsensor.cosim.build import FMU_NAMES, build_or_reuse
 from vsensor.cosim.run_scenario import RunResult, characteristic_amplitude, run_scenario
 from vsensor.cosim.scenarios.catalog import DEG, RunOptions
 from vsensor.cosim.vehicle import SkyhookMode, VehicleSetup
@@ -52,11 +52,12 @@ def _run(out: Path, quick: bool, stages: Stages, report: Report, lines: list[str
     fmus = out / "fmus"
     with stages("build", str(fmus)):
         rows = []
-        for b, reused in build_or_reuse(fmus):
+        for b, reused in build_or_reuse(fmus, names=list(FMU_NAMES)):   # observers: from its own specs
             print(f"{'reused' if reused else 'built'} {b.name:<20} {b.guid}  {b.path}")
             rows.append({"fmu": b.name, "guid": b.guid, "status": "reused" if reused else "built"})
         report.heading("FMUs")
-        report.table("fmus", pd.DataFrame(rows), f"FMI 2.0 co-simulation FMUs in {fmus}")
+        report.table("fmus", pd.DataFrame(rows), f"FMI 2.0 co-simulation FMUs of the loop in {fmus} (the "
+                     "observers follow from the identified specs)")
 
     with stages("esp-sensors", "FMVSS 126 sine with dwell, ESP off and on"):
         A = characteristic_amplitude(VehicleSetup(), RunOptions(), fmus, out / "sis")

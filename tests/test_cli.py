@@ -15,7 +15,7 @@ import pandas as pd
 import pytest
 
 from vsensor.cli import main
-from vsensor.cosim.build import FMU_NAMES
+from vsensor.cosim.build import BUILD_NAMES, FMU_NAMES
 
 
 def test_build_writes_every_fmu(tmp_path, capsys):
@@ -247,8 +247,7 @@ def test_vsensor_demo(tmp_path):
     proc = subprocess.run([str(exe), "demo", "--out", str(out), "--quick"], capture_output=True, text=True,
                           cwd=tmp_path, timeout=1800)
     assert proc.returncode == 0, proc.stderr[-3000:]
-    observers = ["YawRateObserver", "ModalVelocityObserver"]
-    assert sorted(p.name for p in (out / "fmus").glob("*.fmu")) == sorted(f"{n}.fmu" for n in [*FMU_NAMES, *observers])
+    assert sorted(p.name for p in (out / "fmus").glob("*.fmu")) == sorted(f"{n}.fmu" for n in BUILD_NAMES)
     assert (out / "fmus" / "no_ay" / "YawRateObserver.fmu").is_file()
     page = (out / "report.html").read_text()
     claims = pd.read_csv(out / "tables" / "claims.csv")
@@ -288,5 +287,5 @@ def test_vsensor_demo(tmp_path):
                            cwd=tmp_path, timeout=1800)
     assert again.returncode == 0, again.stderr[-3000:]
     lines = again.stdout.splitlines()
-    assert sum(line.startswith("reused ") for line in lines) == len(FMU_NAMES)
+    assert sum(line.startswith("reused ") for line in lines) == len(FMU_NAMES)   # the observers: its own specs
     assert sum(": reused " in line and line.startswith("identify ") for line in lines) == 3
