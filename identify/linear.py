@@ -26,7 +26,8 @@ from .structures import register
 
 def feature_set(kind: SensorKind, features: str | FeatureSet) -> FeatureSet:
     """``"raw"`` (the ports), ``"yaw"`` (ports and turn kinematics), ``"modal"`` (ports and stroke x
-    current per corner) or a given :class:`FeatureSet`."""
+    current per corner), ``"modal-band"`` (the force integrals of :func:`.modal.band_features`) or a
+    given :class:`FeatureSet`."""
     if isinstance(features, FeatureSet):
         return features
     if features == "raw":
@@ -35,7 +36,10 @@ def feature_set(kind: SensorKind, features: str | FeatureSet) -> FeatureSet:
         return yaw_features(kind)
     if features == "modal":
         return modal_features(kind)
-    raise ValueError(f"features = {features!r}: 'raw', 'yaw', 'modal' or a FeatureSet")
+    if features == "modal-band":
+        from .modal import band_features
+        return band_features(kind)
+    raise ValueError(f"features = {features!r}: 'raw', 'yaw', 'modal', 'modal-band' or a FeatureSet")
 
 
 def fit_split(dataset: Dataset) -> tuple[Dataset, Dataset | None]:

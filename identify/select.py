@@ -22,8 +22,10 @@ from . import corrections as corr
 from .dataset import Dataset, Experiment
 from .linear import LinearDVS
 from .lpv import LpvDVS
+from .modal import TAUS, ModalBandDVS
 from .recursive import RecursiveDVS
 from .regressors import target
+from .scores import highpass
 from .frontend import port_matrix
 from .spec import Domain, ErrorBound, ObserverSpec, corrected_inputs, ports_of
 from .signals import MODAL, SensorKind
@@ -80,14 +82,24 @@ def recursive_candidates(orders: Sequence[tuple[int, int]] = ((10, 2),), max_nfe
             for n, nz in orders]
 
 
+def modal_band_candidates(taus: Sequence[tuple[float, ...]] = (TAUS,)) -> list[Candidate]:
+    """The modal sensor from the suspension forces (:mod:`.modal`), one per bank of integral time constants."""
+    return [Candidate(f"linear modal-band taus={','.join(f'{t:g}' for t in ts)}", "linear",
+                      {"features": "modal-band", "nu": 0, "ny": 0},
+                      lambda ts=ts: ModalBandDVS(taus=ts)) for ts in taus]
+
+
 def default_candidates(kind: SensorKind) -> list[Candidate]:
-    """The default search: linear forms of several orders and the recursive form (modal); linear and
-    speed-scheduled forms on the plain inputs and with the turn kinematics (yaw rate; on the campaign
-    data the recursive form did not beat them there and costs much more to fit)."""
+    """The default search: the modal sensor from the suspension forces fitted in the skyhook's band,
+    beside a plain linear form and the physics features of :func:`.features.modal_features` (modal;
+    the recursive forms cost minutes to fit on the campaign and scored no better: pass
+    :func:`recursive_candidates` to include them); linear and speed-scheduled forms on the plain
+    inputs and with the turn kinematics (yaw rate; on the campaign data the recursive form did not
+    beat them there and costs much more to fit)."""
     if kind.name == MODAL.name:
-        physics = [Candidate(f"linear modal nu={n} ny={n}", "linear", {"features": "modal", "nu": n, "ny": n},
-                             lambda n=n: LinearDVS(nu=n, ny=n, features="modal", stride=2)) for n in (2, 5)]
-        return linear_candidates(kind, (10, 20, 40)) + physics + recursive_candidates(((10, 2), (20, 4)))
+        physics = [Candidate("linear modal nu=2 ny=2", "linear", {"features": "modal", "nu": 2, "ny": 2},
+                             lambda: LinearDVS(nu=2, ny=2, features="modal", stride=2))]
+        return modal_band_candidates() + linear_candidates(kind, (10,)) + physics
     lin = linear_candidates(kind, (20, 30))
     return (lin[:2] + [c for c in lin if c.params["features"] == "yaw"][:1] + lpv_candidates((20,), (3,))
             + lpv_candidates((10, 20), (3,), features="yaw"))
@@ -121,11 +133,15 @@ def corrected_dataset(dataset: Dataset, spec: ObserverSpec) -> Dataset:
 
 
 def validation_errors(estimator: Estimator, validation: Dataset, kind: SensorKind) -> list[np.ndarray]:
-    """z - zhat on each validation experiment after its first ``SETTLE`` seconds."""
+    """z - zhat on each validation experiment after its first ``SETTLE`` seconds; for the modal sensor
+    both high-passed first, as ``vsensor evaluate`` scores them (:data:`.scores.MODAL_HIGHPASS`)."""
     out = []
     for e in validation:
         k = int(round(SETTLE / e.sample_time))
-        out.append((target(e, kind) - np.asarray(estimator.predict(e), float).reshape(len(e.data), -1))[k:])
+        err = target(e, kind) - np.asarray(estimator.predict(e), float).reshape(len(e.data), -1)
+        if kind.name == MODAL.name:
+            err = np.column_stack([highpass(err[:, j], e.sample_time) for j in range(err.shape[1])])
+        out.append(err[k:])
     return out
 
 

@@ -1,0 +1,177 @@
+"""The modal virtual sensor from the suspension forces: body modal velocities are integrals of the
+spring and damper forces over the sprung mass and inertias, so the regressor holds, per corner, a
+bank of causal leaky integrals (time constants ``taus``) of the stroke and of the damper map's terms
+(digressive shape of the stroke rate, its magnitude, both times the valve current, and the valve
+current itself), plus the stroke and its rate. A linear map of the bank is a sum of first-order
+filters of the forces (an output-error model with fixed poles), which covers every corner
+combination (heave = sum, roll = left - right, pitch = front - rear) and the damper map's current
+dependence, so the fit stays a ridge regression.
+
+What makes it generalise (``ModalBandDVS.fit``):
+
+- the fit is made in the band the skyhook uses: the regressor columns and the targets are
+  high-passed per experiment at ``MODAL_HIGHPASS`` (zero-phase, as ``vsensor evaluate`` scores); the
+  observer itself runs the plain causal features, the high-pass is only how the fit weighs errors;
+- each experiment (and output) is weighted by the inverse of its reference's energy, so the short
+  bumps count as much as the long roads (the fit maximises the mean fit, not the pooled one); an
+  output that hardly moves in an experiment (roll over a symmetric bump) is left out of its weight;
+- the ridge parameter is chosen on the validation experiments by the same mean fit.
+
+The spec it writes is a plain ``linear`` structure: ``predict`` and the observer FMU run it with
+the ``filter``, ``digressive``, ``abs`` and ``product`` feature ops.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from scipy import signal
+
+from .dataset import Dataset
+from .features import NOMINAL_DIGRESSIVITY, NOMINAL_KNEE, Feature, FeatureSet, raw_features
+from .frontend import Frontend
+from .linear import LinearDVS, fit_split
+from .regressors import target
+from .scores import MODAL_HIGHPASS
+from .signals import SensorKind
+
+TAUS: tuple[float, ...] = (0.2, 0.5, 1.0, 2.0, 5.0)
+"""Time constants [s] of the leaky integrals: the bank covers the band from 0.03 Hz up."""
+DERIVATIVE_TIME = 0.005
+"""Time constant [s] of the low-pass on the stroke rates."""
+VALVE_TIME = 0.015
+"""Time constant [s] of the damper valve's current lag (VehiclePlant's default)."""
+ALPHAS: tuple[float, ...] = (1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3)
+SETTLE = 0.5
+"""Seconds at the start of each experiment left out of the fit (the filters start at rest)."""
+QUIET = 0.05
+"""An output is left out of an experiment's weight when its RMS is below this fraction of the median
+RMS of that output over the training experiments (roll over a symmetric bump)."""
+CORNERS = ("fl", "fr", "rl", "rr")
+
+
+def band_features(kind: SensorKind, taus: Sequence[float] = TAUS, sample_time: float = 0.005,
+                  derivative_time: float = DERIVATIVE_TIME, valve_time: float = VALVE_TIME) -> FeatureSet:
+    """The strokes and stroke rates (group ``y``) and the leaky integrals of the force terms (group
+    ``u``) per corner; the intermediates are group ``s`` (not in the regressor)."""
+    ports = raw_features(kind).ports
+    h = sample_time
+    a_d = float(np.exp(-h / derivative_time))
+    a_v = float(np.exp(-h / valve_time))
+    feats: list[Feature] = []
+    for c in CORNERS:
+        s, i = f"stroke_{c}", f"damper_current_{c}"
+        if not {s, i} <= set(ports):
+            continue
+        feats += [
+            Feature(s, "input", (s,), group="y", unit="m", description=f"damper stroke {c}"),
+            Feature(f"current_{c}", "input", (i,), group="s", unit="A", description=f"damper current command {c}"),
+            Feature(f"valve_current_{c}", "filter", (f"current_{c}",), (a_v, 0.0, 1.0 - a_v), group="s", unit="A",
+                    description=f"{i} through the valve's first-order lag ({valve_time:g} s)"),
+            Feature(f"stroke_rate_{c}", "filter", (s,), (a_d, (1 - a_d) / h, -(1 - a_d) / h), group="y",
+                    unit="m/s", description=f"d/dt {s}, low-passed ({derivative_time:g} s)"),
+            Feature(f"damper_shape_{c}", "digressive", (f"stroke_rate_{c}",), (NOMINAL_DIGRESSIVITY, NOMINAL_KNEE),
+                    group="s", unit="m/s", description=f"digressive shape of stroke_rate_{c}"),
+            Feature(f"damper_shape_abs_{c}", "abs", (f"damper_shape_{c}",), group="s", unit="m/s",
+                    description=f"|damper_shape_{c}|"),
+            Feature(f"damper_shape_current_{c}", "product", (f"damper_shape_{c}", f"valve_current_{c}"), group="s",
+                    unit="m/s.A", description=f"damper_shape_{c} x valve_current_{c}"),
+            Feature(f"damper_shape_abs_current_{c}", "product", (f"damper_shape_abs_{c}", f"valve_current_{c}"),
+                    group="s", unit="m/s.A", description=f"damper_shape_abs_{c} x valve_current_{c}"),
+        ]
+        for src in (s, f"damper_shape_{c}", f"damper_shape_abs_{c}", f"damper_shape_current_{c}",
+                    f"damper_shape_abs_current_{c}", f"valve_current_{c}"):
+            for tau in taus:
+                a = float(np.exp(-h / tau))
+                feats.append(Feature(f"integral_{tau:g}s_{src}", "filter", (src,), (a, h, 0.0), group="u",
+                                     description=f"leaky integral of {src} ({tau:g} s)"))
+    return FeatureSet(ports, tuple(feats))
+
+
+def _band(x: np.ndarray, sample_time: float) -> np.ndarray:
+    """Every column high-passed as ``vsensor evaluate`` scores (:func:`.scores.highpass`)."""
+    sos = signal.butter(2, MODAL_HIGHPASS, btype="highpass", fs=1.0 / sample_time, output="sos")
+    return signal.sosfiltfilt(sos, x, axis=0)
+
+
+class ModalBandDVS(LinearDVS):
+    """Linear DVS on :func:`band_features`, fitted in the skyhook's band with every experiment
+    weighted alike (see the module docstring); writes a ``linear`` structure."""
+
+    def __init__(self, taus: Sequence[float] = TAUS, alphas: Sequence[float] = ALPHAS, lags: int = 0,
+                 derivative_time: float = DERIVATIVE_TIME) -> None:
+        super().__init__(nu=lags, ny=lags, features="modal-band", alphas=alphas)
+        self.taus = tuple(taus)
+        self.lags = lags
+        self.derivative_time = derivative_time
+
+    def _parts(self, front: Frontend, data: Dataset, kind: SensorKind) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """Per experiment: raw regressor, band-passed regressor and targets (after the settling time)."""
+        out = []
+        for e in data:
+            k = int(round(SETTLE / e.sample_time))
+            w = front.raw(e)
+            out.append((w[k:], _band(w, e.sample_time)[k:], _band(target(e, kind), e.sample_time)[k:]))
+        return out
+
+    def fit(self, dataset: Dataset, kind: SensorKind) -> ModalBandDVS:
+        train, val = fit_split(dataset)
+        feats = band_features(kind, self.taus, train.sample_time, self.derivative_time)
+        front = Frontend.for_kind(kind, feats, self.lags, self.lags)
+        tr = self._parts(front, train, kind)
+        va = self._parts(front, val, kind) if val else []
+        raw = np.vstack([w for w, _, _ in tr])
+        mean = raw.mean(axis=0)
+        band = np.vstack([wb for _, wb, _ in tr])
+        scale = band.std(axis=0)
+        self.frontend_ = front = front.with_normalisation(mean, scale)
+        sc = front.scale
+        nz = len(kind.z)
+        rms = np.array([[np.sqrt(np.mean(zb[:, j] ** 2)) for j in range(nz)] for _, _, zb in tr])
+        floor = QUIET * np.median(rms, axis=0)
+        p = front.width
+        grams = [(wb / sc).T @ (wb / sc) for _, wb, _ in tr]
+        coef = np.zeros((nz, p))
+        alpha = np.zeros(nz)
+        self.validation_fit_ = np.full(nz, np.nan)
+        for j in range(nz):
+            A = np.zeros((p, p))
+            b = np.zeros(p)
+            for (_, wb, zb), r, g in zip(tr, rms[:, j], grams):
+                if r < floor[j]:
+                    continue
+                wgt = 1.0 / (r * r * len(zb))
+                A += wgt * g
+                b += wgt * ((wb / sc).T @ zb[:, j])
+            norm = p / np.trace(A)
+            A, b = A * norm, b * norm
+            best = (-np.inf, None, self.alphas[0])
+            for a in self.alphas:
+                theta = np.linalg.solve(A + a * np.eye(p), b)
+                score = _mean_fit(theta, sc, va, j, floor[j]) if va else 0.0
+                if score > best[0] or best[1] is None:
+                    best = (score, theta, a)
+                if not va:
+                    break
+            self.validation_fit_[j], coef[j], alpha[j] = best
+        self.coef_ = coef
+        self.intercept_ = np.array([np.mean(np.concatenate([target(e, kind)[:, j] for e in train])) for j in range(nz)])
+        self.alpha_ = alpha
+        self.validation_rms_ = np.full(nz, np.nan)
+        self.outputs_ = tuple(q.name for q in kind.z)
+        return self
+
+
+
+def _mean_fit(theta: np.ndarray, scale: np.ndarray, parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
+              j: int, floor: float) -> float:
+    """Mean fit [%] of output ``j`` over the validation parts (band-passed, as scored)."""
+    fits = []
+    for _, wb, zb in parts:
+        z = zb[:, j]
+        den = np.linalg.norm(z - z.mean())
+        if np.sqrt(np.mean(z ** 2)) < floor or den == 0:
+            continue
+        fits.append(100.0 * (1.0 - np.linalg.norm(z - (wb / scale) @ theta) / den))
+    return float(np.mean(fits)) if fits else 0.0
