@@ -235,6 +235,13 @@ def default_design(quick: bool = False) -> list[ExperimentSpec]:
           road_class="C", speed=60 * KMH, ay=3.0, duration=12.0, seed=300)
     b.add("rough_turn_B_90", "rough_turn", "validation", MODAL, ("road", "turn"), _variant(96), dampers[1],
           road_class="B", speed=90 * KMH, ay=2.5, duration=12.0, seed=301)
+    # turn entries on rough roads, both ways (the roll the lateral acceleration drives, which the
+    # suspension forces alone do not explain)
+    for j, (cls, v, ay, split) in enumerate((("A", 100, 2.0, "train"), ("B", 50, -3.5, "train"),
+                                              ("D", 40, 2.5, "train"), ("C", 110, -3.0, "train"),
+                                              ("B", 130, 2.0, "train"), ("C", 80, -2.5, "validation"))):
+        b.add(f"rough_turn_{cls}_{v}_{ay:+g}", "rough_turn", split, MODAL, ("road", "turn"), _variant(110 + j),
+              dampers[(j + 2) % len(dampers)], road_class=cls, speed=v * KMH, ay=ay, duration=12.0, seed=310 + j)
     # 4-post rig sweeps at standstill
     b.add("rig_heave", "rig_sweep", "train", MODAL, ("rig",), base, Dampers("random", 0.9, 0.4, 31), mode="heave")
     b.add("rig_roll", "rig_sweep", "train", MODAL, ("rig",), base, Dampers("passive", 0.6), mode="roll",

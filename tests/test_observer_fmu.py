@@ -26,6 +26,7 @@ from vsensor.identify.observer_resource import HEADER, resource_bytes
 from vsensor.identify.select import Candidate, identify
 from vsensor.identify.linear import LinearDVS
 from vsensor.identify.lpv import LpvDVS
+from vsensor.identify.modal import ModalBandDVS
 from vsensor.identify.recursive import RecursiveDVS
 from vsensor.identify.signals import kind
 from vsensor.identify.spec import ObserverSpec, predict
@@ -83,6 +84,7 @@ CASES = {
     "recursive-modal": ("modal", Candidate("recursive", "recursive", {},
                                            lambda: RecursiveDVS(nu=4, ny=4, nz=2, max_nfev=3, stride=8))),
     "linear-modal-physics": ("modal", Candidate("linear modal", "linear", {}, lambda: LinearDVS(4, 4, "modal"))),
+    "linear-modal-band": ("modal", Candidate("linear modal-band", "linear", {}, lambda: ModalBandDVS())),
 }
 
 

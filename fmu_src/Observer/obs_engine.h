@@ -22,11 +22,11 @@
 #define OBS_MAX_IN 16          /* input ports */
 #define OBS_MAX_OUT 8          /* estimated outputs */
 #define OBS_MAX_CORR 4         /* on-line corrections */
-#define OBS_MAX_FEAT 64        /* features of the front end */
+#define OBS_MAX_FEAT 256       /* features of the front end (the modal force bank: 152) */
 #define OBS_MAX_ARGS 16        /* arguments (and weights) of one feature */
 #define OBS_MAX_RING 128       /* largest lag + 1 */
 #define OBS_MAX_WIDTH 2048     /* regressor entries */
-#define OBS_MAX_DOMAIN 64      /* quantities of the validity domain */
+#define OBS_MAX_DOMAIN 256     /* quantities of the validity domain (one per feature) */
 #define OBS_MAX_SSTATE 1024    /* doubles of structure state */
 #define OBS_MAX_DATA (1u << 22)/* doubles of structure data (coefficients) */
 #define OBS_MAX_FILE (64u << 20)
