@@ -15,6 +15,9 @@ What makes it generalise (``ModalBandDVS.fit``):
 - each experiment (and output) is weighted by the inverse of its reference's energy, so the short
   bumps count as much as the long roads (the fit maximises the mean fit, not the pooled one); an
   output that hardly moves in an experiment (roll over a symmetric bump) is left out of its weight;
+- the car is left-right symmetric: heave and pitch weigh the left and right corner of an axle alike,
+  roll with opposite signs (``symmetric``: half the coefficients, and no heave or pitch read from a
+  one-sided roll of the features);
 - the ridge parameter is chosen on the validation experiments by the same mean fit.
 
 The spec it writes is a plain ``linear`` structure: ``predict`` and the observer FMU run it with
@@ -42,13 +45,15 @@ DERIVATIVE_TIME = 0.005
 """Time constant [s] of the low-pass on the stroke rates."""
 VALVE_TIME = 0.015
 """Time constant [s] of the damper valve's current lag (VehiclePlant's default)."""
-ALPHAS: tuple[float, ...] = (1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3)
+ALPHAS: tuple[float, ...] = (1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3)
 SETTLE = 0.5
 """Seconds at the start of each experiment left out of the fit (the filters start at rest)."""
 QUIET = 0.05
 """An output is left out of an experiment's weight when its RMS is below this fraction of the median
 RMS of that output over the training experiments (roll over a symmetric bump)."""
 CORNERS = ("fl", "fr", "rl", "rr")
+ODD = (False, True, False)
+"""Per output (heave, roll, pitch): whether it is odd under the left-right mirror."""
 
 
 def band_features(kind: SensorKind, taus: Sequence[float] = TAUS, sample_time: float = 0.005,
@@ -100,11 +105,12 @@ class ModalBandDVS(LinearDVS):
     weighted alike (see the module docstring); writes a ``linear`` structure."""
 
     def __init__(self, taus: Sequence[float] = TAUS, alphas: Sequence[float] = ALPHAS, lags: int = 0,
-                 derivative_time: float = DERIVATIVE_TIME) -> None:
+                 derivative_time: float = DERIVATIVE_TIME, symmetric: bool = True) -> None:
         super().__init__(nu=lags, ny=lags, features="modal-band", alphas=alphas)
         self.taus = tuple(taus)
         self.lags = lags
         self.derivative_time = derivative_time
+        self.symmetric = symmetric
 
     def _parts(self, front: Frontend, data: Dataset, kind: SensorKind) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
         """Per experiment: raw regressor, band-passed regressor and targets (after the settling time)."""
@@ -125,9 +131,13 @@ class ModalBandDVS(LinearDVS):
         mean = raw.mean(axis=0)
         band = np.vstack([wb for _, wb, _ in tr])
         scale = band.std(axis=0)
+        nz = len(kind.z)
+        ties = [mirror_map(front.width, ODD[j] if j < len(ODD) else False) if self.symmetric else np.eye(front.width)
+                for j in range(nz)]
+        if self.symmetric:     # mirrored columns share a scale: tied standardised coefficients stay tied
+            scale = np.abs(ties[0]) @ (np.abs(ties[0]).T @ scale) / 2.0
         self.frontend_ = front = front.with_normalisation(mean, scale)
         sc = front.scale
-        nz = len(kind.z)
         rms = np.array([[np.sqrt(np.mean(zb[:, j] ** 2)) for j in range(nz)] for _, _, zb in tr])
         floor = QUIET * np.median(rms, axis=0)
         p = front.width
@@ -144,11 +154,13 @@ class ModalBandDVS(LinearDVS):
                 wgt = 1.0 / (r * r * len(zb))
                 A += wgt * g
                 b += wgt * ((wb / sc).T @ zb[:, j])
-            norm = p / np.trace(A)
+            tie = ties[j]
+            A, b = tie.T @ A @ tie, tie.T @ b
+            norm = len(b) / np.trace(A)
             A, b = A * norm, b * norm
             best = (-np.inf, None, self.alphas[0])
             for a in self.alphas:
-                theta = np.linalg.solve(A + a * np.eye(p), b)
+                theta = tie @ np.linalg.solve(A + a * np.eye(len(b)), b)
                 score = _mean_fit(theta, sc, va, j, floor[j]) if va else 0.0
                 if score > best[0] or best[1] is None:
                     best = (score, theta, a)
@@ -162,6 +174,20 @@ class ModalBandDVS(LinearDVS):
         self.outputs_ = tuple(q.name for q in kind.z)
         return self
 
+
+
+def mirror_map(width: int, odd: bool) -> np.ndarray:
+    """(width, width / 2) map from one coefficient per axle and regressor entry to the four corners'
+    (fl, fr, rl, rr blocks of :func:`band_features`): the right corner as the left one (``odd``: its
+    negative)."""
+    if width % 4:
+        raise ValueError(f"modal-band: {width} regressor entries are not four corners alike")
+    q = width // 4
+    m = np.zeros((width, 2 * q))
+    eye = np.eye(q)
+    m[:q, :q], m[q:2 * q, :q] = eye, -eye if odd else eye
+    m[2 * q:3 * q, q:], m[3 * q:, q:] = eye, -eye if odd else eye
+    return m
 
 
 def _mean_fit(theta: np.ndarray, scale: np.ndarray, parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
