@@ -21,7 +21,7 @@ TARGET = 90.0
 """The issue's target: fit >= 90 % for each output on held-out roads and bumps."""
 #: what the structure reaches on the campaign's test experiments (mean over them), less a margin:
 #: a regression of the estimator fails here
-FLOOR = {"heave_velocity_virtual": 75.0, "roll_rate_virtual": 45.0, "pitch_rate_virtual": 70.0}
+FLOOR = {"heave_velocity_virtual": 79.0, "roll_rate_virtual": 50.0, "pitch_rate_virtual": 78.0}
 
 
 @pytest.fixture(scope="module")
@@ -76,8 +76,8 @@ def test_test_fit_stays_above_its_floor(test_fits):
         assert mean[output] >= floor, (output, mean[output])
 
 
-@pytest.mark.xfail(strict=True, reason="the 90 % target is not reached yet (see CHANGELOG: payload and "
-                   "speed-dependent lateral tyre coupling are not observable from strokes and currents)")
+@pytest.mark.xfail(strict=True, reason="the 90 % target is not reached yet (see CHANGELOG: the payload and the "
+                   "tyres' lateral forces act on the body without showing in strokes and currents)")
 def test_each_output_reaches_the_target_on_every_test_experiment(test_fits):
     assert (test_fits.fillna(100.0) >= TARGET).all().all()
 
