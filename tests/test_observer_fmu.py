@@ -26,6 +26,7 @@ from vsensor.identify.observer_resource import HEADER, resource_bytes
 from vsensor.identify.select import Candidate, identify
 from vsensor.identify.linear import LinearDVS
 from vsensor.identify.lpv import LpvDVS
+from vsensor.identify.modal import ModalBandDVS
 from vsensor.identify.nsm import NSMEstimator
 from vsensor.identify.recursive import RecursiveDVS
 from vsensor.identify.statespace import StateSpaceEstimator
@@ -93,6 +94,7 @@ CASES = {
     "statespace-yaw": ("yaw-rate", Candidate("statespace", "statespace", {}, lambda: StateSpaceEstimator(3, "raw"))),
     "statespace-no-ay": ("yaw-rate-no-ay", Candidate("statespace", "statespace", {},
                                                      lambda: StateSpaceEstimator(2, "differences"))),
+    "linear-modal-band": ("modal", Candidate("linear modal-band", "linear", {}, lambda: ModalBandDVS())),
 }
 """Every structure identify produces; the NSM ones with a ridge prior (yaw rate), none (y = [], whitened
 regressor) and an identified linear DVS as the prior (modal: the FMU runs the linear structure nested)."""
