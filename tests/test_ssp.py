@@ -71,7 +71,7 @@ def test_fmpy_reads_the_ssd(fi: Path, tmp_path: Path) -> None:
     assert values == {"fault_type": ("Integer", "3"), "magnitude": ("Real", "4.0"),
                       "seed": ("Integer", "7")}
     # only connected inputs are connectors (simulate_ssp would drive the others from 0)
-    assert [c.name for c in components["A"].connectors] == ["signal_out", "fault_active"]
+    assert [c.name for c in components["A"].connectors] == ["signal_out", "fault_active", "signal_valid"]
 
 
 def test_simulate_ssp_matches_within_the_jacobi_tolerance(fi: Path, tmp_path: Path) -> None:
@@ -125,7 +125,7 @@ def test_jacobi_mode_reproduces_simulate_ssp(fi: Path, tmp_path: Path) -> None:
     assert len(ssp) == n and len(harness) == n + 1
     np.testing.assert_allclose(harness["time"].to_numpy()[1:], ssp["time"] + H, atol=1e-9)
     outputs = [c for c in harness.columns if c != "time"]
-    assert len(outputs) == 10 and all(c in ssp.dtype.names for c in outputs)
+    assert len(outputs) == 15 and all(c in ssp.dtype.names for c in outputs)   # 5 x 3 outputs
     worst = max(float(np.max(np.abs(harness[c].to_numpy(dtype=float)[1:]
                                     - ssp[c].astype(float)))) for c in outputs)
     print(f"\njacobi harness vs simulate_ssp: max |difference| over {len(outputs)} outputs "

@@ -172,6 +172,26 @@ def _eval_split_mu(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, A
                    {"stopping_distance": "m", "max_abs_yaw": "rad"})
 
 
+FULL_THROTTLE_SETTLE = 0.3
+"""Time after the throttle step that the full-throttle figures leave out [s]."""
+
+
+def _full_throttle(o: RunOptions, A: AProvider) -> Scenario:
+    return manoeuvres.full_throttle(o.speed(30.0), o.friction, o.friction, duration=o.duration or 3.0)
+
+
+def _eval_full_throttle(log: pd.DataFrame, s: Scenario, o: RunOptions) -> dict[str, Any]:
+    """Mean acceleration and the largest drive slip of the front (driven) wheels from
+    FULL_THROTTLE_SETTLE after the throttle step."""
+    t, vx = log["time"].to_numpy(), log["vx"].to_numpy()
+    t0 = float(s.metadata["throttle_start"]) + FULL_THROTTLE_SETTLE
+    after = t >= t0
+    slip = max(float(log[f"slip_ratio_{c}"][after].max()) for c in ("fl", "fr"))
+    return {"mean_acceleration": float((vx[-1] - np.interp(t0, t, vx)) / (t[-1] - t0)),
+            "max_drive_slip": slip, "final_vx": float(vx[-1]),
+            "units": {"mean_acceleration": "m/s2", "max_drive_slip": "1", "final_vx": "m/s"}}
+
+
 def _ride(o: RunOptions, A: AProvider) -> Scenario:
     return manoeuvres.ride(o.road_class, o.speed(80.0), duration=o.duration or 20.0, seed=o.seed)
 
@@ -203,6 +223,8 @@ CATALOG: dict[str, Entry] = {
     "banked-road": Entry("Straight line onto a 5 % cross-slope (left edge higher), path follower holding "
                          "the lane", _banked, _eval_banked),
     "split-mu": Entry("Braking on split friction (1.0 left / 0.3 right)", _split_mu, _eval_split_mu),
+    "full-throttle": Entry("Full throttle from --speed (30 km/h) on --friction, steering straight (traction control)",
+                           _full_throttle, _eval_full_throttle),
     "ride": Entry("ISO 8608 random road of --road-class at --speed", _ride, _eval_ride),
     "bump": Entry("Symmetric 1-cos bump at --speed", _bump, _eval_bump),
 }
