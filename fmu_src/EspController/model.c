@@ -27,18 +27,23 @@
  *   1 not finite, or |r| >= sensor_range;
  *   2 stuck: within stuck_tolerance of one value while the reference signal
  *     moved over more than stuck_excitation;
- *   4 residual: |r - reference| > residual_threshold;
- * (2 and 4 above monitor_min_speed only); the reference is chosen by
- * monitor_reference: the virtual sensor, the rear-wheel kinematic yaw rate or
- * ay / v.  Any condition counts an up/down counter up, none counts it down;
- * sensor_fault rises when it reaches debounce_time and falls when it is back
- * at 0.  With yaw_rate_source 2, the first sensor_fault latches limp_home and
- * the controller uses yaw_rate_virtual from then on, until monitor_reset (or
- * fmi2Reset).
- *
+ *   4 residual: |r - reference| (lagged) > residual_threshold +
+ *     residual_threshold_ay |ay|;
  *   8 qualifier: yaw_rate_sensor_valid false (the sensor, or the bus, says the
  *     value is lost or implausible): sensor_fault rises at this sample, without
  *     debouncing, and the value is not used (the last valid one is kept);
+ *  16 noise: the sensor's sample-to-sample steps beyond a physical yaw
+ *     acceleration, averaged, exceed noise_threshold;
+ * (2 and 4 above monitor_min_speed only).  The reference is chosen by
+ * monitor_reference: the virtual sensor; the rear-wheel kinematic yaw rate
+ * corrected for load transfer, trusted only while the rear wheels roll freely,
+ * |ay| is within kinematic_ay_max and (alone) the road is not rough; the
+ * lateral acceleration ay_reference_factor ay / v; or both, a residual only
+ * when the sensor disagrees with each (see monitor()).  Any condition counts an
+ * up/down counter up, none counts it down; sensor_fault rises when it reaches
+ * debounce_time and falls when it is back at 0.  With yaw_rate_source 2, the
+ * first sensor_fault latches limp_home and the controller uses
+ * yaw_rate_virtual from then on, until monitor_reset (or fmi2Reset).
  *
  * NaN: the FMI layer refuses non-finite values in fmi2SetReal (fmi2Error), so
  * a lost value arrives as a substitute with its qualifier false (see the
