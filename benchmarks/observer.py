@@ -10,7 +10,7 @@ the baseline, and the model time per step (observer minus baseline: the engine's
 issue's targets are <= 1 µs for the linear forms, <= 50 µs for NSM; the example NSM specs have
 NSMEstimator's default reduced set of 2000 points).
 
-    python benchmarks/observer.py [--steps 20000] [--chunk 500] [--repeat 5] [--spec SPEC.json ...]
+    python benchmarks/observer.py [--steps 20000] [--chunk 500] [--repeat 5] [--clock wall|cpu] [--spec SPEC.json ...]
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ import argparse
 import ctypes
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -35,7 +36,9 @@ H = 0.005
 class Stepper:
     """One instance with preallocated ctypes arguments: a step is set inputs, doStep, get outputs."""
 
-    def __init__(self, fmu: Path, shape: tuple[int, int] | None = None) -> None:
+    def __init__(self, fmu: Path, shape: tuple[int, int] | None = None,
+                 clock: Callable[[], float] = time.perf_counter) -> None:
+        self.clock = clock
         d = extract(str(fmu))
         md = read_model_description(d)
         self.slave = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier,
@@ -61,7 +64,7 @@ class Stepper:
         setr, dostep, getr = s.fmi2SetReal, s.fmi2DoStep, s.fmi2GetReal
         xin, vin, vout, xout, nin, nout = self.xin, self.vin, self.vout, self.xout, self.nin, self.nout
         t = self.t
-        start = time.perf_counter()
+        start = self.clock()
         for k in range(n):
             row = x[k % len(x)]
             for j in range(nin):
@@ -71,7 +74,7 @@ class Stepper:
             getr(c, vout, nout, xout)
             t += H
         self.t = t
-        return time.perf_counter() - start
+        return self.clock() - start
 
 
 def inputs_for(spec: ObserverSpec | None, n: int) -> np.ndarray:
@@ -101,11 +104,17 @@ def main() -> None:
     ap.add_argument("--chunk", type=int, default=500)
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--spec", nargs="*", default=[], help="observer specs to benchmark (default: example specs)")
+    ap.add_argument("--clock", choices=("wall", "cpu"), default="wall",
+                    help="wall time (perf_counter), or this process's CPU time (process_time: on a shared, "
+                         "loaded machine the time the process was not running is left out)")
     args = ap.parse_args()
+    clock = time.perf_counter if args.clock == "wall" else time.process_time
     with tempfile.TemporaryDirectory(prefix="vsensor-bench-") as tmp:
         root = Path(tmp)
         if args.spec:
-            specs = {Path(s).stem: ObserverSpec.load(s) for s in args.spec}
+            stems = [Path(s).stem for s in args.spec]
+            specs = {(Path(s).stem if stems.count(Path(s).stem) == 1 else f"{Path(s).parent.name}/{Path(s).stem}"):
+                     ObserverSpec.load(s) for s in args.spec}
         else:
             specs = {"linear yaw nu=10": example_spec("yaw-rate", "linear", 10),
                      "linear yaw nu=30": example_spec("yaw-rate", "linear", 30),
@@ -122,8 +131,8 @@ def main() -> None:
             shape = (len(spec.inputs), 2 * len(spec.outputs))
             base = f"no-op {shape[0]} in {shape[1]} out"
             if base not in steppers:
-                steppers[base] = (Stepper(base_fmu, shape), None)
-            steppers[label] = (Stepper(fmu), spec)
+                steppers[base] = (Stepper(base_fmu, shape, clock), None)
+            steppers[label] = (Stepper(fmu, clock=clock), spec)
             baseline[label] = base
         xs = {k: inputs_for(spec, 4000) if spec else np.sin(H * np.arange(4000))[:, None].repeat(st.nin, 1)
               for k, (st, spec) in steppers.items()}
@@ -135,7 +144,8 @@ def main() -> None:
                     best[k][c] = min(best[k][c], st.run(args.chunk, xs[k]))
         per_step = {k: best[k].sum() / (chunks * args.chunk) * 1e6 for k in steppers}
         print(f"{'FMU':<24} {'us/step':>9} {'ratio':>7} {'model us/step':>14}   "
-              f"({args.steps} steps of 5 ms, set inputs + doStep + get outputs, best of {args.repeat})")
+              f"({args.steps} steps of 5 ms, set inputs + doStep + get outputs, best of {args.repeat}, "
+              f"{args.clock} time)")
         for k, (_, spec) in steppers.items():
             if spec is None:
                 print(f"{k:<24} {per_step[k]:9.3f} {1.0:7.2f} {0.0:14.3f}")
