@@ -519,3 +519,28 @@ def test_fuzz_the_loader_with_sanitizers(observers, tmp_path):
     proc = subprocess.run([str(exe), "6000", *seeds], capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-3000:]
     assert "6000 executions, no finding" in proc.stdout
+
+
+@pytest.mark.parametrize("case", ["nsm-yaw", "nsm-modal-on-linear", "statespace-yaw"])
+def test_valgrind_memcheck_clean_for_the_nsm_and_state_space_forms(case, observers, tmp_path):
+    """The conformance suite's memcheck driver (every FMI call, states, reset, errors) on the new
+    structures, the NSM's nested prior (its own allocation) included."""
+    import re
+    import shutil
+    import subprocess
+    from vsensor.cosim.build import fmi_headers_dir
+    if not shutil.which("valgrind"):
+        pytest.skip("valgrind is not installed: memcheck not run")
+    conformance = (Path(__file__).parent / "test_fmi_conformance.py").read_text()
+    (tmp_path / "driver.c").write_text(re.search(r'VALGRIND_DRIVER = r"""(.*?)"""', conformance, re.S).group(1))
+    exe = tmp_path / "driver"
+    subprocess.run(["cc", "-std=c99", "-O0", "-g", f"-I{fmi_headers_dir()}", "-o", str(exe), str(tmp_path / "driver.c"),
+                    "-ldl"], check=True)
+    spec, _, unzip = observers[case]
+    so = next((Path(unzip) / "binaries").glob(f"*/{spec.model_name}.so"))
+    proc = subprocess.run(["valgrind", "--error-exitcode=99", "--leak-check=full",
+                           "--errors-for-leak-kinds=definite,indirect,possible", str(exe), str(so),
+                           read_model_description(unzip).guid, (Path(unzip) / "resources").resolve().as_uri()],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr[-4000:]
+    assert "ERROR SUMMARY: 0 errors" in proc.stderr
