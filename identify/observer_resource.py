@@ -5,6 +5,10 @@ Layout: ``b"VSOBSERV"``, u32 version (1), u32 flags (0), u64 total size, the bod
 every byte before it. The body holds the dimensions, the input ranges, the corrections, the feature
 front end (ops, argument indices, weights, lags, normalisation), the validity domain, the bound and
 the structure's block (one writer per structure type in :data:`STRUCTURES`, one C file per type).
+The DVS structures run on the feature front end of their spec; the NSM reads lagged corrected inputs
+as (input, lag) taps of a delay line (its prior, when it is a DVS structure, is nested and has the
+front end); the state-space form gets its model inputs and y as lag-0 features and the mean wheel
+speed as its schedule.
 """
 
 from __future__ import annotations
