@@ -91,6 +91,22 @@ def _parse_fault(text: str):  # -> Fault
         raise UsageError(f"--fault {text!r}: {exc}") from None
 
 
+def _observers(args: argparse.Namespace):  # -> Observers
+    from vsensor.cosim.vehicle import Observers
+    folder = getattr(args, "observer_fmus", None)
+    if args.virtual_sensors != "observer":
+        if folder:
+            raise UsageError("--observer-fmus applies to --virtual-sensors observer only")
+        return Observers()
+    if not folder:
+        raise UsageError("--virtual-sensors observer needs --observer-fmus FOLDER (YawRateObserver.fmu and/or "
+                         "ModalVelocityObserver.fmu, from vsensor package)")
+    try:
+        return Observers.from_dir(folder)
+    except ValueError as exc:
+        raise UsageError(f"--observer-fmus: {exc}") from None
+
+
 def _setup(args: argparse.Namespace):  # -> VehicleSetup
     from vsensor.cosim.vehicle import VehicleSetup
     overrides: dict[str, dict] = {"plant": {}, "driver": {}, "esp": {}, "skyhook": {}}
@@ -104,7 +120,7 @@ def _setup(args: argparse.Namespace):  # -> VehicleSetup
     return VehicleSetup(esp_enabled=args.esp == "on", yaw_rate_source=YAW_SOURCES[args.yaw_source],
                         skyhook_mode=SKYHOOK_MODES[args.skyhook], step_size=args.step,
                         faults=tuple(_parse_fault(f) for f in args.fault or []),
-                        virtual_sensors=args.virtual_sensors, **overrides)
+                        virtual_sensors=args.virtual_sensors, observers=_observers(args), **overrides)
 
 
 #: Numeric options, checked in the user's terms: attribute -> (option, rule, test).
@@ -256,10 +272,14 @@ def _scenario_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--skyhook", choices=tuple(SKYHOOK_MODES), default="passive",
                    help="dampers: passive, skyhook on its five accelerometers, or skyhook on external modal "
                         "velocities; one of %(choices)s (default: %(default)s)")
-    p.add_argument("--virtual-sensors", choices=("none", "truth"), default="none",
+    p.add_argument("--virtual-sensors", choices=("none", "observer", "truth"), default="none",
                    help="what feeds esp.yaw_rate_virtual and the skyhook's external modal velocities: "
-                        "nothing, or the plant's truth (an ideal virtual sensor); --yaw-source virtual/auto "
+                        "nothing, the identified observer FMUs of --observer-fmus on the plant's sensors, "
+                        "or the plant's truth (an ideal reference, not a sensor); --yaw-source virtual/auto "
                         "and --skyhook external need one; one of %(choices)s (default: %(default)s)")
+    p.add_argument("--observer-fmus", metavar="FOLDER",
+                   help="with --virtual-sensors observer: folder with YawRateObserver.fmu and/or "
+                        "ModalVelocityObserver.fmu (vsensor package)")
     p.add_argument("--step", type=float, default=0.005,
                    help="communication step in s, > 0 (default: %(default)s)")
     p.add_argument("--fault", action="append", metavar="TARGET:TYPE[:START[:DURATION[:MAGNITUDE]]]",

@@ -290,12 +290,13 @@ def _context(context: PlotContext | str) -> PlotContext:
 
 
 def handling_figure(df: pd.DataFrame, context: PlotContext | str) -> Figure:
-    """Steering, yaw rates (truth, sensor, ESP's reference and used), lateral acceleration, sideslip
+    """Steering, yaw rates (truth, sensor, virtual sensor when in the loop, ESP's reference and used), lateral acceleration, sideslip
     and brake torques over time; a plan view with the cones first when the context has a course."""
     ctx = _context(context)
     return _time_figure(df, [
         (STEERING, [("driver.steering_wheel_angle", "steering-wheel angle")]),
         (YAW_RATE, [("plant.yaw_rate", "truth"), ("plant.yaw_rate_sensor", "sensor"),
+                    ("yaw_observer.yaw_rate_virtual", "virtual sensor"),
                     ("esp.yaw_rate_reference", "ESP reference"), ("esp.yaw_rate_used", "ESP used")]),
         (LATERAL_ACCELERATION, [("plant.ay", "truth"), ("plant.ay_sensor", "sensor")]),
         (SIDESLIP, [("plant.sideslip", "at the centre of gravity (truth)")]),
@@ -304,12 +305,15 @@ def handling_figure(df: pd.DataFrame, context: PlotContext | str) -> Figure:
 
 
 def ride_figure(df: pd.DataFrame, context: PlotContext | str) -> Figure:
-    """Body accelerations, modal velocities (truth and used by the skyhook), damper currents."""
+    """Body accelerations, modal velocities (truth, the virtual sensor when in the loop, used by the skyhook), damper currents."""
     return _time_figure(df, [
         (BODY_ACCELERATION, [(f"plant.body_accel_{c}", c) for c in ("fl", "fr", "rl")]),
-        (HEAVE_VELOCITY, [("plant.heave_velocity", "truth"), ("skyhook.heave_velocity_used", "used by the skyhook")]),
-        (ROLL_RATE, [("plant.roll_rate", "truth"), ("skyhook.roll_rate_used", "used by the skyhook")]),
-        (PITCH_RATE, [("plant.pitch_rate", "truth"), ("skyhook.pitch_rate_used", "used by the skyhook")]),
+        (HEAVE_VELOCITY, [("plant.heave_velocity", "truth"), ("modal_observer.heave_velocity_virtual", "virtual sensor"),
+                          ("skyhook.heave_velocity_used", "used by the skyhook")]),
+        (ROLL_RATE, [("plant.roll_rate", "truth"), ("modal_observer.roll_rate_virtual", "virtual sensor"),
+                     ("skyhook.roll_rate_used", "used by the skyhook")]),
+        (PITCH_RATE, [("plant.pitch_rate", "truth"), ("modal_observer.pitch_rate_virtual", "virtual sensor"),
+                      ("skyhook.pitch_rate_used", "used by the skyhook")]),
         (DAMPER_CURRENT, [(f"skyhook.damper_current_{c}", c) for c in ("fl", "fr", "rl", "rr")]),
     ], _context(context))
 

@@ -170,6 +170,7 @@ def run_scenario(name: str, options: RunOptions, setup: VehicleSetup, fmu_dir: P
         "scenario": scenario.name, "description": scenario.description, "metadata": dict(scenario.metadata),
         "setup": {"esp_enabled": setup.esp_enabled, "yaw_rate_source": int(setup.yaw_rate_source),
                   "skyhook_mode": int(setup.skyhook_mode), "virtual_sensors": setup.virtual_sensors,
+                  "observers": {k: str(v) for k, v in setup.observers.__dict__.items() if v is not None},
                   "step_size": setup.step_size,
                   "faults": [f.__dict__ | {"fault_type": int(f.fault_type)} for f in setup.faults]},
         "delayed_connections": list(df.attrs.get("delayed", []))}

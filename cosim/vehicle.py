@@ -17,6 +17,19 @@ A FaultInjector on an input that has a signal qualifier (``esp.yaw_rate_sensor``
 ``esp.yaw_rate_sensor_valid``) also sends its ``signal_valid`` to that qualifier: a NaN or
 invalid-signal fault then reaches the consumer as a substitute value flagged invalid, as on a bus.
 
+With ``virtual_sensors="observer"`` the identified observer FMUs join the loop
+(instances ``yaw_observer`` and ``modal_observer``)::
+
+    plant   -> yaw_observer    steering_wheel_angle_sensor, wheel speeds (and ay_sensor
+                               when the observer has an ay input)
+    yaw_observer   -> esp      yaw_rate_virtual
+    plant   -> modal_observer  strokes
+    skyhook -> modal_observer  damper currents                                (delayed)
+    modal_observer -> skyhook  heave_velocity_in, roll_rate_in, pitch_rate_in
+
+The modal observer reads the currents the skyhook commanded at the previous
+communication point, the ones the plant's dampers are acting on.
+
 Every loop is cut at the plant's inputs: the plant steps first on the
 controllers' outputs of the previous communication point (one step, 5 ms by
 default, as an ECU sampling the sensors and actuating at the next tick), and
@@ -38,6 +51,8 @@ from .system import System, Value
 
 CORNERS = ("fl", "fr", "rl", "rr")
 PLANT, DRIVER, ESP, SKYHOOK = "plant", "driver", "esp", "skyhook"
+YAW_OBSERVER, MODAL_OBSERVER = "yaw_observer", "modal_observer"
+VirtualSensors = Literal["none", "truth", "observer"]
 
 
 @dataclass(frozen=True)
@@ -64,6 +79,33 @@ class Fault:
 
 
 @dataclass(frozen=True)
+class Observers:
+    """The identified observer FMUs that ``virtual_sensors="observer"`` wires into the loop
+    (``vsensor package``: YawRateObserver.fmu, with or without its ay input, and
+    ModalVelocityObserver.fmu); either may be left out when no consumer needs it."""
+
+    yaw_rate: Path | None = None
+    modal: Path | None = None
+
+    def __post_init__(self) -> None:
+        for what, path in (("yaw_rate", self.yaw_rate), ("modal", self.modal)):
+            if path is not None and not Path(path).is_file():
+                raise ValueError(f"Observers.{what}: {path} is not a file (an observer FMU from vsensor package)")
+
+    @classmethod
+    def from_dir(cls, folder: str | Path) -> Observers:
+        """YawRateObserver.fmu and ModalVelocityObserver.fmu in ``folder`` (each where present)."""
+        d = Path(folder)
+        if not d.is_dir():
+            raise ValueError(f"observer FMU folder {d} is not a folder")
+        yaw, modal = d / "YawRateObserver.fmu", d / "ModalVelocityObserver.fmu"
+        if not yaw.is_file() and not modal.is_file():
+            raise ValueError(f"observer FMU folder {d} holds neither YawRateObserver.fmu nor "
+                             "ModalVelocityObserver.fmu (vsensor package SPEC --out ...)")
+        return cls(yaw if yaw.is_file() else None, modal if modal.is_file() else None)
+
+
+@dataclass(frozen=True)
 class VehicleSetup:
     """What runs in the loop, and how."""
 
@@ -83,13 +125,17 @@ class VehicleSetup:
     #: extra connections (source, target), e.g. ("observer.yaw_rate_virtual", "esp.yaw_rate_virtual")
     extra_connections: tuple[tuple[str, str], ...] = ()
     #: what feeds the ESP's yaw_rate_virtual and the skyhook's external modal velocities when no
-    #: extra connection does: "none" (nothing: the modes that need them are refused) or "truth"
-    #: (the plant's true yaw rate and modal velocities: an ideal virtual sensor)
-    virtual_sensors: Literal["none", "truth"] = "none"
+    #: extra connection does: "none" (nothing: the modes that need them are refused), "observer"
+    #: (the identified observer FMUs of ``observers``, on the plant's sensor outputs) or "truth"
+    #: (the plant's true yaw rate and modal velocities: an ideal reference, not a sensor)
+    virtual_sensors: VirtualSensors = "none"
+    observers: Observers = Observers()
 
     def __post_init__(self) -> None:
-        if self.virtual_sensors not in ("none", "truth"):
-            raise ValueError(f"virtual_sensors = {self.virtual_sensors!r} is not 'none' or 'truth'")
+        if self.virtual_sensors not in ("none", "truth", "observer"):
+            raise ValueError(f"virtual_sensors = {self.virtual_sensors!r} is not 'none', 'truth' or 'observer'")
+        if self.virtual_sensors == "observer" and self.observers == Observers():
+            raise ValueError("virtual_sensors='observer' needs observer FMUs (VehicleSetup.observers)")
         if not self.step_size > 0:
             raise ValueError(f"step_size = {self.step_size} must be > 0")
 
@@ -106,22 +152,76 @@ TRUTH_VIRTUAL_SENSORS = (
 DAMPER_MAP_PARAMETERS = group_parameters("damper_map")
 
 
+def observer_inputs(fmu: Path) -> list[str]:
+    """The input names of an observer FMU (its model description)."""
+    from fmpy import read_model_description
+    return [v.name for v in read_model_description(str(fmu)).modelVariables if v.causality == "input"]
+
+
+#: Where each observer input comes from: the plant's sensor outputs (or the skyhook's commands).
+OBSERVER_SOURCES = {
+    "steering_wheel_angle": f"{PLANT}.steering_wheel_angle_sensor",
+    **{f"wheel_speed_{c}": f"{PLANT}.wheel_speed_{c}" for c in CORNERS},
+    "ay": f"{PLANT}.ay_sensor",
+    **{f"stroke_{c}": f"{PLANT}.stroke_{c}" for c in CORNERS},
+    **{f"damper_current_{c}": f"{SKYHOOK}.damper_current_{c}" for c in CORNERS},
+}
+#: What each observer's outputs feed.
+OBSERVER_TARGETS = {
+    YAW_OBSERVER: ((f"{YAW_OBSERVER}.yaw_rate_virtual", f"{ESP}.yaw_rate_virtual"),),
+    MODAL_OBSERVER: ((f"{MODAL_OBSERVER}.heave_velocity_virtual", f"{SKYHOOK}.heave_velocity_in"),
+                     (f"{MODAL_OBSERVER}.roll_rate_virtual", f"{SKYHOOK}.roll_rate_in"),
+                     (f"{MODAL_OBSERVER}.pitch_rate_virtual", f"{SKYHOOK}.pitch_rate_in")),
+}
+
+
+def observer_components(setup: VehicleSetup) -> dict[str, Path]:
+    """The observer instances of ``setup`` (instance name -> FMU): the yaw-rate observer where the ESP
+    can use it, the modal observer where a skyhook is in the loop."""
+    if setup.virtual_sensors != "observer":
+        return {}
+    out: dict[str, Path] = {}
+    if setup.observers.yaw_rate is not None:
+        out[YAW_OBSERVER] = Path(setup.observers.yaw_rate)
+    if setup.observers.modal is not None and setup.with_skyhook:
+        out[MODAL_OBSERVER] = Path(setup.observers.modal)
+    return out
+
+
+def observer_connections(name: str, fmu: Path) -> tuple[list[tuple[str, str]], list[tuple[str, str]]]:
+    """(inputs, cut inputs) of observer instance ``name``: each of its inputs from the plant's sensor
+    (the damper currents from the skyhook's previous commands: cut); refuses an input it cannot feed."""
+    inputs, cut = [], []
+    for var in observer_inputs(fmu):
+        source = OBSERVER_SOURCES.get(var)
+        if source is None:
+            raise ValueError(f"observer {fmu}: input {var!r} has no source in the vehicle loop "
+                             f"(known: {', '.join(OBSERVER_SOURCES)})")
+        (cut if source.startswith(f"{SKYHOOK}.") else inputs).append((source, f"{name}.{var}"))
+    return inputs, cut
+
+
 def _virtual_connections(setup: VehicleSetup) -> list[tuple[str, str]]:
     """The connections that feed the virtual-sensor inputs, checked against the modes that need them."""
     extra = list(setup.extra_connections)
     if setup.virtual_sensors == "truth":
         fed = {t for _, t in extra}
         extra += [(s, t) for s, t in TRUTH_VIRTUAL_SENSORS if t not in fed]
+    elif setup.virtual_sensors == "observer":
+        fed = {t for _, t in extra}
+        for name in observer_components(setup):
+            extra += [(s, t) for s, t in OBSERVER_TARGETS[name] if t not in fed]
     fed = {t for _, t in extra}
     if setup.yaw_rate_source != YawRateSource.SENSOR and f"{ESP}.yaw_rate_virtual" not in fed:
         raise ValueError(f"yaw_rate_source {setup.yaw_rate_source.name.lower()} needs a virtual yaw-rate "
-                         f"sensor feeding {ESP}.yaw_rate_virtual (an extra connection, or "
-                         "virtual_sensors='truth' for an ideal one)")
+                         f"sensor feeding {ESP}.yaw_rate_virtual (virtual_sensors='observer' with a "
+                         "YawRateObserver FMU, an extra connection, or virtual_sensors='truth' for an ideal one)")
     if setup.with_skyhook and setup.skyhook_mode == SkyhookMode.EXTERNAL:
         missing = [t for _, t in TRUTH_VIRTUAL_SENSORS[1:] if t not in fed]
         if missing:
             raise ValueError(f"skyhook mode external needs modal velocities feeding {', '.join(missing)} "
-                             "(extra connections, or virtual_sensors='truth' for ideal ones)")
+                             "(virtual_sensors='observer' with a ModalVelocityObserver FMU, extra "
+                             "connections, or virtual_sensors='truth' for ideal ones)")
     return extra
 
 
@@ -206,13 +306,20 @@ def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
                    **{**shared, **setup.skyhook})
     for name, (fmu, start) in setup.extra.items():
         system.add(name, fmu, **start)
+    observer_cuts: list[tuple[str, str]] = []
+    observer_links: list[tuple[str, str]] = []
+    for name, fmu in observer_components(setup).items():
+        system.add(name, fmu)
+        inputs, cut = observer_connections(name, fmu)
+        observer_links += inputs
+        observer_cuts += cut
 
     faults = {f.target: f for f in setup.faults}
     if len(faults) != len(setup.faults):
         raise ValueError("two faults on the same input: one FaultInjector per connection")
     wired: set[str] = set()
     present = {c.name for c in system.components}
-    for source, target in plant_to_controllers() + virtual:
+    for source, target in plant_to_controllers() + observer_links + virtual:
         if source.split(".")[0] not in present or target.split(".")[0] not in present:
             continue
         wired.add(target)
@@ -230,7 +337,7 @@ def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
     if unknown:
         raise ValueError(f"faults on {sorted(unknown)}: no such connection in the vehicle loop "
                          f"(faults go on a sensor input of a controller)")
-    for source, target in controllers_to_plant():
+    for source, target in controllers_to_plant() + observer_cuts:
         if source.split(".")[0] in present:
             system.connect(source, target, cut=True)
     return system
