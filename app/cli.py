@@ -324,6 +324,8 @@ def build_parser() -> argparse.ArgumentParser:
     d.set_defaults(func=_cmd_demo)
     from vsensor.identify_cli import add_commands
     add_commands(sub)
+    from vsensor.loop_cli import add_commands as add_loop_commands
+    add_loop_commands(sub)
     sub.help = "one of: " + ", ".join(sub.choices)
     return p
 

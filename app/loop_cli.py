@@ -1,0 +1,93 @@
+"""The closed-loop studies on the identified virtual sensors: `vsensor esp-compare` (the ESP on the
+virtual yaw rate against the ESP on the sensor) and `vsensor limp-home` (the fault-injection
+campaign)."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+
+def _observers(folder: str, option: str):  # -> Observers
+    from vsensor.cosim.vehicle import Observers
+    obs = Observers.from_dir(folder)
+    if obs.yaw_rate is None:
+        raise ValueError(f"{option} {folder}: no YawRateObserver.fmu there (vsensor package SPEC --out ...)")
+    return obs
+
+
+def _A(args: argparse.Namespace, fmus: Path, out: Path) -> float:
+    """A [rad]: --A, or found by slowly increasing steer with the sensor-based ESP."""
+    from vsensor.cosim.run_scenario import characteristic_amplitude
+    from vsensor.cosim.scenarios.catalog import RunOptions
+    from vsensor.cosim.units import DEG
+    from vsensor.cosim.vehicle import VehicleSetup
+    if args.A is not None:
+        if not 0 < args.A < 300:
+            raise ValueError(f"--A must be in (0, 300) deg (got {args.A:g})")
+        return args.A * DEG
+    return characteristic_amplitude(VehicleSetup(), RunOptions(), fmus, out / "work" / "sis")
+
+
+def _prepare(args: argparse.Namespace) -> tuple[Path, Path]:
+    from vsensor.cli import _fmus, _folder
+    out = _folder("--out", args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    return out, _fmus(args, out)
+
+
+def _print(files: dict[str, Path]) -> None:
+    for role, path in files.items():
+        print(f"{role:<24} {path}")
+
+
+def _cmd_esp_compare(args: argparse.Namespace) -> int:
+    from vsensor.cosim.virtual_esp import run_comparison, sine_with_dwell_agreement
+    out, fmus = _prepare(args)
+    obs = _observers(args.observer_fmus, "--observer-fmus")
+    files = run_comparison(out, fmus, obs, _A(args, fmus, out))
+    import pandas as pd
+    agree = sine_with_dwell_agreement(pd.read_csv(files["swd"], skiprows=[1]))
+    print(f"sine with dwell: sensor passes {int(agree['passed_sensor'].sum())}/{len(agree)}, virtual "
+          f"{int(agree['passed_virtual'].sum())}/{len(agree)}; largest ratio difference "
+          f"{agree[['d_ratio_1000_points', 'd_ratio_1750_points']].abs().to_numpy().max():.2f} points; "
+          f"peak ratio {agree['peak_ratio'].min():.3f} to {agree['peak_ratio'].max():.3f}; "
+          f"{int(agree['agrees'].sum())}/{len(agree)} within the bounds")
+    _print(files)
+    return 0
+
+
+def _cmd_limp_home(args: argparse.Namespace) -> int:
+    from vsensor.cosim.limp_home import Campaign, fault_free_drives, limp_home, manoeuvre_cases
+    out, fmus = _prepare(args)
+    observers = {"ay": _observers(args.observer_fmus, "--observer-fmus"),
+                 "no-ay": _observers(args.observer_fmus_no_ay, "--observer-fmus-no-ay")}
+    A = _A(args, fmus, out)
+    campaign = Campaign()
+    if args.quick:
+        cases = tuple(c for c in manoeuvre_cases() if c.name in ("straight", "sine with dwell"))
+        drives = tuple(d for d in fault_free_drives(A) if d.scenario.stop_time <= 15.0)[:12]
+        campaign = Campaign(frictions=(1.0,), cases=cases, drives=drives)
+    _print(limp_home(out, fmus, observers, A, campaign))
+    return 0
+
+
+def add_commands(sub: argparse._SubParsersAction) -> None:
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--out", required=True, metavar="FOLDER", help="folder for the tables (CSV) and plots")
+    common.add_argument("--observer-fmus", required=True, metavar="FOLDER",
+                        help="folder with YawRateObserver.fmu (with its ay input; vsensor package)")
+    common.add_argument("--A", type=float, help="characteristic amplitude A in deg (default: found by slowly "
+                        "increasing steer)")
+    common.add_argument("--fmus", metavar="FOLDER", help="folder with the loop's FMUs (default: built into "
+                        "OUT/fmus, reusing those whose sources are unchanged)")
+    e = sub.add_parser("esp-compare", parents=[common], help="the ESP on the virtual yaw rate against the ESP on "
+                       "the sensor: the sine-with-dwell series, step and reversal steer, lane change, split-mu")
+    e.set_defaults(func=_cmd_esp_compare)
+    h = sub.add_parser("limp-home", parents=[common], help="the limp-home campaign: yaw-rate sensor faults "
+                       "before and during the manoeuvres, the ESP in auto mode; false alarms on fault-free driving")
+    h.add_argument("--observer-fmus-no-ay", required=True, metavar="FOLDER",
+                   help="folder with the YawRateObserver.fmu identified without ay (ay failed too)")
+    h.add_argument("--quick", action="store_true", help="mu 1 only, straight and sine with dwell, a short "
+                   "fault-free set")
+    h.set_defaults(func=_cmd_limp_home)
