@@ -9,7 +9,14 @@ each setting to the sweep (motion to the best passive value of each quantity, a_
 the softest setting) and whether the targets hold (motion <= 1, a_w <= 1.03, tyre load <= 1.05).
 Written to --out: ride_study.csv (the figures), ride_targets.csv (the ratios), ride_tradeoff.png.
 
+With --observer-fmus FOLDER (holding ModalVelocityObserver.fmu, from vsensor package), also the
+same skyhook on the modal virtual sensor (mode external, the observer on the four strokes and the
+four currents), a rough class C road in a steady 3 m/s2 turn at 80 km/h as a further case, each
+figure of the virtual skyhook against the accelerometer skyhook (ride_virtual_agreement.csv: within
+5 %?), and the modal velocities true / accelerometer-based / virtual (ride_modal_velocities.png).
+
     python benchmarks/ride_study.py [--out runs/ride_study] [--duration 15] [--set c_heave=20000 ...]
+                                    [--observer-fmus FOLDER]
 """
 
 from __future__ import annotations
@@ -22,6 +29,7 @@ import pandas as pd
 
 from vsensor.cosim import ride_study as rs
 from vsensor.cosim.build import build_fmu
+from vsensor.cosim.vehicle import Observers, SkyhookMode
 
 MODELS = ("VehiclePlant", "Driver", "EspController", "SkyhookController")
 
@@ -32,6 +40,8 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=15.0, help="length of each road run [s]")
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                         help="a SkyhookController parameter of the tuned setting (repeatable)")
+    parser.add_argument("--observer-fmus", type=Path, help="folder with ModalVelocityObserver.fmu: add the "
+                        "skyhook on the modal virtual sensor")
     args = parser.parse_args()
     params = {}
     for item in args.set:
@@ -41,11 +51,22 @@ def main() -> None:
         params[name] = float(value)
     settings = [rs.Setting("skyhook", skyhook=params),
                 rs.Setting("zero gains", skyhook={**params, "c_heave": 0.0, "c_roll": 0.0, "c_pitch": 0.0})]
+    cases = rs.standard_cases(args.duration)
+    observers = None
+    if args.observer_fmus:
+        observers = Observers.from_dir(args.observer_fmus)
+        settings.append(rs.Setting("virtual skyhook", SkyhookMode.EXTERNAL, params, Observers(modal=observers.modal)))
+        cases.append(rs.rough_turn_case(duration=args.duration))
     with tempfile.TemporaryDirectory() as tmp:
         fmus = Path(tmp) / "fmus"
         for name in MODELS:
             build_fmu(name, fmus)
-        df = rs.study_grid(rs.standard_cases(args.duration), fmus, Path(tmp) / "work", settings)
+        df = rs.study_grid(cases, fmus, Path(tmp) / "work", settings)
+        if observers is not None:
+            shown = [c for c in cases if c.name.startswith(("B 80", "C 100"))] + [cases[-1]]
+            velocities = {c.name: rs.modal_velocities(c, fmus, Path(tmp) / "modal" / str(k),
+                                                      Observers(modal=observers.modal), params)
+                          for k, c in enumerate(shown)}
     checks = pd.concat([rs.targets(df, s.name).assign(setting=s.name) for s in settings], ignore_index=True)
     args.out.mkdir(parents=True, exist_ok=True)
     df.to_csv(args.out / "ride_study.csv", index=False)
@@ -62,6 +83,16 @@ def main() -> None:
         mine = checks[checks["setting"] == s.name]
         print(f"{s.name}: targets met on {int(mine['passed'].sum())} of {len(mine)} cases")
     print(f"written: {args.out}/ride_study.csv, ride_targets.csv, ride_tradeoff.png")
+    if observers is not None:
+        agree = rs.agreement(df, "virtual skyhook", "skyhook")
+        agree.to_csv(args.out / "ride_virtual_agreement.csv", index=False)
+        rs.modal_velocity_plot(velocities, args.out / "ride_modal_velocities.png",
+                               "Modal velocities: true, from the five accelerometers, from the modal virtual sensor "
+                               "(skyhook on the accelerometers)")
+        with pd.option_context("display.width", 220, "display.float_format", "{:.4g}".format):
+            print(f"\n== virtual skyhook over the accelerometer skyhook\n{agree.to_string(index=False)}")
+        print(f"virtual skyhook within 5 % of the accelerometer skyhook on {int(agree['within'].sum())} of "
+              f"{len(agree)} cases; written: ride_virtual_agreement.csv, ride_modal_velocities.png")
 
 
 if __name__ == "__main__":

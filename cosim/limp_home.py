@@ -16,7 +16,9 @@ A campaign is a list of :class:`RunSpec` (plain dataclasses) run one after the o
 Per run: ``detected`` (the monitor's ``sensor_fault`` rose at or after the fault's start),
 ``detection_time`` (from the start of the fault), ``alarm_before_fault``, ``limp_home``,
 ``passed`` (the manoeuvre's criterion: FMVSS 126 for the sine with dwell, no cone and the course
-completed for the lane change, a stable car otherwise), the time the observer spent not valid.
+completed for the lane change, a stable car otherwise), the time the observer spent not valid, and
+``twin_alarm``: whether the same run without the fault raised the alarm too (its detections are
+then not the fault's, and the detection tables leave it out).
 """
 
 from __future__ import annotations
@@ -187,11 +189,11 @@ def fault_free_drives(A: float) -> list[Driving]:
     drives += [Driving("severe step steer", manoeuvres.step_steer(severe)),
                Driving("severe reversal steer", manoeuvres.reversal_steer(severe)),
                Driving("split-mu braking", manoeuvres.split_mu_braking())]
-    for speed, mu in ((50.0, 1.0), (100.0, 1.0), (130.0, 1.0), (80.0, 0.5)):
+    for speed, mu in ((50.0, 1.0), (80.0, 1.0), (100.0, 1.0), (130.0, 1.0), (80.0, 0.5)):
         v = speed * KMH
         drives.append(Driving(f"straight {speed:g} km/h mu {mu:g}", manoeuvres.straight_line(
             v, 120.0, road=flat_road(v * 150.0 + 50.0, mu, mu), name="straight_long")))
-    for road, speed in (("B", 100.0), ("C", 80.0), ("C", 100.0), ("D", 60.0)):
+    for road, speed in (("B", 60.0), ("B", 100.0), ("C", 80.0), ("C", 100.0), ("D", 60.0)):
         drives.append(Driving(f"ride {road} {speed:g} km/h", manoeuvres.ride(road, speed * KMH, duration=120.0, seed=7)))
     for road, speed, ay in (("C", 80.0, 3.0), ("D", 60.0, 4.0), ("C", 100.0, 5.0)):
         drives.append(Driving(f"rough turn {road} {speed:g} km/h {ay:g} m/s2", rough_turn(road, speed * KMH, ay, 60.0, seed=5)))
@@ -202,7 +204,7 @@ def fault_free_drives(A: float) -> list[Driving]:
 UNITS = {"manoeuvre": "", "friction": "1", "fault": "", "timing": "", "observer": "", "source": "",
          "fault_start": "s", "detected": "", "detection_time": "s", "alarm_before_fault": "", "limp_home": "",
          "passed": "", "max_sideslip": "deg", "duration": "s", "observer_invalid_time": "s",
-         "sensor_fault_time": "s", "fault_size": "deg/s", "error": ""}
+         "sensor_fault_time": "s", "first_alarm": "s", "fault_size": "deg/s", "twin_alarm": "", "error": ""}
 
 
 def _passed(df: pd.DataFrame, scenario: Scenario) -> tuple[bool, float]:
@@ -220,8 +222,10 @@ def _passed(df: pd.DataFrame, scenario: Scenario) -> tuple[bool, float]:
     return beta < SIDESLIP_LIMIT, beta
 
 
-def _first_at_or_after(t: np.ndarray, flag: np.ndarray, start: float) -> float:
-    hit = np.flatnonzero(flag & (t >= start - 1e-9))
+def _first_rise(t: np.ndarray, flag: np.ndarray, start: float = 0.0) -> float:
+    """Time of the first rising edge of ``flag`` at or after ``start`` (NaN: none)."""
+    rise = flag & ~np.concatenate([[False], flag[:-1]])
+    hit = np.flatnonzero(rise & (t >= start - 1e-9))
     return float(t[hit[0]]) if hit.size else float("nan")
 
 
@@ -233,14 +237,14 @@ def evaluate(df: pd.DataFrame, scenario: Scenario, start: float | None) -> dict[
     passed, beta = _passed(df, scenario)
     row: dict[str, object] = {"passed": passed, "max_sideslip": beta * RAD_TO_DEG, "duration": float(t[-1]),
                               "limp_home": bool(df[f"{ESP}.limp_home"].to_numpy(bool).any()),
-                              "sensor_fault_time": float(alarm.sum() * h)}
+                              "sensor_fault_time": float(alarm.sum() * h), "first_alarm": _first_rise(t, alarm)}
     valid = f"{YAW_OBSERVER}.valid"
     row["observer_invalid_time"] = float((~df[valid].to_numpy(bool)).sum() * h) if valid in df.columns else float("nan")
     if start is None:
         row.update(fault_start=float("nan"), detected=False, detection_time=float("nan"),
                    alarm_before_fault=bool(alarm.any()))
     else:
-        first = _first_at_or_after(t, alarm, start)
+        first = _first_rise(t, alarm, start)
         row.update(fault_start=start, detected=bool(np.isfinite(first)), detection_time=first - start,
                    alarm_before_fault=bool(alarm[t < start - 1e-9].any()))
     return row
@@ -287,13 +291,14 @@ def run_campaign(specs: Sequence[RunSpec], fmu_dir: Path, observers: Mapping[str
 
 
 def run_fault_free(drives: Sequence[Driving], fmu_dir: Path, observers: Mapping[str, Observers], A: float,
-                   work: Path, observer_names: Sequence[str] = ("ay", "no-ay"), progress: bool = True
-                   ) -> pd.DataFrame:
-    """Each fault-free drive with the ESP in auto mode, for each observer: one row per run."""
+                   work: Path, observer_names: Sequence[str] = ("ay", "no-ay"), progress: bool = True,
+                   esp: Mapping[str, float] | None = None) -> pd.DataFrame:
+    """Each fault-free drive with the ESP in auto mode (``esp``: its parameters), for each observer:
+    one row per run."""
     runs = [(d, o) for o in observer_names for d in drives]
     rows = []
     for k, (d, obs) in enumerate(tqdm(runs, desc="fault-free", unit="run", disable=not progress)):
-        spec = RunSpec(d.name, float(d.scenario.road["friction_left"].iloc[0]), observer=obs)
+        spec = RunSpec(d.name, float(d.scenario.road["friction_left"].iloc[0]), observer=obs, esp=dict(esp or {}))
         rows.append(run_one(spec, fmu_dir, observers, A, Path(work) / f"free{k}", scenario=d.scenario))
     out = pd.DataFrame(rows, columns=list(UNITS))
     out.attrs["units"] = dict(UNITS)
@@ -302,10 +307,31 @@ def run_fault_free(drives: Sequence[Driving], fmu_dir: Path, observers: Mapping[
 
 # ---- tables and plots -------------------------------------------------------------------------------
 
-def by_fault_and_manoeuvre(df: pd.DataFrame) -> pd.DataFrame:
-    """Per fault type and manoeuvre (over frictions, timings and observers): runs, detected share,
-    median and largest detection time, passed share."""
+def with_twins(runs: pd.DataFrame, free: pd.DataFrame) -> pd.DataFrame:
+    """``runs`` with ``twin_alarm``: whether the fault-free run of the same manoeuvre, friction and
+    observer (``"<manoeuvre> mu <friction>"`` in ``free``) raised the monitor's alarm at all; a
+    detection in a run whose twin alarms is not attributable to the fault."""
+    key = free.set_index(["manoeuvre", "observer"])["alarm_before_fault"].astype(bool)
+    names = runs["manoeuvre"] + " mu " + runs["friction"].map(lambda m: f"{m:g}")
+    out = runs.copy()
+    out["twin_alarm"] = [bool(key.get((n, o), False)) for n, o in zip(names, runs["observer"])]
+    out.attrs["units"] = dict(runs.attrs.get("units", UNITS))
+    return out
+
+
+def _attributable(df: pd.DataFrame) -> pd.DataFrame:
+    """The auto-mode runs whose fault-free twin raised no alarm (all of them without twins)."""
     auto = df[df["source"] == "auto"]
+    if "twin_alarm" in auto.columns:
+        auto = auto[~auto["twin_alarm"].fillna(False).astype(bool)]
+    return auto
+
+
+def by_fault_and_manoeuvre(df: pd.DataFrame) -> pd.DataFrame:
+    """Per fault type and manoeuvre (over frictions, timings and observers; auto mode, runs whose
+    fault-free twin raised no alarm): runs, detected share, median and largest detection time,
+    passed share."""
+    auto = _attributable(df)
     g = auto.groupby(["fault", "manoeuvre"], sort=False)
     out = pd.DataFrame({"runs": g.size(), "detected": g["detected"].mean(),
                         "detection_time_median": g["detection_time"].median(),
@@ -317,9 +343,9 @@ def by_fault_and_manoeuvre(df: pd.DataFrame) -> pd.DataFrame:
 
 
 def detection_summary(df: pd.DataFrame) -> pd.DataFrame:
-    """Per fault type: detected share and detection times; ``target_met`` for faults of 5 deg/s and
-    more (every one detected within 100 ms)."""
-    auto = df[df["source"] == "auto"]
+    """Per fault type (auto mode, runs whose fault-free twin raised no alarm): detected share and
+    detection times; ``target_met`` for faults of 5 deg/s and more (every one detected within 100 ms)."""
+    auto = _attributable(df)
     g = auto.groupby("fault", sort=False)
     out = pd.DataFrame({"runs": g.size(), "size": g["fault_size"].first(), "detected": g["detected"].mean(),
                         "detection_time_median": g["detection_time"].median(),
@@ -355,9 +381,9 @@ def false_alarms(free: pd.DataFrame) -> pd.DataFrame:
 
 
 def detection_plot(df: pd.DataFrame, path: Path, title: str = "") -> Path:
-    """Detection time per fault type (each run a dot, by observer), the 100 ms target, and the share
-    of runs detected."""
-    auto = df[df["source"] == "auto"]
+    """Detection time per fault type (each run a dot, by observer; auto mode, runs whose fault-free
+    twin raised no alarm), the 100 ms target, and the share of runs detected."""
+    auto = _attributable(df)
     faults = list(dict.fromkeys(auto["fault"]))
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(13.0, 4.5), gridspec_kw={"width_ratios": [3, 1]})
     rng = np.random.default_rng(0)
@@ -404,9 +430,9 @@ def limp_home(out: Path, fmu_dir: Path, observers: Mapping[str, Observers], A: f
     detection.csv, false_alarms.csv, auto_vs_sensor.csv and detection.png."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    runs = run_campaign(campaign.specs(), fmu_dir, observers, A, out / "work", progress)
     drives = fault_free_drives(A) if campaign.drives is None else campaign.drives
-    free = run_fault_free(drives, fmu_dir, observers, A, out / "work", progress=progress)
+    free = run_fault_free(drives, fmu_dir, observers, A, out / "work", progress=progress, esp=campaign.esp)
+    runs = with_twins(run_campaign(campaign.specs(), fmu_dir, observers, A, out / "work", progress), free)
     files = {"runs": write_table(runs, out / "runs.csv"), "fault_free": write_table(free, out / "fault_free.csv"),
              "by_fault_and_manoeuvre": write_table(by_fault_and_manoeuvre(runs), out / "by_fault_and_manoeuvre.csv"),
              "detection": write_table(detection_summary(runs), out / "detection.csv"),

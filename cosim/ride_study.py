@@ -43,7 +43,7 @@ from .scenarios import manoeuvres
 from .units import KMH
 from .scenarios.spec import Scenario
 from .system import Value
-from .vehicle import SkyhookMode, VehicleSetup, vehicle_system
+from .vehicle import MODAL_OBSERVER, Observers, SkyhookMode, VehicleSetup, vehicle_system
 
 #: the body-motion quantities (plant truth) and their units
 MOTION: Mapping[str, str] = {"heave_velocity": "m/s", "roll_rate": "rad/s", "pitch_rate": "rad/s"}
@@ -96,6 +96,15 @@ def pothole_case(speed_kmh: float = 60.0, depth: float = 0.04, side: str = "left
                     max(0.0, 20.0 / (speed_kmh * KMH) - 1.0))
 
 
+def rough_turn_case(road_class: str = "C", speed_kmh: float = 80.0, ay: float = 3.0, duration: float = 15.0,
+                    seed: int = 5) -> RideCase:
+    """A steady turn of ``ay`` [m/s2] on an ISO 8608 road (:func:`vsensor.identify.excitation.rough_turn`);
+    figures from 3 s (the steering has faded in, the road too)."""
+    from vsensor.identify.excitation import rough_turn
+    sc = rough_turn(road_class, speed_kmh * KMH, ay, duration, seed)
+    return RideCase(f"{road_class.upper()} {speed_kmh:g} km/h turn {ay:g} m/s2", sc, 3.0)
+
+
 def standard_cases(duration: float = 15.0) -> list[RideCase]:
     """The full grid: classes B and C at 60, 80 and 100 km/h, the bump and the pothole at 60 km/h."""
     roads = [road_case(c, v, duration) for c in ("B", "C") for v in (60.0, 80.0, 100.0)]
@@ -109,10 +118,15 @@ class Setting:
     name: str
     mode: SkyhookMode = SkyhookMode.ACCELEROMETERS
     skyhook: Mapping[str, Value] = field(default_factory=dict)
+    #: the observer FMUs in the loop (``virtual_sensors="observer"``): with mode external, the skyhook
+    #: on the ModalVelocityObserver
+    observers: Observers | None = None
 
     def __post_init__(self) -> None:
         if self.name == "passive":
             raise ValueError("Setting.name 'passive' is the sweep's; choose another name")
+        if self.mode == SkyhookMode.EXTERNAL and (self.observers is None or self.observers.modal is None):
+            raise ValueError(f"Setting {self.name!r}: mode external needs observers with a ModalVelocityObserver")
 
 
 def figures(log: pd.DataFrame, settle: float) -> dict[str, float]:
@@ -123,11 +137,20 @@ def figures(log: pd.DataFrame, settle: float) -> dict[str, float]:
             "tyre_load": summary.tyre_load.mean_dynamic}
 
 
+def ride_setup(mode: SkyhookMode, skyhook: Mapping[str, Value], plant: Mapping[str, Value] | None = None,
+               observers: Observers | None = None) -> VehicleSetup:
+    """The loop of a ride run: the skyhook in ``mode``, the observer FMUs in the loop when given."""
+    virtual = {"virtual_sensors": "observer", "observers": observers} if observers is not None else {}
+    return VehicleSetup(skyhook_mode=mode, skyhook=dict(skyhook), plant=dict(plant or {}), **virtual)  # type: ignore[arg-type]
+
+
 def run_one(case: RideCase, fmu_dir: Path, work: Path, mode: SkyhookMode,
-            skyhook: Mapping[str, Value], plant: Mapping[str, Value] | None = None) -> dict[str, float]:
-    """Figures of one closed-loop run of ``case`` with the skyhook in ``mode`` with ``skyhook`` parameters."""
-    setup = VehicleSetup(skyhook_mode=mode, skyhook=dict(skyhook), plant=dict(plant or {}))
-    df = simulate(vehicle_system(case.scenario, fmu_dir, work, setup), progress=False)
+            skyhook: Mapping[str, Value], plant: Mapping[str, Value] | None = None,
+            observers: Observers | None = None) -> dict[str, float]:
+    """Figures of one closed-loop run of ``case`` with the skyhook in ``mode`` with ``skyhook`` parameters
+    (and the observer FMUs of ``observers`` in the loop)."""
+    df = simulate(vehicle_system(case.scenario, fmu_dir, work, ride_setup(mode, skyhook, plant, observers)),
+                  progress=False)
     return figures(plant_log(df), case.settle)
 
 
@@ -142,14 +165,14 @@ def study(case: RideCase, fmu_dir: Path, work: Path, settings: Sequence[Setting]
     names = [s.name for s in settings]
     if len(set(names)) != len(names):
         raise ValueError(f"study: setting names {names} are not unique")
-    runs: list[tuple[str, float, SkyhookMode, dict[str, Value]]] = [
-        ("passive", float(i), SkyhookMode.PASSIVE, {"passive_current": float(i)}) for i in currents]
-    runs += [(s.name, float("nan"), s.mode, dict(s.skyhook)) for s in settings]
+    runs: list[tuple[str, float, SkyhookMode, dict[str, Value], Observers | None]] = [
+        ("passive", float(i), SkyhookMode.PASSIVE, {"passive_current": float(i)}, None) for i in currents]
+    runs += [(s.name, float("nan"), s.mode, dict(s.skyhook), s.observers) for s in settings]
     rows = []
     work = Path(work)
-    for k, (name, current, mode, params) in enumerate(
+    for k, (name, current, mode, params, observers) in enumerate(
             tqdm(runs, desc=case.name, unit="run", disable=progress is False, delay=2.0, leave=False)):
-        got = run_one(case, fmu_dir, work / f"run{k}", mode, params, plant)
+        got = run_one(case, fmu_dir, work / f"run{k}", mode, params, plant, observers)
         rows.append({"case": case.name, "setting": name, "current": current, **got})
     out = pd.DataFrame(rows, columns=list(UNITS))
     out.attrs["units"] = dict(UNITS)
@@ -261,5 +284,93 @@ def tradeoff_plot(df: pd.DataFrame, path: Path, title: str = "") -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+#: the figures compared between two settings, and how (motion, comfort and tyre load alike)
+FIGURES = ("heave_velocity", "roll_rate", "pitch_rate", "a_w", "tyre_load")
+
+
+def agreement(df: pd.DataFrame, setting: str, reference: str, tolerance: float = 0.05,
+              limits: Targets = Targets()) -> pd.DataFrame:
+    """Per case, each figure of ``setting`` over that of ``reference`` (``<figure>_ratio``), and
+    ``within`` (every ratio at most 1 + ``tolerance``; a body-motion quantity the case does not excite,
+    see :class:`Targets`, only has to stay below the same still limit)."""
+    rows = []
+    for case, part in df.groupby("case", sort=False):
+        mine, ref = part[part["setting"] == setting], part[part["setting"] == reference]
+        if len(mine) != 1 or len(ref) != 1:
+            raise ValueError(f"agreement: case {case!r} needs one {setting!r} and one {reference!r} row")
+        me, them = mine.iloc[0], ref.iloc[0]
+        row: dict[str, object] = {"case": case}
+        ok = True
+        for q in FIGURES:
+            if q in limits.still and max(float(me[q]), float(them[q])) < limits.still[q]:
+                row[f"{q}_ratio"] = float("nan")
+                continue
+            row[f"{q}_ratio"] = float(me[q] / them[q])
+            ok &= row[f"{q}_ratio"] <= 1.0 + tolerance
+        row["within"] = bool(ok)
+        rows.append(row)
+    out = pd.DataFrame(rows)
+    out.attrs["units"] = {c: ("" if c in ("case", "within") else "1") for c in out.columns}
+    return out
+
+
+def modal_velocities(case: RideCase, fmu_dir: Path, work: Path, observers: Observers,
+                     skyhook: Mapping[str, Value] | None = None) -> pd.DataFrame:
+    """One run of ``case`` with the skyhook on its accelerometers and the ModalVelocityObserver in the
+    loop: per modal velocity the plant's truth, the skyhook's accelerometer-based estimate and the
+    virtual sensor (columns ``<q>_true``, ``<q>_accelerometers``, ``<q>_virtual``)."""
+    df = simulate(vehicle_system(case.scenario, fmu_dir, work,
+                                 ride_setup(SkyhookMode.ACCELEROMETERS, skyhook or {}, observers=observers)),
+                  progress=False)
+    out = pd.DataFrame({"time": df["time"]})
+    for q in MOTION:
+        out[f"{q}_true"] = df[f"plant.{q}"]
+        out[f"{q}_accelerometers"] = df[f"skyhook.{q}_used"]
+        out[f"{q}_virtual"] = df[f"{MODAL_OBSERVER}.{q}_virtual"]
+    out.attrs["units"] = {"time": "s", **{c: MOTION[c.rsplit("_", 1)[0]] for c in out.columns if c != "time"}}
+    out.attrs["settle"] = case.settle
+    return out
+
+
+def modal_velocity_plot(runs: Mapping[str, pd.DataFrame], path: Path, title: str = "", window: float = 4.0) -> Path:
+    """The seed's figures 4 and 5: heave velocity, roll and pitch rate over ``window`` seconds after
+    the settle time, true, accelerometer-based and virtual, one column per case; the RMS error of
+    each estimate in the legend."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from .units import RAD_TO_DEG
+    names = list(runs)
+    fig, axes = plt.subplots(len(MOTION), len(names), figsize=(5.0 * len(names), 7.5), squeeze=False, sharex="col")
+    for j, name in enumerate(names):
+        d = runs[name]
+        t = d["time"].to_numpy(float)
+        settle = float(d.attrs.get("settle", 0.0))
+        shown = (t >= settle) & (t <= settle + window)
+        after = t >= settle
+        for i, q in enumerate(MOTION):
+            scale = RAD_TO_DEG if MOTION[q] == "rad/s" else 1.0
+            ax = axes[i][j]
+            truth = d[f"{q}_true"].to_numpy(float)
+            ax.plot(t[shown], scale * truth[shown], "k-", lw=1.3, label="true")
+            for est, style in (("accelerometers", "C0-"), ("virtual", "C3--")):
+                v = d[f"{q}_{est}"].to_numpy(float)
+                rms = float(np.sqrt(np.mean((v[after] - truth[after]) ** 2))) * scale
+                ax.plot(t[shown], scale * v[shown], style, lw=1.0, label=f"{est} (RMS error {rms:.3g})")
+            ax.set_ylabel(f"{q.replace('_', ' ')} [{'deg/s' if scale != 1.0 else MOTION[q]}]")
+            ax.grid(True, alpha=0.3)
+            ax.legend(fontsize=7, loc="upper right")
+        axes[0][j].set_title(name, fontsize=10)
+        axes[-1][j].set_xlabel("time [s]")
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
     plt.close(fig)
     return path

@@ -97,7 +97,7 @@ def sine_with_dwell_agreement(df: pd.DataFrame, ratio_points: float = 5.0, peak_
     key = ["direction", "amplitude_A"]
     s = df[df["source"] == "sensor"].set_index(key)
     v = df[df["source"] == "virtual"].set_index(key)
-    both = s.join(v, lsuffix="_sensor", rsuffix="_virtual", how="inner")
+    both = s.add_suffix("_sensor").join(v.add_suffix("_virtual"), how="inner")
     out = pd.DataFrame({
         "amplitude": both["amplitude_sensor"],
         "passed_sensor": both["passed_sensor"], "passed_virtual": both["passed_virtual"],

@@ -1,0 +1,141 @@
+"""The identified yaw-rate observer in the closed vehicle loop: the ESP on the virtual yaw rate
+against the ESP on the sensor (sine with dwell), and the limp-home campaign's machinery (a stuck
+sensor detected, auto mode passing where the sensor-only ESP fails).
+
+The observer is identified here from the yaw-rate experiments of the quick campaign (collected on
+the plant; its train and validation splits) with one fixed structure, then packaged: a real YawRateObserver.fmu, smaller than the
+default one."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vsensor.cosim import limp_home as lh
+from vsensor.cosim.master import simulate
+from vsensor.cosim.scenarios import manoeuvres
+from vsensor.cosim.units import DEG
+from vsensor.cosim.vehicle import YAW_OBSERVER, Observers, VehicleSetup, YawRateSource, vehicle_system
+from vsensor.cosim.virtual_esp import sine_with_dwell_agreement, sine_with_dwell_comparison
+
+#: the plant's characteristic amplitude with the default parameters (test_closed_loop finds it)
+A = 22.7 * DEG
+
+
+@pytest.fixture(scope="module")
+def fmus(fmu_dir, fmu_path):
+    for name in ("VehiclePlant", "Driver", "EspController", "SkyhookController", "FaultInjector"):
+        fmu_path(name)
+    return fmu_dir
+
+
+@pytest.fixture(scope="module")
+def observers(fmus, tmp_path_factory) -> Observers:
+    from vsensor.cosim.observer_fmu import package
+    from vsensor.identify.collect import collect
+    from vsensor.identify.design import default_design
+    from vsensor.identify.select import identify, lpv_candidates
+    from vsensor.identify.signals import kind
+    design = [e for e in default_design(quick=True) if "yaw-rate" in e.sensors and e.split != "test"]
+    data = collect(tmp_path_factory.mktemp("yaw_data"), fmus, design, progress=False).dataset
+    spec = identify(kind("yaw-rate"), data, candidates=lpv_candidates(orders=(10,), features="yaw"), progress=False)
+    out = tmp_path_factory.mktemp("observers")
+    package(spec, out / "YawRateObserver.fmu")
+    return Observers.from_dir(out)
+
+
+def test_observer_mode_needs_observer_fmus():
+    with pytest.raises(ValueError, match="needs observer FMUs"):
+        VehicleSetup(virtual_sensors="observer")
+    with pytest.raises(ValueError, match="not a file"):
+        Observers(yaw_rate="no/such/YawRateObserver.fmu")
+
+
+def test_observer_in_the_loop_tracks_the_yaw_rate_on_a_step_steer(fmus, observers, tmp_path):
+    """The observer on the plant's sensors in the loop: within the seed's 3 deg/s straight-line
+    tolerance before the step, and its estimate is what the ESP uses with yaw_rate_source virtual."""
+    sc = manoeuvres.step_steer(manoeuvres.step_steer_angle(A))
+    setup = VehicleSetup(yaw_rate_source=YawRateSource.VIRTUAL, virtual_sensors="observer", observers=observers)
+    df = simulate(vehicle_system(sc, fmus, tmp_path, setup), progress=False)
+    t = df["time"].to_numpy()
+    est, truth = df[f"{YAW_OBSERVER}.yaw_rate_virtual"].to_numpy(), df["plant.yaw_rate"].to_numpy()
+    straight = (t > 0.3) & (t < 1.0)
+    print(f"step steer: |virtual - true| before the step max {np.max(np.abs(est - truth)[straight]) / DEG:.2f} deg/s, "
+          f"RMS over the run {np.sqrt(np.mean((est - truth) ** 2)) / DEG:.2f} deg/s")
+    assert np.max(np.abs(est - truth)[straight]) < 3.0 * DEG
+    np.testing.assert_allclose(df["esp.yaw_rate_used"].to_numpy(), est, atol=1e-12)
+    assert np.sqrt(np.mean((est - truth) ** 2)) < 3.0 * DEG
+
+
+def test_virtual_esp_sine_with_dwell_matches_the_sensor_esp(fmus, observers, tmp_path):
+    """FMVSS 126 at 3 A and 6.5 A to the left: the ESP on the virtual yaw rate passes where the
+    sensor-based one does, its ratios within 5 points; at 3 A its first peak within 10 %."""
+    import pandas as pd
+    runs = []
+    for amplitude in (3.0, 6.5):
+        sc = manoeuvres.sine_with_dwell(A, amplitude)
+        for source in ("sensor", "virtual"):
+            from vsensor.cosim.metrics import fmvss126
+            from vsensor.cosim.metrics.views import plant_log
+            from vsensor.cosim.virtual_esp import setup_for
+            df = simulate(vehicle_system(sc, fmus, tmp_path / f"{source}{amplitude}", setup_for(source, observers)),
+                          progress=False)
+            r = fmvss126.sine_with_dwell_result(plant_log(df), **dict(sc.metadata))
+            runs.append({"source": source, "direction": 1, "amplitude_A": amplitude, "amplitude": r.amplitude / DEG,
+                         "ratio_1000": r.ratio_1000, "ratio_1750": r.ratio_1750,
+                         "peak_yaw_rate": r.peak_yaw_rate / DEG, "passed": bool(r.passed)})
+    agree = sine_with_dwell_agreement(pd.DataFrame(runs))
+    print(agree.to_string(index=False))
+    assert agree["passed_sensor"].all() and agree["passed_virtual"].all()
+    assert (agree[["d_ratio_1000_points", "d_ratio_1750_points"]].abs() <= 5.0).all().all()
+    low = agree[agree["amplitude_A"] == 3.0].iloc[0]
+    assert abs(low["peak_ratio"] - 1.0) <= 0.10
+
+
+def test_comparison_table_has_both_sources(fmus, observers, tmp_path):
+    df = sine_with_dwell_comparison(A, fmus, observers, tmp_path, directions=(1,), progress=False)
+    assert set(df["source"]) == {"sensor", "virtual"}
+    assert len(df) == 2 * len(manoeuvres.sine_with_dwell_amplitudes(A))
+    assert df.attrs["units"]["peak_yaw_rate"] == "deg/s"
+
+
+def test_stuck_at_zero_is_detected_and_auto_mode_passes_where_the_sensor_esp_fails(fmus, observers, tmp_path):
+    """A yaw-rate sensor stuck at zero during the 6.5 A sine with dwell: the monitor detects it, the
+    ESP in auto mode (falling back to the observer) passes; the ESP on the stuck sensor alone fails."""
+    stuck = next(f for f in lh.fault_cases() if f.name == "stuck-zero")
+    specs = [lh.RunSpec("sine with dwell", 1.0, stuck, "during"),
+             lh.RunSpec("sine with dwell", 1.0, stuck, "during", source=YawRateSource.SENSOR),
+             lh.RunSpec("step steer", 1.0, stuck, "during"),
+             lh.RunSpec("step steer", 1.0), lh.RunSpec("straight", 1.0)]
+    df = lh.run_campaign(specs, fmus, {"ay": observers}, A, tmp_path, progress=False)
+    print(df.drop(columns=["error"]).to_string(index=False))
+    auto, sensor, step, *free = (df.iloc[k] for k in range(len(df)))
+    for run in (auto, step):
+        assert run["detected"] and run["limp_home"] and not run["alarm_before_fault"]
+        assert 0.0 <= run["detection_time"] < 0.5
+        assert run["passed"]
+    assert not sensor["passed"]
+    for run in free:                   # no false alarm on the fault-free step steer and straight run
+        assert not run["alarm_before_fault"] and not run["limp_home"] and run["passed"]
+    rescued = lh.auto_against_sensor(df)
+    assert rescued["auto_rescues"].all()
+
+
+@pytest.mark.xfail(strict=True, reason="known: the monitor, comparing the sensor with the observer, raises a "
+                   "false alarm on the fault-free 6.5 A sine with dwell, where the observer leaves its domain")
+def test_no_false_alarm_on_the_fault_free_severe_sine_with_dwell(fmus, observers, tmp_path):
+    df = lh.run_campaign([lh.RunSpec("sine with dwell", 1.0)], fmus, {"ay": observers}, A, tmp_path, progress=False)
+    assert not df["alarm_before_fault"].iloc[0]
+
+
+def test_campaign_specs_cover_faults_manoeuvres_frictions_and_observers():
+    specs = lh.fault_specs()
+    faults, cases = lh.fault_cases(), lh.manoeuvre_cases()
+    assert len(specs) == 2 * 2 * len(cases) * len(faults) * 2
+    assert {s.observer for s in specs} == {"ay", "no-ay"}
+    assert all(s.ay_failed == (s.observer == "no-ay") for s in specs)
+    assert {f.name for f in faults} >= {"stuck-zero", "stuck-last", "offset-5", "offset-10", "drift-2", "noise-5",
+                                        "dropout", "sign-flip", "gain-0.5"}
+    assert sum(d.scenario.stop_time for d in lh.fault_free_drives(A)) >= 30 * 60
+    with pytest.raises(ValueError, match="timing"):
+        lh.RunSpec("straight", 1.0, faults[0], "none")
