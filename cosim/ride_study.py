@@ -248,6 +248,17 @@ def body_motion(df: pd.DataFrame, limits: Targets = Targets()) -> pd.Series:
     return pd.Series(np.nanmean(scaled, axis=1), index=df.index, name="body_motion")
 
 
+def _save(fig, path: Path, dpi: int) -> Path:  # noqa: ANN001 (a matplotlib Figure)
+    """``fig`` laid out and written as a PNG to ``path`` (its folder created), then closed."""
+    import matplotlib.pyplot as plt
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=dpi)
+    plt.close(fig)
+    return path
+
+
 def tradeoff_plot(df: pd.DataFrame, path: Path, title: str = "") -> Path:
     """Comfort (a_w) against body motion (:func:`body_motion`), one panel per case: the passive
     sweep as a curve labelled with its currents, every other setting as a point."""
@@ -280,12 +291,7 @@ def tradeoff_plot(df: pd.DataFrame, path: Path, title: str = "") -> Path:
     axes.flat[0].legend(fontsize=8)
     fig.suptitle((title + "\n" if title else "") + "body motion: RMS of heave velocity, roll and pitch rate, each "
                  "over the best passive value, averaged; comfort: ISO 2631 Wk a_w", fontsize=10)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path, 110)
 
 
 #: the figures compared between two settings, and how (motion, comfort and tyre load alike)
@@ -368,9 +374,4 @@ def modal_velocity_plot(runs: Mapping[str, pd.DataFrame], path: Path, title: str
         axes[-1][j].set_xlabel("time [s]")
     if title:
         fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100)
-    plt.close(fig)
-    return path
+    return _save(fig, path, 100)

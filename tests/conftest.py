@@ -36,6 +36,18 @@ def fmu_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
 OBSERVERS = {"YawRateObserver": ("yaw-rate", "lpv"), "ModalVelocityObserver": ("modal", "recursive")}
 
 
+#: the FMUs of the vehicle loop (vsensor.cosim.vehicle)
+LOOP_FMUS = ("VehiclePlant", "Driver", "EspController", "SkyhookController", "FaultInjector")
+
+
+@pytest.fixture(scope="session")
+def loop_fmus(fmu_dir: Path, fmu_path: Callable[[str], Path]) -> Path:
+    """The folder holding the vehicle loop's FMUs (each checked to have built)."""
+    for name in LOOP_FMUS:
+        fmu_path(name)
+    return fmu_dir
+
+
 @pytest.fixture(scope="session")
 def fmu_path(fmu_dir: Path) -> Callable[[str], Path]:
     def get(name: str) -> Path:

@@ -23,21 +23,14 @@ A = 22.7 * DEG
 
 
 @pytest.fixture(scope="module")
-def fmus(fmu_dir, fmu_path):
-    for name in ("VehiclePlant", "Driver", "EspController", "SkyhookController", "FaultInjector"):
-        fmu_path(name)
-    return fmu_dir
-
-
-@pytest.fixture(scope="module")
-def observers(fmus, tmp_path_factory) -> Observers:
+def observers(loop_fmus, tmp_path_factory) -> Observers:
     from vsensor.cosim.observer_fmu import package
     from vsensor.identify.collect import collect
     from vsensor.identify.design import default_design
     from vsensor.identify.select import identify, lpv_candidates
     from vsensor.identify.signals import kind
     design = [e for e in default_design(quick=True) if "yaw-rate" in e.sensors and e.split != "test"]
-    data = collect(tmp_path_factory.mktemp("yaw_data"), fmus, design, progress=False).dataset
+    data = collect(tmp_path_factory.mktemp("yaw_data"), loop_fmus, design, progress=False).dataset
     spec = identify(kind("yaw-rate"), data, candidates=lpv_candidates(orders=(10,), features="yaw"), progress=False)
     out = tmp_path_factory.mktemp("observers")
     package(spec, out / "YawRateObserver.fmu")
@@ -51,12 +44,12 @@ def test_observer_mode_needs_observer_fmus():
         Observers(yaw_rate="no/such/YawRateObserver.fmu")
 
 
-def test_observer_in_the_loop_tracks_the_yaw_rate_on_a_step_steer(fmus, observers, tmp_path):
+def test_observer_in_the_loop_tracks_the_yaw_rate_on_a_step_steer(loop_fmus, observers, tmp_path):
     """The observer on the plant's sensors in the loop: within the seed's 3 deg/s straight-line
     tolerance before the step, and its estimate is what the ESP uses with yaw_rate_source virtual."""
     sc = manoeuvres.step_steer(manoeuvres.step_steer_angle(A))
     setup = VehicleSetup(yaw_rate_source=YawRateSource.VIRTUAL, virtual_sensors="observer", observers=observers)
-    df = simulate(vehicle_system(sc, fmus, tmp_path, setup), progress=False)
+    df = simulate(vehicle_system(sc, loop_fmus, tmp_path, setup), progress=False)
     t = df["time"].to_numpy()
     est, truth = df[f"{YAW_OBSERVER}.yaw_rate_virtual"].to_numpy(), df["plant.yaw_rate"].to_numpy()
     straight = (t > 0.3) & (t < 1.0)
@@ -67,7 +60,7 @@ def test_observer_in_the_loop_tracks_the_yaw_rate_on_a_step_steer(fmus, observer
     assert np.sqrt(np.mean((est - truth) ** 2)) < 3.0 * DEG
 
 
-def test_virtual_esp_sine_with_dwell_matches_the_sensor_esp(fmus, observers, tmp_path):
+def test_virtual_esp_sine_with_dwell_matches_the_sensor_esp(loop_fmus, observers, tmp_path):
     """FMVSS 126 at 3 A and 6.5 A to the left: the ESP on the virtual yaw rate passes where the
     sensor-based one does, its ratios within 5 points; at 3 A its first peak within 10 %."""
     import pandas as pd
@@ -78,7 +71,7 @@ def test_virtual_esp_sine_with_dwell_matches_the_sensor_esp(fmus, observers, tmp
             from vsensor.cosim.metrics import fmvss126
             from vsensor.cosim.metrics.views import plant_log
             from vsensor.cosim.virtual_esp import setup_for
-            df = simulate(vehicle_system(sc, fmus, tmp_path / f"{source}{amplitude}", setup_for(source, observers)),
+            df = simulate(vehicle_system(sc, loop_fmus, tmp_path / f"{source}{amplitude}", setup_for(source, observers)),
                           progress=False)
             r = fmvss126.sine_with_dwell_result(plant_log(df), **dict(sc.metadata))
             runs.append({"source": source, "direction": 1, "amplitude_A": amplitude, "amplitude": r.amplitude / DEG,
@@ -92,14 +85,14 @@ def test_virtual_esp_sine_with_dwell_matches_the_sensor_esp(fmus, observers, tmp
     assert abs(low["peak_ratio"] - 1.0) <= 0.10
 
 
-def test_comparison_table_has_both_sources(fmus, observers, tmp_path):
-    df = sine_with_dwell_comparison(A, fmus, observers, tmp_path, directions=(1,), progress=False)
+def test_comparison_table_has_both_sources(loop_fmus, observers, tmp_path):
+    df = sine_with_dwell_comparison(A, loop_fmus, observers, tmp_path, directions=(1,), progress=False)
     assert set(df["source"]) == {"sensor", "virtual"}
     assert len(df) == 2 * len(manoeuvres.sine_with_dwell_amplitudes(A))
     assert df.attrs["units"]["peak_yaw_rate"] == "deg/s"
 
 
-def test_stuck_at_zero_is_detected_and_auto_mode_passes_where_the_sensor_esp_fails(fmus, observers, tmp_path):
+def test_stuck_at_zero_is_detected_and_auto_mode_passes_where_the_sensor_esp_fails(loop_fmus, observers, tmp_path):
     """A yaw-rate sensor stuck at zero during the 6.5 A sine with dwell: the monitor detects it, the
     ESP in auto mode (falling back to the observer) passes; the ESP on the stuck sensor alone fails."""
     stuck = next(f for f in lh.fault_cases() if f.name == "stuck-zero")
@@ -107,7 +100,7 @@ def test_stuck_at_zero_is_detected_and_auto_mode_passes_where_the_sensor_esp_fai
              lh.RunSpec("sine with dwell", 1.0, stuck, "during", source=YawRateSource.SENSOR),
              lh.RunSpec("step steer", 1.0, stuck, "during"),
              lh.RunSpec("step steer", 1.0), lh.RunSpec("straight", 1.0)]
-    df = lh.run_campaign(specs, fmus, {"ay": observers}, A, tmp_path, progress=False)
+    df = lh.run_campaign(specs, loop_fmus, {"ay": observers}, A, tmp_path, progress=False)
     print(df.drop(columns=["error"]).to_string(index=False))
     auto, sensor, step, *free = (df.iloc[k] for k in range(len(df)))
     for run in (auto, step):
@@ -123,8 +116,8 @@ def test_stuck_at_zero_is_detected_and_auto_mode_passes_where_the_sensor_esp_fai
 
 @pytest.mark.xfail(strict=True, reason="known: the monitor, comparing the sensor with the observer, raises a "
                    "false alarm on the fault-free 6.5 A sine with dwell, where the observer leaves its domain")
-def test_no_false_alarm_on_the_fault_free_severe_sine_with_dwell(fmus, observers, tmp_path):
-    df = lh.run_campaign([lh.RunSpec("sine with dwell", 1.0)], fmus, {"ay": observers}, A, tmp_path, progress=False)
+def test_no_false_alarm_on_the_fault_free_severe_sine_with_dwell(loop_fmus, observers, tmp_path):
+    df = lh.run_campaign([lh.RunSpec("sine with dwell", 1.0)], loop_fmus, {"ay": observers}, A, tmp_path, progress=False)
     assert not df["alarm_before_fault"].iloc[0]
 
 
