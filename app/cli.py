@@ -91,23 +91,26 @@ def _parse_fault(text: str):  # -> Fault
         raise UsageError(f"--fault {text!r}: {exc}") from None
 
 
-def _observers(args: argparse.Namespace):  # -> Observers
+def _observers(args: argparse.Namespace, fmus: Path | None = None):  # -> Observers
+    """The observer FMUs of --observer-fmus, or (without it) those vsensor build made beside the
+    loop's FMUs in ``fmus`` (None: not known yet, decided after the build)."""
     from vsensor.cosim.vehicle import Observers
     folder = getattr(args, "observer_fmus", None)
     if args.virtual_sensors != "observer":
         if folder:
             raise UsageError("--observer-fmus applies to --virtual-sensors observer only")
         return Observers()
-    if not folder:
-        raise UsageError("--virtual-sensors observer needs --observer-fmus FOLDER (YawRateObserver.fmu and/or "
-                         "ModalVelocityObserver.fmu, from vsensor package)")
+    if not folder and fmus is None:
+        return None
     try:
-        return Observers.from_dir(folder)
+        return Observers.from_dir(folder or fmus)
     except ValueError as exc:
-        raise UsageError(f"--observer-fmus: {exc}") from None
+        raise UsageError(f"--observer-fmus: {exc}" if folder else f"{exc}; give --observer-fmus FOLDER") from None
 
 
-def _setup(args: argparse.Namespace):  # -> VehicleSetup
+def _setup(args: argparse.Namespace, fmus: Path | None = None):  # -> VehicleSetup
+    """The loop of the options; with --virtual-sensors observer and no --observer-fmus, the observers
+    beside the loop's FMUs in ``fmus`` (before the build, None: checked without them)."""
     from vsensor.cosim.vehicle import VehicleSetup
     overrides: dict[str, dict] = {"plant": {}, "driver": {}, "esp": {}, "skyhook": {}}
     for item in args.set or []:
@@ -120,7 +123,14 @@ def _setup(args: argparse.Namespace):  # -> VehicleSetup
     return VehicleSetup(esp_enabled=args.esp == "on", yaw_rate_source=YAW_SOURCES[args.yaw_source],
                         skyhook_mode=SKYHOOK_MODES[args.skyhook], step_size=args.step,
                         faults=tuple(_parse_fault(f) for f in args.fault or []),
-                        virtual_sensors=args.virtual_sensors, observers=_observers(args), **overrides)
+                        **_virtual(args, fmus), **overrides)
+
+
+def _virtual(args: argparse.Namespace, fmus: Path | None) -> dict:
+    observers = _observers(args, fmus)
+    if observers is None:                     # known after the build: check the rest now
+        return {"virtual_sensors": "none"}
+    return {"virtual_sensors": args.virtual_sensors, "observers": observers}
 
 
 #: Numeric options, checked in the user's terms: attribute -> (option, rule, test).
@@ -169,8 +179,9 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from vsensor.cosim.run_scenario import run_scenario
     entry(args.scenario)              # an unknown name is refused before anything is built
     out = _folder("--out", args.out)
-    options, setup = _options(args), _setup(args)
-    result = run_scenario(args.scenario, options, setup, _fmus(args, out), out, fmt=args.format,
+    options, _ = _options(args), _setup(args)          # refused before anything is built
+    fmus = _fmus(args, out)
+    result = run_scenario(args.scenario, options, _setup(args, fmus), fmus, out, fmt=args.format,
                           plots=not args.no_plots)
     for line in headline(args.scenario, result.metrics["result"]):
         print(line)
@@ -235,7 +246,9 @@ def _cmd_export_ssp(args: argparse.Namespace) -> int:
         raise UsageError(f"--out {target}: the file name must end in .ssp")
     with tempfile.TemporaryDirectory(prefix="vsensor-export-") as tmp:   # the .ssp carries everything
         work = Path(tmp)
-        system = export_system(args.scenario, _options(args), _setup(args), _fmus(args, work), work / "tables")
+        options, _ = _options(args), _setup(args)
+        fmus = _fmus(args, work)
+        system = export_system(args.scenario, options, _setup(args, fmus), fmus, work / "tables")
         print(save_ssp(system, target))
     return 0
 
@@ -279,7 +292,8 @@ def _scenario_options(p: argparse.ArgumentParser) -> None:
                         "and --skyhook external need one; one of %(choices)s (default: %(default)s)")
     p.add_argument("--observer-fmus", metavar="FOLDER",
                    help="with --virtual-sensors observer: folder with YawRateObserver.fmu and/or "
-                        "ModalVelocityObserver.fmu (vsensor package)")
+                        "ModalVelocityObserver.fmu (vsensor package; default: those vsensor build makes "
+                        "from the shipped default specs, beside the loop's FMUs)")
     p.add_argument("--step", type=float, default=0.005,
                    help="communication step in s, > 0 (default: %(default)s)")
     p.add_argument("--fault", action="append", metavar="TARGET:TYPE[:START[:DURATION[:MAGNITUDE]]]",

@@ -8,7 +8,7 @@ import argparse
 from pathlib import Path
 
 
-def _observers(folder: str, option: str):  # -> Observers
+def _observers(folder: str | Path, option: str):  # -> Observers
     from vsensor.cosim.vehicle import Observers
     obs = Observers.from_dir(folder)
     if obs.yaw_rate is None:
@@ -41,10 +41,27 @@ def _print(files: dict[str, Path]) -> None:
         print(f"{role:<24} {path}")
 
 
+def _no_ay_default(fmus: Path) -> Path:
+    """A folder with the YawRateObserver of the shipped no-ay spec, packaged beside the loop's FMUs
+    (reused while the spec is unchanged)."""
+    import hashlib
+    from vsensor.cosim.observer_fmu import package
+    from vsensor.identify import default_specs
+    spec = default_specs.path("yaw-rate-no-ay")
+    folder = fmus / "no_ay"
+    fmu, stamp = folder / "YawRateObserver.fmu", folder / "spec.sha256"
+    digest = hashlib.sha256(spec.read_bytes()).hexdigest()
+    if not fmu.is_file() or not stamp.is_file() or stamp.read_text() != digest:
+        folder.mkdir(parents=True, exist_ok=True)
+        package(spec, fmu)
+        stamp.write_text(digest)
+    return folder
+
+
 def _cmd_esp_compare(args: argparse.Namespace) -> int:
     from vsensor.cosim.virtual_esp import run_comparison, sine_with_dwell_agreement
     out, fmus = _prepare(args)
-    obs = _observers(args.observer_fmus, "--observer-fmus")
+    obs = _observers(args.observer_fmus or fmus, "--observer-fmus")
     files = run_comparison(out, fmus, obs, _A(args, fmus, out))
     import pandas as pd
     agree = sine_with_dwell_agreement(pd.read_csv(files["swd"], skiprows=[1]))
@@ -60,8 +77,8 @@ def _cmd_esp_compare(args: argparse.Namespace) -> int:
 def _cmd_limp_home(args: argparse.Namespace) -> int:
     from vsensor.cosim.limp_home import Campaign, fault_free_drives, limp_home, manoeuvre_cases
     out, fmus = _prepare(args)
-    observers = {"ay": _observers(args.observer_fmus, "--observer-fmus"),
-                 "no-ay": _observers(args.observer_fmus_no_ay, "--observer-fmus-no-ay")}
+    observers = {"ay": _observers(args.observer_fmus or fmus, "--observer-fmus"),
+                 "no-ay": _observers(args.observer_fmus_no_ay or _no_ay_default(fmus), "--observer-fmus-no-ay")}
     A = _A(args, fmus, out)
     campaign = Campaign()
     if args.quick:
@@ -75,8 +92,9 @@ def _cmd_limp_home(args: argparse.Namespace) -> int:
 def add_commands(sub: argparse._SubParsersAction) -> None:
     common = argparse.ArgumentParser(add_help=False)
     common.add_argument("--out", required=True, metavar="FOLDER", help="folder for the tables (CSV) and plots")
-    common.add_argument("--observer-fmus", required=True, metavar="FOLDER",
-                        help="folder with YawRateObserver.fmu (with its ay input; vsensor package)")
+    common.add_argument("--observer-fmus", metavar="FOLDER",
+                        help="folder with YawRateObserver.fmu (with its ay input; vsensor package; default: "
+                        "the one vsensor build makes from the shipped default spec, beside the loop's FMUs)")
     common.add_argument("--A", type=float, help="characteristic amplitude A in deg (default: found by slowly "
                         "increasing steer)")
     common.add_argument("--fmus", metavar="FOLDER", help="folder with the loop's FMUs (default: built into "
@@ -86,8 +104,9 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
     e.set_defaults(func=_cmd_esp_compare)
     h = sub.add_parser("limp-home", parents=[common], help="the limp-home campaign: yaw-rate sensor faults "
                        "before and during the manoeuvres, the ESP in auto mode; false alarms on fault-free driving")
-    h.add_argument("--observer-fmus-no-ay", required=True, metavar="FOLDER",
-                   help="folder with the YawRateObserver.fmu identified without ay (ay failed too)")
+    h.add_argument("--observer-fmus-no-ay", metavar="FOLDER",
+                   help="folder with the YawRateObserver.fmu identified without ay (ay failed too; default: "
+                   "the shipped no-ay spec, packaged into FMUS/no_ay/)")
     h.add_argument("--quick", action="store_true", help="mu 1 only, straight and sine with dwell, a short "
                    "fault-free set")
     h.set_defaults(func=_cmd_limp_home)

@@ -73,7 +73,7 @@ def fault_cases() -> list[FaultCase]:
     """The campaign's faults, those the FaultInjector has (cosim/enums.py, read from its model
     description): stuck at zero and at the last value, offsets of 5 and 10 deg/s, a drift of
     2 deg/s2, noise of 5 deg/s, dropout, a sign flip, a gain of 0.5 and, where the FaultInjector
-    declares it, an invalid signal."""
+    declares it (with its signal qualifier), an invalid signal and a NaN."""
     f = FaultType
     cases = [FaultCase("stuck-zero", f.STUCK_VALUE, 0.0, float("inf")),
              FaultCase("stuck-last", f.STUCK_LAST),
@@ -84,8 +84,8 @@ def fault_cases() -> list[FaultCase]:
              FaultCase("dropout", f.DROPOUT, 0.0, float("inf")),
              FaultCase("sign-flip", f.GAIN, -1.0, float("inf")),
              FaultCase("gain-0.5", f.GAIN, 0.5)]
-    if "INVALID" in f.__members__:
-        cases.append(FaultCase("invalid", f["INVALID"], 0.0, float("inf")))
+    if "INVALID" in f.__members__:        # the FaultInjector sends a signal qualifier: NaN reaches no FMU
+        cases += [FaultCase("invalid", f["INVALID"], 0.0, float("inf")), FaultCase("nan", f.NAN, 0.0, float("inf"))]
     return cases
 
 

@@ -132,3 +132,20 @@ def test_campaign_specs_cover_faults_manoeuvres_frictions_and_observers():
     assert sum(d.scenario.stop_time for d in lh.fault_free_drives(A)) >= 30 * 60
     with pytest.raises(ValueError, match="timing"):
         lh.RunSpec("straight", 1.0, faults[0], "none")
+
+
+def test_cli_runs_the_observer_in_the_loop(loop_fmus, observers, tmp_path, capsys):
+    import json
+    from vsensor.cli import main
+    out = tmp_path / "run"
+    common = ["run", "step-steer", "--A", "22.7", "--yaw-source", "virtual", "--fmus", str(loop_fmus), "--no-plots"]
+    empty = tmp_path / "empty"
+    empty.mkdir()
+    assert main(common + ["--virtual-sensors", "observer", "--observer-fmus", str(empty), "--out", str(out)]) == 2
+    assert "holds neither YawRateObserver.fmu" in capsys.readouterr().err
+    folder = str(observers.yaw_rate.parent)
+    assert main(common + ["--virtual-sensors", "observer", "--observer-fmus", folder, "--out", str(out)]) == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert metrics["setup"]["virtual_sensors"] == "observer"
+    assert metrics["setup"]["observers"]["yaw_rate"].endswith("YawRateObserver.fmu")
+    assert main(common + ["--virtual-sensors", "truth", "--observer-fmus", folder, "--out", str(out)]) == 2
