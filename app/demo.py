@@ -20,11 +20,13 @@ from vsensor.cosim.run_scenario import RunResult, characteristic_amplitude, run_
 from vsensor.cosim.scenarios.catalog import DEG, RunOptions
 from vsensor.cosim.vehicle import SkyhookMode, VehicleSetup
 
-from .demo_sections import comfort_section, identification_section, package_observers
+from .demo_sections import comfort_section, esp_virtual_section, identification_section, limp_home_section, \
+    package_observers
 from .report import Report
 from .stages import Stages
 
-STAGES = ("build", "esp-sensors", "ride", "collect", "identify", "evaluate", "package", "report")
+STAGES = ("build", "loop-sensors", "collect", "identify", "evaluate", "package", "esp-virtual", "limp-home", "ride",
+          "report")
 
 
 def _mean_aw(r: RunResult) -> float:
@@ -59,7 +61,7 @@ def _run(out: Path, quick: bool, stages: Stages, report: Report, lines: list[str
         report.table("fmus", pd.DataFrame(rows), f"FMI 2.0 co-simulation FMUs of the loop in {fmus} (the "
                      "observers follow from the identified specs)")
 
-    with stages("esp-sensors", "FMVSS 126 sine with dwell, ESP off and on"):
+    with stages("loop-sensors", "the loop on its physical sensors: sine with dwell, ESP off and on; a class C road"):
         A = characteristic_amplitude(VehicleSetup(), RunOptions(), fmus, out / "sis")
         print(f"characteristic amplitude A = {A / DEG:.1f} deg")
         summary["A_deg"] = A / DEG
@@ -91,7 +93,6 @@ def _run(out: Path, quick: bool, stages: Stages, report: Report, lines: list[str
             if png.is_file():
                 report.figure(png, f"Sine with dwell at 6.5 A, ESP {tag}")
 
-    with stages("ride", "class C at 80 km/h; the skyhook against the passive sweep"):
         lines += ["", "## Ride, ISO 8608 class C, 80 km/h", "", "| dampers | Wk-RMS body acceleration [m/s2] | "
                   "RMS dynamic tyre load [N] |", "|---|---|---|"]
         for mode in (SkyhookMode.PASSIVE, SkyhookMode.ACCELEROMETERS):
@@ -101,7 +102,6 @@ def _run(out: Path, quick: bool, stages: Stages, report: Report, lines: list[str
             summary[f"ride_{mode.name.lower()}"] = {"a_w_mean": aw, "tyre_load_mean_dynamic": load}
             lines.append(f"| {mode.name.lower()} | {aw:.3f} | {load:.0f} |")
             print(f"ride class C 80 km/h, {mode.name.lower()}: a_w = {aw:.3f} m/s2, dynamic tyre load = {load:.0f} N")
-        comfort_section(report, fmus, out / "ride_study", quick)
 
     from vsensor.identify.pipeline import ChainResult, collect_stage, evaluate_stage, identify_stage, summary_json, \
         summary_lines
@@ -116,6 +116,13 @@ def _run(out: Path, quick: bool, stages: Stages, report: Report, lines: list[str
         summary["identification"] = summary_json(chain)
         identification_section(report, chain, out)
     with stages("package", "the identified specs as observer FMUs"):
-        package_observers(report, specs, fmus)
+        observers = package_observers(report, specs, fmus)
+    with stages("esp-virtual", "the ESP on the virtual yaw rate against the ESP on the sensor"):
+        esp_virtual_section(report, fmus, observers["yaw-rate"], A, out / "esp_virtual", quick)
+    with stages("limp-home", "yaw-rate sensor faults" + (" (short campaign)" if quick else "")):
+        limp_home_section(report, fmus, {"ay": observers["yaw-rate"], "no-ay": observers["yaw-rate-no-ay"]}, A,
+                          out / "limp_home", quick)
+    with stages("ride", "the skyhook against the passive sweep, on accelerometers and on the virtual sensor"):
+        comfort_section(report, fmus, out / "ride_study", quick, observers["modal"])
     with stages("report"):
         pass

@@ -22,27 +22,119 @@ TWO_STEP_FACTOR = 0.5    # DVS RMS at most this fraction of the identified two-s
 MODAL_FIT = 90.0         # %, each output, high-passed at 0.2 Hz
 
 
-def comfort_section(report: Report, fmus: Path, work: Path, quick: bool) -> pd.DataFrame:
-    """The skyhook on its five accelerometers against a sweep of constant passive currents."""
+def _read(path: Path) -> pd.DataFrame:
+    """A table written by the closed-loop studies (units in the second header line)."""
+    return pd.read_csv(path, skiprows=[1], keep_default_na=False, na_values=[""])
+
+
+def comfort_section(report: Report, fmus: Path, work: Path, quick: bool, modal_observer: Path | None = None
+                    ) -> pd.DataFrame:
+    """The skyhook on its five accelerometers against a sweep of constant passive currents, and (with
+    ``modal_observer``) the same skyhook on the modal virtual sensor against the accelerometer one."""
     from vsensor.cosim import ride_study as rs
+    from vsensor.cosim.vehicle import Observers, SkyhookMode
     cases = [rs.road_case("C", 80.0, duration=8.0)] if quick else rs.standard_cases()
-    df = rs.study_grid(cases, fmus, work, [rs.Setting("skyhook (accelerometers)")], rs.passive_currents())
+    settings = [rs.Setting("skyhook (accelerometers)")]
+    if modal_observer is not None:
+        cases.append(rs.rough_turn_case(duration=8.0 if quick else 15.0))
+        settings.append(rs.Setting("skyhook (virtual)", SkyhookMode.EXTERNAL, observers=Observers(modal=modal_observer)))
+    df = rs.study_grid(cases, fmus, work, settings, rs.passive_currents())
     tg = rs.targets(df, "skyhook (accelerometers)")
-    report.heading("Comfort: the modal skyhook against the passive sweep")
+    report.heading("Comfort: the modal skyhook against the passive sweep, on accelerometers and on the virtual sensor")
     report.paragraph("Each case is run with constant damper currents from the softest to the hardest setting, "
-                     "and with the semi-active modal skyhook on its five accelerometers. Targets: RMS heave velocity, "
-                     "roll and pitch rate each at most the best passive setting's; ISO 2631 Wk comfort within 3 % "
-                     "and RMS dynamic tyre load within 5 % of the softest setting.")
+                     "and with the semi-active modal skyhook on its five accelerometers"
+                     + (" and on the modal virtual sensor (four strokes and the four currents)" if modal_observer else "")
+                     + ". Targets: RMS heave velocity, roll and pitch rate each at most the best passive setting's; "
+                     "ISO 2631 Wk comfort within 3 % and RMS dynamic tyre load within 5 % of the softest setting; the "
+                     "virtual-sensor skyhook within 5 % of the accelerometer skyhook on each figure.")
     report.table("ride_study", df, "Ride figures per case and setting (a_w [m/s2], heave [m/s], roll and pitch "
                  "[rad/s], dynamic tyre load [N], current [A])", digits=4)
-    report.table("ride_targets", tg, "The skyhook's ratios to the passive sweep (1 = equal) and the verdict per case")
-    report.figure(rs.tradeoff_plot(df, work / "ride_tradeoff.png", "skyhook against the passive sweep"),
-                  "Comfort against body motion: the passive sweep and the skyhook")
+    report.table("ride_targets", tg, "The accelerometer skyhook's ratios to the passive sweep (1 = equal) and the "
+                 "verdict per case")
+    report.figure(rs.tradeoff_plot(df, work / "ride_tradeoff.png", "the skyhooks against the passive sweep"),
+                  "Comfort against body motion: the passive sweep and the skyhooks")
     n = int(tg["passed"].sum())
     report.claim(Claim("A semi-active modal skyhook gives the comfort of the softest setting with the body "
                        "control of the hardest", "every case within the targets",
                        f"{n} of {len(tg)} cases", n == len(tg), "Comfort"))
+    if modal_observer is not None:
+        agree = rs.agreement(df, "skyhook (virtual)", "skyhook (accelerometers)")
+        report.table("ride_virtual_agreement", agree, "The virtual-sensor skyhook over the accelerometer skyhook, "
+                     "per figure (within: every ratio <= 1.05)")
+        k = int(agree["within"].sum())
+        report.claim(Claim("Four stroke sensors replace five accelerometers in the modal skyhook",
+                           "every figure within 5 % of the accelerometer skyhook, every case",
+                           f"{k} of {len(agree)} cases", k == len(agree), "Comfort"))
+        runs = {c.name: rs.modal_velocities(c, fmus, work / "modal" / str(i), Observers(modal=modal_observer))
+                for i, c in enumerate([cases[0], cases[-1]])}
+        report.figure(rs.modal_velocity_plot(runs, work / "ride_modal_velocities.png",
+                                             "modal velocities: true, accelerometer-based, virtual"),
+                      "Modal velocities on a rough road and in a rough turn: the plant's truth, the five-accelerometer "
+                      "estimate and the virtual sensor (the seed's figures 4 and 5)")
     return df
+
+
+def esp_virtual_section(report: Report, fmus: Path, observer: Path, A: float, work: Path, quick: bool) -> None:
+    """The ESP on the virtual yaw rate against the ESP on the sensor (the seed's figure 3)."""
+    from vsensor.cosim import virtual_esp as ve
+    from vsensor.cosim.vehicle import Observers
+    obs = Observers(yaw_rate=observer)
+    report.heading("Closed loop: the ESP on the virtual yaw rate")
+    if quick:
+        swd = ve.sine_with_dwell_comparison(A, fmus, obs, work / "swd", directions=(1,))
+        table, logs = ve.manoeuvre_comparison(ve.standard_manoeuvres(A)[:2], fmus, obs, work / "man")
+        plot = ve.comparison_plot(logs, work / "manoeuvres.png", "ESP on the sensor against the virtual sensor")
+    else:
+        files = ve.run_comparison(work, fmus, obs, A)
+        swd, table, plot = _read(files["swd"]), _read(files["manoeuvres"]), files["plot"]
+    agree = ve.sine_with_dwell_agreement(swd)
+    report.table("esp_virtual_swd", agree, "FMVSS 126 sine with dwell at mu = 1: the ESP on the virtual yaw rate "
+                 "against the ESP on the sensor, per steer direction and amplitude")
+    report.table("esp_virtual_manoeuvres", table, "Severe manoeuvres: sensor against virtual")
+    report.figure(plot, "The ESP on the yaw-rate sensor against the ESP on the virtual sensor (the seed's figure 3)")
+    both = int((agree["passed_virtual"] | ~agree["passed_sensor"]).sum())
+    report.claim(Claim("The ESP on the virtual yaw rate passes the sine with dwell wherever the sensor-based ESP "
+                       "does", "every amplitude", f"{both} of {len(agree)}", both == len(agree), "Closed loop"))
+    d = float(agree[["d_ratio_1000_points", "d_ratio_1750_points"]].abs().to_numpy().max())
+    report.claim(Claim("... with the same ratios at 1.000 s and 1.750 s", "within 5 points",
+                       f"largest difference {d:.2f} points", d <= 5.0, "Closed loop"))
+    peak = float((agree["peak_ratio"] - 1.0).abs().max())
+    report.claim(Claim("... and the same peak yaw rate", "within 10 %", f"largest difference {100 * peak:.1f} %",
+                       peak <= 0.10, "Closed loop"))
+
+
+def limp_home_section(report: Report, fmus: Path, observers: dict[str, Path], A: float, work: Path,
+                      quick: bool) -> None:
+    """Yaw-rate sensor faults: detection, false alarms, auto mode against the sensor-only ESP."""
+    from vsensor.cosim import limp_home as lh
+    from vsensor.cosim.vehicle import Observers
+    campaign = lh.quick_campaign(A) if quick else lh.demo_campaign(A)
+    files = lh.limp_home(work, fmus, {k: Observers(yaw_rate=v) for k, v in observers.items()}, A, campaign)
+    report.heading("Limp-home: yaw-rate sensor faults")
+    det, free, auto = _read(files["detection"]), _read(files["false_alarms"]), _read(files["auto_vs_sensor"])
+    report.paragraph(f"{len(_read(files['runs']))} fault runs and {int(free['runs'].sum())} fault-free runs "
+                     f"({free['driving_time'].sum() / 60:.1f} min of driving per observer set). The full campaign: "
+                     "`vsensor limp-home --out DIR`.")
+    report.table("limp_home_detection", det, "Detection per fault type (auto mode; times in s)")
+    report.table("limp_home_by_fault_and_manoeuvre", _read(files["by_fault_and_manoeuvre"]),
+                 "Per fault type and manoeuvre: detected share, detection time [s], passed share")
+    report.table("limp_home_false_alarms", free, "Fault-free driving: monitor alarms and the observer's valid")
+    report.table("limp_home_auto_vs_sensor", auto, "Sine with dwell with the fault: auto mode against the ESP on the "
+                 "faulty sensor")
+    report.figure(files["plot"], "Detection of the yaw-rate sensor faults")
+    big = det[det["size"].astype(float) >= 5.0]
+    met = big["target_met"].astype(str).str.lower().isin(["true", "1", "1.0"])
+    report.claim(Claim("A faulty yaw-rate sensor is detected quickly", "faults of 5 deg/s and more: every run "
+                       "detected within 100 ms", f"{int(met.sum())} of {len(big)} fault types",
+                       bool(met.all()), "Limp-home"))
+    alarms = int(free["runs_with_monitor_alarm"].sum())
+    report.claim(Claim("No false alarm without a fault", "0 runs with a monitor alarm",
+                       f"{alarms} of {int(free['runs'].sum())} runs", alarms == 0, "Limp-home"))
+    rescued = auto[~auto["passed_sensor_only"].astype(bool)]
+    ok = bool(rescued["passed_auto"].astype(bool).all()) if len(rescued) else None
+    report.claim(Claim("Limp-home on the virtual sensor keeps the car stable where the faulty sensor does not",
+                       "auto mode passes the sine with dwell wherever the sensor-only ESP fails",
+                       f"{int(rescued['passed_auto'].astype(bool).sum())} of {len(rescued)}", ok, "Limp-home"))
 
 
 def _row(comp: pd.DataFrame, prefix: str, output: str | None = None) -> pd.Series | None:
@@ -116,18 +208,17 @@ def identification_section(report: Report, chain, out: Path) -> None:  # noqa: A
 def package_observers(report: Report, specs: dict[str, Path], fmus: Path) -> dict[str, Path]:
     """Each spec as its observer FMU: the yaw-rate sensor with ay and the modal sensor into ``fmus``,
     the y = [] yaw-rate sensor (same model name, no ay input) into ``fmus/no_ay``."""
-    from vsensor.cosim.observer_fmu import package
+    from vsensor.cosim.observer_fmu import package_or_reuse
     from vsensor.identify.spec import ObserverSpec
     made, rows = {}, []
     for name, path in specs.items():
         spec = ObserverSpec.load(path)
         target = (fmus / "no_ay" if name.endswith("no-ay") else fmus) / f"{spec.model_name}.fmu"
-        target.parent.mkdir(parents=True, exist_ok=True)
-        made[name] = package(spec, target)
+        made[name], reused = package_or_reuse(path, target)
         rows.append({"spec": path.name, "fmu": str(target.relative_to(fmus.parent)),
                      "structure": spec.structure.get("type"), "inputs": ", ".join(p.name for p in spec.inputs),
-                     "outputs": ", ".join(p.name for p in spec.outputs)})
-        print(f"package {name}: {target}")
+                     "outputs": ", ".join(p.name for p in spec.outputs), "status": "reused" if reused else "packaged"})
+        print(f"package {name}: {'reused' if reused else 'packaged'} {target}")
     report.heading("Observer FMUs")
     report.table("observers", pd.DataFrame(rows), "The identified virtual sensors, packaged as FMI 2.0 "
                  "co-simulation FMUs")

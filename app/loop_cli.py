@@ -43,18 +43,11 @@ def _print(files: dict[str, Path]) -> None:
 
 def _no_ay_default(fmus: Path) -> Path:
     """A folder with the YawRateObserver of the shipped no-ay spec, packaged beside the loop's FMUs
-    (reused while the spec is unchanged)."""
-    import hashlib
-    from vsensor.cosim.observer_fmu import package
+    (reused while the spec and the observer engine are unchanged)."""
+    from vsensor.cosim.observer_fmu import package_or_reuse
     from vsensor.identify import default_specs
-    spec = default_specs.path("yaw-rate-no-ay")
     folder = fmus / "no_ay"
-    fmu, stamp = folder / "YawRateObserver.fmu", folder / "spec.sha256"
-    digest = hashlib.sha256(spec.read_bytes()).hexdigest()
-    if not fmu.is_file() or not stamp.is_file() or stamp.read_text() != digest:
-        folder.mkdir(parents=True, exist_ok=True)
-        package(spec, fmu)
-        stamp.write_text(digest)
+    package_or_reuse(default_specs.path("yaw-rate-no-ay"), folder / "YawRateObserver.fmu")
     return folder
 
 
@@ -75,17 +68,12 @@ def _cmd_esp_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_limp_home(args: argparse.Namespace) -> int:
-    from vsensor.cosim.limp_home import Campaign, fault_free_drives, limp_home, manoeuvre_cases
+    from vsensor.cosim.limp_home import Campaign, limp_home, quick_campaign
     out, fmus = _prepare(args)
     observers = {"ay": _observers(args.observer_fmus or fmus, "--observer-fmus"),
                  "no-ay": _observers(args.observer_fmus_no_ay or _no_ay_default(fmus), "--observer-fmus-no-ay")}
     A = _A(args, fmus, out)
-    campaign = Campaign()
-    if args.quick:
-        cases = tuple(c for c in manoeuvre_cases() if c.name in ("straight", "sine with dwell"))
-        drives = tuple(d for d in fault_free_drives(A) if d.scenario.stop_time <= 15.0)[:12]
-        campaign = Campaign(frictions=(1.0,), cases=cases, drives=drives)
-    _print(limp_home(out, fmus, observers, A, campaign))
+    _print(limp_home(out, fmus, observers, A, quick_campaign(A) if args.quick else Campaign()))
     return 0
 
 

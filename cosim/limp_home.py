@@ -424,6 +424,24 @@ class Campaign:
         return [replace(s, esp=dict(self.esp)) for s in runs]
 
 
+def quick_campaign(A: float) -> Campaign:
+    """A short campaign (tests, `--quick`): mu 1, straight driving and the sine with dwell, a dozen
+    fault-free drives of at most 15 s."""
+    cases = tuple(c for c in manoeuvre_cases() if c.name in ("straight", "sine with dwell"))
+    drives = tuple(d for d in fault_free_drives(A) if d.scenario.stop_time <= 15.0)[:12]
+    return Campaign(frictions=(1.0,), cases=cases, drives=drives)
+
+
+def demo_campaign(A: float) -> Campaign:
+    """The demo's campaign of representative size: every fault at mu 1 on straight driving, step steer
+    and the sine with dwell; fault-free, the same manoeuvres and the severe ones (the sine-with-dwell
+    series one way, severe step and reversal steer, split-mu braking) and a rough road and a rough turn."""
+    cases = tuple(c for c in manoeuvre_cases() if c.name in ("straight", "step steer", "sine with dwell"))
+    keep = ("mu 1", "+1", "severe", "split-mu", "ride C 80", "rough turn C 80")
+    drives = tuple(d for d in fault_free_drives(A) if any(k in d.name for k in keep))
+    return Campaign(frictions=(1.0,), cases=cases, drives=drives)
+
+
 def limp_home(out: Path, fmu_dir: Path, observers: Mapping[str, Observers], A: float,
               campaign: Campaign = Campaign(), progress: bool = True) -> dict[str, Path]:
     """The campaign into ``out``: runs.csv (every run), fault_free.csv, by_fault_and_manoeuvre.csv,
