@@ -49,6 +49,9 @@ def moments(front: Frontend, dataset: Dataset, kind: SensorKind, stride: int = 1
     return ridge.Moments.total(((front.raw(e), target(e, kind)) for e in dataset), stride)
 
 
+WHERE = "structure"
+
+
 def check_outputs(d: Mapping[str, Any], where: str) -> tuple[str, ...]:
     out = d.get("outputs")
     if not isinstance(out, list) or not out or not all(isinstance(o, str) for o in out):
@@ -73,6 +76,31 @@ class FrontendStructure:
     @property
     def n_parameters(self) -> int:
         return int(sum(np.size(getattr(self, a)) for a in ("coef_", "intercept_", "ar_") if hasattr(self, a)))
+
+    @classmethod
+    def head_from_structure(cls, d: Mapping[str, Any]) -> Any:
+        """An estimator of this class with the parts every DVS structure shares read from ``d`` (the
+        front end, ``outputs``, ``alpha``); the caller reads its coefficients."""
+        front = Frontend.from_dict(d, WHERE)
+        outputs = check_outputs(d, WHERE)
+        est = cls(features=front.features)  # type: ignore[call-arg]
+        est.frontend_ = front
+        est.outputs_ = outputs
+        est.alpha_ = floats(d.get("alpha", [0.0] * len(outputs)), len(outputs), f"{WHERE}.alpha")
+        est.validation_rms_ = np.full(len(outputs), np.nan)
+        return est
+
+    def rows_from_structure(self, d: Mapping[str, Any], key: str, width: int | None) -> np.ndarray:
+        """``d[key]`` as one row of ``width`` numbers per output (``None``: the first row's length)."""
+        v = d.get(key)
+        if not isinstance(v, list) or len(v) != len(self.outputs_):
+            raise FeatureError(f"{WHERE}.{key}: one list per output ({len(self.outputs_)})")
+        if width is None:
+            width = len(v[0]) if isinstance(v[0], list) else -1
+        return np.vstack([floats(c, width, f"{WHERE}.{key}[{i}]") for i, c in enumerate(v)])
+
+    def intercept_from_structure(self, d: Mapping[str, Any]) -> np.ndarray:
+        return floats(d.get("intercept"), len(self.outputs_), f"{WHERE}.intercept")
 
     def structure_head(self) -> dict[str, Any]:
         return {"type": self.type, "outputs": list(self.outputs_), **self.frontend_.to_dict(),
@@ -116,17 +144,7 @@ class LinearDVS(FrontendStructure):
 
     @classmethod
     def from_structure(cls, d: Mapping[str, Any]) -> LinearDVS:
-        where = "structure"
-        front = Frontend.from_dict(d, where)
-        outputs = check_outputs(d, where)
-        coef = d.get("coefficients")
-        if not isinstance(coef, list) or len(coef) != len(outputs):
-            raise FeatureError(f"{where}.coefficients: one list per output ({len(outputs)})")
-        est = cls(features=front.features)
-        est.frontend_ = front
-        est.coef_ = np.vstack([floats(c, front.width, f"{where}.coefficients[{i}]") for i, c in enumerate(coef)])
-        est.intercept_ = floats(d.get("intercept"), len(outputs), f"{where}.intercept")
-        est.alpha_ = floats(d.get("alpha", [0.0] * len(outputs)), len(outputs), f"{where}.alpha")
-        est.validation_rms_ = np.full(len(outputs), np.nan)
-        est.outputs_ = outputs
+        est = cls.head_from_structure(d)
+        est.coef_ = est.rows_from_structure(d, "coefficients", est.frontend_.width)
+        est.intercept_ = est.intercept_from_structure(d)
         return est

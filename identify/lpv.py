@@ -28,7 +28,7 @@ from . import ridge
 from .dataset import Dataset, Experiment
 from .features import NOMINAL_RADIUS, Feature, FeatureError, FeatureSet, with_slip
 from .frontend import Frontend, floats
-from .linear import FrontendStructure, check_outputs, feature_set, fit_split
+from .linear import FrontendStructure, feature_set, fit_split
 from .regressors import target
 from .signals import SensorKind
 from .structures import register
@@ -145,8 +145,8 @@ class LpvDVS(FrontendStructure):
     @classmethod
     def from_structure(cls, d: Mapping[str, Any]) -> LpvDVS:
         where = "structure"
-        front = Frontend.from_dict(d, where)
-        outputs = check_outputs(d, where)
+        est = cls.head_from_structure(d)
+        front, outputs = est.frontend_, est.outputs_
         sched = d.get("schedule")
         if not isinstance(sched, list) or not sched:
             raise FeatureError(f"{where}.schedule: must be a non-empty list of {{feature, knots}}")
@@ -165,14 +165,9 @@ class LpvDVS(FrontendStructure):
             if not isinstance(v, list) or len(v) != len(outputs) or not all(isinstance(b, list) and len(b) == K
                                                                            for b in v):
                 raise FeatureError(f"{where}.{key}: per output ({len(outputs)}) one entry per vertex ({K})")
-        est = cls(features=front.features)
-        est.frontend_ = front
         est.schedule_index_ = index
         est.knots_ = all_knots
         est.coef_ = np.stack([np.vstack([floats(c, front.width, f"{where}.coefficients[{i}][{j}]")
                                          for j, c in enumerate(per)]) for i, per in enumerate(coef)])
         est.intercept_ = np.vstack([floats(b, K, f"{where}.intercept[{i}]") for i, b in enumerate(icpt)])
-        est.alpha_ = floats(d.get("alpha", [0.0] * len(outputs)), len(outputs), f"{where}.alpha")
-        est.validation_rms_ = np.full(len(outputs), np.nan)
-        est.outputs_ = outputs
         return est

@@ -29,7 +29,7 @@ from . import ridge
 from .dataset import Dataset, Experiment
 from .features import FeatureError, FeatureSet
 from .frontend import Frontend, floats
-from .linear import FrontendStructure, check_outputs, feature_set, fit_split
+from .linear import FrontendStructure, feature_set, fit_split
 from .regressors import lagged, target
 from .signals import SensorKind
 from .structures import register
@@ -165,23 +165,12 @@ class RecursiveDVS(FrontendStructure):
 
     @classmethod
     def from_structure(cls, d: Mapping[str, Any]) -> RecursiveDVS:
-        where = "structure"
-        front = Frontend.from_dict(d, where)
-        outputs = check_outputs(d, where)
-        coef, ar = d.get("coefficients"), d.get("ar")
-        for key, v in (("coefficients", coef), ("ar", ar)):
-            if not isinstance(v, list) or len(v) != len(outputs):
-                raise FeatureError(f"{where}.{key}: one list per output ({len(outputs)})")
-        est = cls(features=front.features)
-        est.frontend_ = front
-        est.coef_ = np.vstack([floats(c, front.width, f"{where}.coefficients[{i}]") for i, c in enumerate(coef)])
-        nz = len(ar[0]) if isinstance(ar[0], list) else -1
-        est.ar_ = np.vstack([floats(a, nz, f"{where}.ar[{i}]") for i, a in enumerate(ar)])
+        est = cls.head_from_structure(d)
+        est.coef_ = est.rows_from_structure(d, "coefficients", est.frontend_.width)
+        est.ar_ = est.rows_from_structure(d, "ar", None)
         for i, a in enumerate(est.ar_):
             if not stable(a, 1.0):
-                raise FeatureError(f"{where}.ar[{i}]: the autoregressive part is unstable")
+                raise FeatureError(f"structure.ar[{i}]: the autoregressive part is unstable")
         est.nz = est.ar_.shape[1]
-        est.intercept_ = floats(d.get("intercept"), len(outputs), f"{where}.intercept")
-        est.alpha_ = floats(d.get("alpha", [0.0] * len(outputs)), len(outputs), f"{where}.alpha")
-        est.outputs_ = outputs
+        est.intercept_ = est.intercept_from_structure(d)
         return est

@@ -21,18 +21,6 @@ FIGURE_TAGS = {"yaw-rate": ("step", "reversal", "sine_with_dwell", "radius_misma
                "modal": ("road", "bump")}
 
 
-def load_spec(path: Path) -> ObserverSpec:
-    """The spec in ``path``; errors name the file (and the spec's field)."""
-    try:
-        text = Path(path).read_text()
-    except OSError as exc:
-        raise ValueError(f"spec {path}: cannot read it ({exc.strerror})") from exc
-    try:
-        return ObserverSpec.from_json(text)
-    except ValueError as exc:
-        raise ValueError(f"spec {path}: {exc}") from exc
-
-
 def spec_predictor(spec: ObserverSpec) -> Predictor:
     est = spec.estimator()
     names = [p.name for p in spec.outputs]
@@ -69,7 +57,7 @@ def two_step_predictors(kind: SensorKind, dataset: Dataset) -> dict[str, Predict
 
 def evaluate_specs(paths: Sequence[Path], dataset: Dataset, out: Path, two_step: bool = False,
                    plots: bool = True) -> tuple[pd.DataFrame, dict[str, Path]]:
-    specs = [(p, load_spec(p)) for p in paths]
+    specs = [(p, ObserverSpec.load(p)) for p in paths]
     kinds = {s.sensor for _, s in specs}
     if len(kinds) != 1:
         raise ValueError(f"evaluate: the specs are of different sensors ({', '.join(sorted(kinds))})")

@@ -248,11 +248,15 @@ class ObserverSpec:
 
     @classmethod
     def load(cls, path: str | Path) -> ObserverSpec:
+        """The spec in the file ``path``; errors name the file (and the spec's field)."""
         try:
             text = Path(path).read_text()
         except OSError as exc:
-            raise SpecError(f"{path}: cannot read: {exc}") from None
-        return cls.from_json(text)
+            raise SpecError(f"spec {path}: cannot read it ({exc.strerror or exc})") from None
+        try:
+            return cls.from_json(text)
+        except SpecError as exc:
+            raise SpecError(f"spec {path}: {exc}") from None
 
     # the observer
     def estimator(self) -> Estimator:
