@@ -16,7 +16,6 @@ import pandas as pd
 
 from .dataset import Experiment
 from .features import FeatureError, FeatureSet
-from .regressors import lagged
 from .signals import SensorKind
 
 
@@ -25,21 +24,31 @@ def port_matrix(data: Experiment | pd.DataFrame, ports: Sequence[str], columns: 
     dataset column it reads; a clear error naming the port when neither is there."""
     df = data.data if isinstance(data, Experiment) else data
     where = f"experiment {data.name!r}" if isinstance(data, Experiment) else "data"
-    cols = []
+    names = []
     for port, column in zip(ports, columns):
         if port in df.columns:
-            cols.append(df[port].to_numpy(float))
+            names.append(port)
         elif column in df.columns:
-            cols.append(df[column].to_numpy(float))
+            names.append(column)
         else:
             raise ValueError(f"{where}: no column for input {port!r} (looked for {port!r} and {column!r})")
-    return np.column_stack(cols) if cols else np.zeros((len(df), 0))
+    return df[names].to_numpy(float) if names else np.zeros((len(df), 0))
 
 
-def lag_features(f: np.ndarray, lags: Sequence[int]) -> np.ndarray:
-    """Each feature column lagged its own number of samples, concatenated."""
-    parts = [lagged(f[:, [i]], int(L)) for i, L in enumerate(lags) if L >= 0]
-    return np.hstack(parts) if parts else f[:, :0]
+def lag_features(f: np.ndarray, lags: Sequence[int], stride: int = 1) -> np.ndarray:
+    """Each feature column lagged its own number of samples, concatenated (as :func:`.regressors.lagged`
+    of each column); only every ``stride``-th sample's row."""
+    n = f.shape[0]
+    width = int(sum(int(L) + 1 for L in lags if L >= 0))
+    out = np.empty((len(range(0, n, stride)), width))
+    col = 0
+    for i, L in enumerate(int(L) for L in lags):
+        if L < 0:
+            continue
+        pad = np.concatenate([np.repeat(f[:1, i], L), f[:, i]])
+        out[:, col:col + L + 1] = np.lib.stride_tricks.sliding_window_view(pad, L + 1)[::stride, ::-1]
+        col += L + 1
+    return out
 
 
 @dataclass(frozen=True)
@@ -75,17 +84,18 @@ class Frontend:
     def feature_matrix(self, data: Experiment | pd.DataFrame) -> np.ndarray:
         return self.features.evaluate(port_matrix(data, self.features.ports, self.columns))
 
-    def raw(self, data: Experiment | pd.DataFrame) -> np.ndarray:
-        """The lagged regressor before standardisation (n, width)."""
-        return lag_features(self.feature_matrix(data), self.lags)
+    def raw(self, data: Experiment | pd.DataFrame, stride: int = 1, features: np.ndarray | None = None) -> np.ndarray:
+        """The lagged regressor before standardisation (n, width), every ``stride``-th row (from the
+        ``features`` already computed when given)."""
+        return lag_features(self.feature_matrix(data) if features is None else features, self.lags, stride)
 
     def standardise(self, w: np.ndarray) -> np.ndarray:
         if self.mean is None or self.scale is None:
             raise RuntimeError("Frontend: not fitted (no normalisation)")
         return (w - self.mean) / self.scale
 
-    def matrix(self, data: Experiment | pd.DataFrame) -> np.ndarray:
-        return self.standardise(self.raw(data))
+    def matrix(self, data: Experiment | pd.DataFrame, stride: int = 1, features: np.ndarray | None = None) -> np.ndarray:
+        return self.standardise(self.raw(data, stride, features))
 
     def with_normalisation(self, mean: np.ndarray, scale: np.ndarray) -> Frontend:
         scale = np.where(np.asarray(scale) > 1e-12 * (1 + np.abs(mean)), scale, 1.0)

@@ -46,7 +46,7 @@ def fit_split(dataset: Dataset) -> tuple[Dataset, Dataset | None]:
 
 
 def moments(front: Frontend, dataset: Dataset, kind: SensorKind, stride: int = 1) -> ridge.Moments:
-    return ridge.Moments.total(((front.raw(e), target(e, kind)) for e in dataset), stride)
+    return ridge.Moments.total((front.raw(e, stride), target(e, kind)[::stride]) for e in dataset)
 
 
 WHERE = "structure"

@@ -64,6 +64,32 @@ def weights(rhos: np.ndarray, knots: Sequence[np.ndarray]) -> np.ndarray:
 SCHEDULES = {SPEED: with_speed, "slip": with_slip}
 
 
+def scheduled_moments(ws: np.ndarray, phi: np.ndarray, z: np.ndarray) -> ridge.Moments:
+    """The moments of ``scheduled(ws, phi)`` against ``z`` without forming it: each block
+    ``sum phi_j phi_k [ws 1]' [ws 1]`` over the samples where both weights are non-zero (hat weights
+    are non-zero at two knots per schedule at most, so most pairs touch few samples or none)."""
+    n, K = phi.shape
+    b = np.hstack([ws, np.ones((n, 1))])
+    q = b.shape[1]
+    aa = np.zeros((K * q + 1, K * q + 1))
+    nonzero = phi != 0
+    for j in range(K):
+        for k in range(j, K):
+            rows = np.flatnonzero(nonzero[:, j] & nonzero[:, k])
+            if rows.size == 0:
+                continue
+            br = b[rows]
+            g = (br * (phi[rows, j] * phi[rows, k])[:, None]).T @ br
+            aa[j * q:(j + 1) * q, k * q:(k + 1) * q] = g
+            if k != j:
+                aa[k * q:(k + 1) * q, j * q:(j + 1) * q] = g.T
+    first = (phi.T @ b).ravel()
+    aa[:-1, -1] = aa[-1, :-1] = first
+    aa[-1, -1] = n
+    az = np.vstack([np.einsum("n,nq,nz->qz", phi[:, j], b, z) for j in range(K)] + [z.sum(axis=0)[None, :]])
+    return ridge.Moments(aa, az, np.sum(z * z, axis=0))
+
+
 def scheduled(ws: np.ndarray, phi: np.ndarray) -> np.ndarray:
     """[phi_1 ws, phi_1, ..., phi_K ws, phi_K] (n, K (p + 1))."""
     a = np.hstack([ws, np.ones((len(ws), 1))])
@@ -96,27 +122,31 @@ class LpvDVS(FrontendStructure):
             feats = SCHEDULES[name](feats) if name in SCHEDULES else feats
         front = Frontend.for_kind(kind, feats, self.nu, self.ny)
         train, val = fit_split(dataset)
-        w = [front.raw(e) for e in train]
-        mean, scale = ridge.standardisation(ridge.Moments.total((wi, np.zeros((len(wi), 1))) for wi in w))
+        s = self.stride
+        f = [front.feature_matrix(e) for e in train]
+        w = [front.raw(e, s, fi) for e, fi in zip(train, f)]
+        mean, scale = ridge.column_standardisation(w)
         self.frontend_ = front = front.with_normalisation(mean, scale)
         self.schedule_index_ = [front.features.names.index(name) for name, _ in self.schedules]
-        rho = np.vstack([front.feature_matrix(e)[:, self.schedule_index_] for e in train])
+        rho = np.vstack([fi[::s, self.schedule_index_] for fi in f])
         self.knots_ = []
-        for s, (name, knots) in enumerate(self.schedules):
-            k = (np.linspace(*np.percentile(rho[:, s], [2, 98]), knots) if isinstance(knots, int)
+        for i, (name, knots) in enumerate(self.schedules):
+            k = (np.linspace(*np.percentile(rho[:, i], [2, 98]), knots) if isinstance(knots, int)
                  else np.asarray(knots, float))
             if len(k) < 1 or np.any(np.diff(k) <= 0):
                 raise ValueError(f"lpv: knots {k} of {name!r} must be increasing")
             self.knots_.append(k)
 
-        s = self.stride
+        def moments():
+            for wi, fi, e in zip(w, f, train):
+                phi = weights(fi[::s, self.schedule_index_], self.knots_)
+                yield scheduled_moments(front.standardise(wi), phi, target(e, kind)[::s])
 
-        def parts(ds: Dataset, wl: list[np.ndarray] | None = None):
-            for i, e in enumerate(ds):
-                raw = (wl[i] if wl is not None else front.raw(e))[::s]
-                yield self._regressor(front.standardise(raw), front.feature_matrix(e)[::s]), target(e, kind)[::s]
-        r = ridge.fit(ridge.Moments.total(parts(train, w)), ridge.Moments.total(parts(val)) if val else None,
-                      self.alphas)
+        def parts():
+            for e in val:
+                fe = front.feature_matrix(e)
+                yield self._regressor(front.matrix(e, s, fe), fe[::s]), target(e, kind)[::s]
+        r = ridge.fit(ridge.Moments.sum(moments()), ridge.Samples(parts) if val else None, self.alphas)
         g = r.augmented()                                   # (K (p+1) + 1, nz)
         K, p = int(np.prod([len(k) for k in self.knots_])), front.width
         blocks = g[:-1].T.reshape(-1, K, p + 1)             # (nz, K, p+1)

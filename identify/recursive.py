@@ -79,7 +79,7 @@ class RecursiveDVS(FrontendStructure):
         train, val = fit_split(dataset)
         w = [front.raw(e) for e in train]
         z = [target(e, kind) for e in train]
-        mean, scale = ridge.standardisation(ridge.Moments.total((wi, zi[:, :1]) for wi, zi in zip(w, z)))
+        mean, scale = ridge.column_standardisation(w)
         self.frontend_ = front = front.with_normalisation(mean, scale)
         ws = [front.standardise(wi) for wi in w]
         wv = [front.matrix(e) for e in val] if val else []

@@ -10,7 +10,7 @@ regressors and ``c`` their covariance with z, and the estimate is ``zhat = ((w -
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,9 +36,12 @@ class Moments:
     @classmethod
     def total(cls, parts: Iterable[tuple[np.ndarray, np.ndarray]], stride: int = 1) -> Moments:
         """The moments of every (w, z) part, using every ``stride``-th sample."""
+        return cls.sum(cls.of(w[::stride], z[::stride]) for w, z in parts)
+
+    @classmethod
+    def sum(cls, parts: Iterable[Moments]) -> Moments:
         acc: Moments | None = None
-        for w, z in parts:
-            m = cls.of(w[::stride], z[::stride])
+        for m in parts:
             acc = m if acc is None else Moments(acc.aa + m.aa, acc.az + m.az, acc.zz + m.zz)
         if acc is None:
             raise ValueError("ridge: no data to fit")
@@ -49,8 +52,11 @@ class Moments:
         return float(self.aa[-1, -1])
 
     def sse(self, gamma: np.ndarray) -> np.ndarray:
-        """Sum of squared errors of ``zhat = [w, 1] gamma`` per output."""
-        return self.zz - 2 * np.sum(gamma * self.az, axis=0) + np.sum(gamma * (self.aa @ gamma), axis=0)
+        """Sum of squared errors of ``zhat = [w, 1] gamma`` per output (``gamma`` may hold several
+        candidates side by side: r times as many columns as outputs)."""
+        r = gamma.shape[1] // self.az.shape[1]
+        return (np.tile(self.zz, r) - 2 * np.sum(gamma * np.tile(self.az, r), axis=0)
+                + np.sum(gamma * (self.aa @ gamma), axis=0))
 
 
 @dataclass(frozen=True)
@@ -78,7 +84,45 @@ def standardisation(m: Moments) -> tuple[np.ndarray, np.ndarray]:
     return mean, np.where(scale > 1e-12 * (1.0 + np.abs(mean)), scale, 1.0)
 
 
-def fit(train: Moments, validation: Moments | None = None, alphas: Sequence[float] = ALPHAS) -> RidgeFit:
+class Samples:
+    """Validation data as the samples themselves: ``parts()`` yields each experiment's (w, z) again
+    (cheaper than their moments when the regressor is wide: the errors of every candidate cost one
+    product per experiment instead of a Gram matrix)."""
+
+    def __init__(self, parts: Callable[[], Iterable[tuple[np.ndarray, np.ndarray]]]) -> None:
+        self.parts = parts
+        self._n: float | None = None
+
+    def sse(self, gamma: np.ndarray) -> np.ndarray:
+        total, n = 0.0, 0
+        for w, z in self.parts():
+            e = w @ gamma[:-1] + gamma[-1] - np.tile(z, gamma.shape[1] // z.shape[1])
+            total = total + np.sum(e * e, axis=0)
+            n += len(w)
+        self._n = float(n)
+        return np.asarray(total)
+
+    @property
+    def n(self) -> float:
+        if self._n is None:
+            self._n = float(sum(len(w) for w, _ in self.parts()))
+        return self._n
+
+
+def column_standardisation(parts: Iterable[np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`standardisation` of the stacked ``parts`` from their sums and sums of squares only."""
+    n, s1, s2 = 0, 0.0, 0.0
+    for w in parts:
+        n, s1, s2 = n + len(w), s1 + w.sum(axis=0), s2 + np.einsum("ij,ij->j", w, w)
+    if n == 0:
+        raise ValueError("ridge: no data to fit")
+    aa = np.zeros((np.size(s1) + 1, np.size(s1) + 1))
+    aa[:-1, -1], aa[-1, -1] = s1, n
+    aa[np.arange(np.size(s1)), np.arange(np.size(s1))] = s2
+    return standardisation(Moments(aa, np.zeros((len(aa), 1)), np.zeros(1)))
+
+
+def fit(train: Moments, validation: Moments | Samples | None = None, alphas: Sequence[float] = ALPHAS) -> RidgeFit:
     """Ridge fit on ``train``; each output's alpha is the one with the least validation error
     (the smallest alpha of the grid without validation data)."""
     n = train.n
@@ -88,20 +132,19 @@ def fit(train: Moments, validation: Moments | None = None, alphas: Sequence[floa
     corr = cov / np.outer(scale, scale)
     c = (train.az[:-1] / n - np.outer(mean, zbar)) / scale[:, None]
     nz = c.shape[1]
-    best = np.full(nz, np.inf)
-    coef = np.zeros_like(c)
-    alpha = np.full(nz, float(alphas[0]))
-    eye = np.eye(len(corr))
-    for a in alphas:
-        theta = linalg.solve(corr + a * eye, c, assume_a="pos")
-        if validation is None:
-            coef, alpha = theta, np.full(nz, float(a))
-            break
-        cand = RidgeFit(mean, scale, theta, zbar, np.full(nz, a), np.full(nz, np.nan))
-        sse = validation.sse(cand.augmented())
-        better = sse < best
-        best = np.where(better, sse, best)
-        coef[:, better] = theta[:, better]
-        alpha[better] = a
-    vrms = np.sqrt(np.maximum(best, 0) / validation.n) if validation is not None else np.full(nz, np.nan)
+    if validation is None:
+        a = float(alphas[0])
+        theta = linalg.solve(corr + a * np.eye(len(corr)), c, assume_a="pos")
+        return RidgeFit(mean, scale, theta, zbar, np.full(nz, a), np.full(nz, np.nan))
+    # one eigendecomposition serves every alpha of the grid; the validation errors of all of them at once
+    lam, vec = linalg.eigh(corr)
+    lam = np.maximum(lam, 0.0)
+    vc = vec.T @ c
+    thetas = [vec @ (vc / (lam + a)[:, None]) for a in alphas]                   # each (p, nz)
+    cand = RidgeFit(mean, scale, np.hstack(thetas), np.tile(zbar, len(alphas)), np.zeros(0), np.zeros(0))
+    sse = validation.sse(cand.augmented()).reshape(len(alphas), nz)
+    best = np.argmin(sse, axis=0)
+    coef = np.column_stack([thetas[b][:, k] for k, b in enumerate(best)])
+    alpha = np.asarray([float(alphas[b]) for b in best])
+    vrms = np.sqrt(np.maximum(sse[best, np.arange(nz)], 0) / validation.n)
     return RidgeFit(mean, scale, coef, zbar, alpha, vrms)

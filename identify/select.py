@@ -14,6 +14,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+from threadpoolctl import threadpool_limits
 from tqdm import tqdm
 
 from vsensor.cosim.units import RAD_TO_DEG
@@ -64,11 +65,15 @@ def linear_candidates(kind: SensorKind, orders: Sequence[int] = (5, 10, 20, 30),
 
 
 def lpv_candidates(orders: Sequence[int] = (10, 20), knots: Sequence[int] = (3,), features: str = "raw",
-                   stride: int = 2) -> list[Candidate]:
-    """Speed-scheduled DVS (knots over the training speeds) for each order ``nu = ny``."""
-    return [Candidate(f"lpv {features} speed x{k} nu={n} ny={n}", "lpv",
-                      {"features": features, "schedule": f"speed x{k}", "nu": n, "ny": n},
-                      lambda n=n, k=k: LpvDVS(nu=n, ny=n, schedules=(("speed", k),), features=features, stride=stride))
+                   stride: int = 2, slip: int = 0) -> list[Candidate]:
+    """Speed-scheduled DVS (knots over the training speeds) for each order ``nu = ny``; with ``slip``
+    knots of the wheel-slip indicator too (the tensor grid of both)."""
+    def schedules(k: int) -> tuple[tuple[str, int], ...]:
+        return (("speed", k),) + ((("slip", slip),) if slip else ())
+    label = f" slip x{slip}" if slip else ""
+    return [Candidate(f"lpv {features} speed x{k}{label} nu={n} ny={n}", "lpv",
+                      {"features": features, "schedule": f"speed x{k}{label}", "nu": n, "ny": n},
+                      lambda n=n, k=k: LpvDVS(nu=n, ny=n, schedules=schedules(k), features=features, stride=stride))
             for k in knots for n in orders]
 
 
@@ -81,16 +86,17 @@ def recursive_candidates(orders: Sequence[tuple[int, int]] = ((10, 2),), max_nfe
 
 
 def default_candidates(kind: SensorKind) -> list[Candidate]:
-    """The default search: linear forms of several orders and the recursive form (modal); linear and
-    speed-scheduled forms on the plain inputs and with the turn kinematics (yaw rate; on the campaign
-    data the recursive form did not beat them there and costs much more to fit)."""
+    """The default search: linear forms of several orders and the recursive form (modal); with the turn
+    kinematics (yaw rate) the linear form, the speed-scheduled one and the one scheduled on speed and
+    wheel slip (ESP and ABS braking) of two orders, on every 4th sample (20 ms: as good on the
+    validation experiments as every 2nd, at half the cost; the recursive form did not beat them
+    there and costs much more to fit)."""
     if kind.name == MODAL.name:
         physics = [Candidate(f"linear modal nu={n} ny={n}", "linear", {"features": "modal", "nu": n, "ny": n},
                              lambda n=n: LinearDVS(nu=n, ny=n, features="modal", stride=2)) for n in (2, 5)]
         return linear_candidates(kind, (10, 20, 40)) + physics + recursive_candidates(((10, 2), (20, 4)))
-    lin = linear_candidates(kind, (20, 30))
-    return (lin[:2] + [c for c in lin if c.params["features"] == "yaw"][:1] + lpv_candidates((20,), (3,))
-            + lpv_candidates((10, 20), (3,), features="yaw"))
+    return (linear_candidates(kind, (20,), stride=4)[1:] + lpv_candidates((20,), (3,), features="yaw", stride=4)
+            + lpv_candidates((20, 30), (3,), features="yaw", stride=4, slip=2))
 
 
 def default_corrections(kind: SensorKind) -> tuple[corr.WheelRadiusCorrection, ...]:
@@ -116,6 +122,43 @@ def corrected_dataset(dataset: Dataset, spec: ObserverSpec) -> Dataset:
         df = e.data.copy()
         for i, p in enumerate(spec.inputs):
             df[p.column] = x[:, i]
+        out.append(Experiment(e.name, df, e.split, e.sample_time, e.units, e.scenario, e.parameters, e.seed, e.tags))
+    return Dataset(tuple(out))
+
+
+STANDSTILL = 0.5
+"""Wheel speed [rad/s] below which (all four) the car stands still."""
+
+
+def reference_offset(dataset: Dataset, kind: SensorKind) -> tuple[np.ndarray, int]:
+    """The development sensor's offset: the mean of z over the training samples where the car stands
+    still (every wheel speed below ``STANDSTILL``, e.g. on the four-post rig), as a gyro is zeroed at
+    standstill; zeros when the kind's z is not zero at rest or no training sample stands still.
+    Returns the offset (nz,) and the number of samples it is the mean of."""
+    nz = len(kind.z)
+    if not kind.zero_at_standstill:
+        return np.zeros(nz), 0
+    wheels = [f"wheel_speed_{c}" for c in ("fl", "fr", "rl", "rr")]
+    zs = []
+    for e in dataset.split("train"):
+        cols = set(e.data.columns)
+        if not set(wheels) <= cols or not {p.column for p in kind.z} <= cols:
+            continue
+        still = np.all(np.abs(e.data[wheels].to_numpy(float)) < STANDSTILL, axis=1)
+        zs.append(target(e, kind)[still])
+    z = np.vstack(zs) if zs else np.zeros((0, nz))
+    return (z.mean(axis=0) if len(z) else np.zeros(nz)), len(z)
+
+
+def zeroed_dataset(dataset: Dataset, kind: SensorKind, offset: np.ndarray) -> Dataset:
+    """Each experiment with ``offset`` taken from its z columns."""
+    if not np.any(offset):
+        return dataset
+    out = []
+    for e in dataset:
+        df = e.data.copy()
+        for k, p in enumerate(kind.z):
+            df[p.column] = df[p.column].to_numpy(float) - offset[k]
         out.append(Experiment(e.name, df, e.split, e.sample_time, e.units, e.scenario, e.parameters, e.seed, e.tags))
     return Dataset(tuple(out))
 
@@ -217,12 +260,16 @@ def identify(kind: SensorKind, dataset: Dataset, candidates: Sequence[Candidate]
     base = ObserverSpec(kind.name, kind.model_name, data.sample_time, inputs, outputs,
                         structure={"type": "linear"}, corrections=corrections)
     data = corrected_dataset(data, base)
+    offset, n_still = reference_offset(dataset, kind)
+    data = zeroed_dataset(data, kind, offset)
     zval = np.vstack([target(e, kind) for e in data.split("validation")])
     zscale = np.sqrt(np.mean((zval - zval.mean(axis=0)) ** 2, axis=0))
     zscale = np.where(zscale > 0, zscale, 1.0)
     cands = list(candidates) if candidates is not None else default_candidates(kind)
-    scored = [score_candidate(c, data, kind, zscale)
-              for c in tqdm(cands, desc=f"identify {kind.name}", unit="candidate", disable=not progress)]
+    # the products are per experiment and small: one BLAS thread is faster than several contending ones
+    with threadpool_limits(1, "blas"):
+        scored = [score_candidate(c, data, kind, zscale)
+                  for c in tqdm(cands, desc=f"identify {kind.name}", unit="candidate", disable=not progress)]
     scored.sort(key=lambda s: s.score)
     best = scored[0]
     if best.estimator is None:
@@ -244,8 +291,13 @@ def identify(kind: SensorKind, dataset: Dataset, candidates: Sequence[Candidate]
     selection = {"criterion": "mean over outputs of validation RMS(z - zhat) / RMS(z - mean z), "
                               f"first {SETTLE} s of each experiment left out",
                  "selected": best.candidate.label, "candidates": table(scored, kind)}
+    training = {**training_description(data, kind),
+                "reference_offset": {"value": [float(v) for v in offset], "samples": n_still,
+                                     "description": "mean of z at standstill in the training experiments "
+                                                    "(every wheel speed below "
+                                                    f"{STANDSTILL:g} rad/s), taken from z before fitting"}}
     spec = ObserverSpec(kind.name, kind.model_name, data.sample_time, inputs, outputs, structure, corrections,
-                        domain, bound, training_description(data, kind), selection)
+                        domain, bound, training, selection)
     if progress:
         print(candidate_table(spec).drop(columns=["error"]).to_string())
     return spec

@@ -37,6 +37,9 @@ class SensorKind:
     truth: tuple[str, ...]
     #: development sensors measured as states during the experiments (the state-space form)
     states: tuple[str, ...] = ()
+    #: z is a rate of the body that is zero while the car stands still (the development sensor's
+    #: offset is read there, see :func:`.select.reference_offset`)
+    zero_at_standstill: bool = False
 
     @property
     def inputs(self) -> tuple[Port, ...]:
@@ -61,6 +64,7 @@ YAW_RATE = SensorKind(
     name="yaw-rate", model_name="YawRateObserver", u=(_STEER, *_WHEELS), y=(_AY,), z=(_YAW,),
     truth=("yaw_rate",),
     states=("yaw_rate_sensor", "ay_sensor", "sideslip_sensor", "ay_front_sensor", "ay_rear_sensor"),
+    zero_at_standstill=True,
 )
 """Yaw rate from steering and wheel speeds, with the lateral acceleration."""
 
@@ -68,6 +72,7 @@ YAW_RATE_NO_AY = SensorKind(
     name="yaw-rate-no-ay", model_name="YawRateObserver", u=(_STEER, *_WHEELS), y=(), z=(_YAW,),
     truth=("yaw_rate",),
     states=("yaw_rate_sensor", "sideslip_sensor", "ay_front_sensor", "ay_rear_sensor"),
+    zero_at_standstill=True,
 )
 """The seed's y = [] case: yaw rate from steering and wheel speeds alone (ay failed too)."""
 

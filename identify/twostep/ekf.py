@@ -10,7 +10,8 @@ coefficient), so its slope at zero slip is the cornering stiffness C_alpha whate
 state is x = [vy, r, b_front, b_rear, (b_ay,) mu]: the linear filter's states and the friction, a
 first-order Gauss-Markov process that returns to its first guess with time constant ``MU_TAU``
 unless the measurements hold it away (the friction shows only where the tyres saturate; a random
-walk would drift on what the model misses at moderate slip), kept within ``MU_RANGE``. The model is discretised by Euler steps (the 5 ms sample
+walk would drift on what the model misses at moderate slip; ``mu_tau`` is tuned on the validation
+experiments with the noise intensities), kept within ``MU_RANGE``. The model is discretised by Euler steps (the 5 ms sample
 resolves its fastest pole at 1 m/s), the Jacobians are analytic.
 """
 
@@ -26,7 +27,8 @@ from .single_track import SingleTrack
 
 MU_RANGE = (0.1, 1.5)
 MU_TAU = 3.0
-"""Time constant [s] of the friction state's return to its first guess."""
+"""Default time constant [s] of the friction state's return to its first guess (the filters tune it on
+the validation experiments with the noise intensities)."""
 
 
 @dataclass(frozen=True)
@@ -60,7 +62,7 @@ def axle_force(alpha: float, c_alpha: float, peak: float, shape: float, curvatur
 
 
 def run(model: SingleTrack, tyre: TyreCurve, s: YawSignals, with_ay: bool, q: np.ndarray, r: np.ndarray,
-        x0: np.ndarray, P0: np.ndarray, sample_time: float) -> np.ndarray:
+        x0: np.ndarray, P0: np.ndarray, sample_time: float, mu_tau: float = MU_TAU) -> np.ndarray:
     """The filtered states over one run (n, nx); ``q`` continuous process-noise intensities per state,
     ``r`` measurement variances (ay if used, front, rear kinematic yaw rate)."""
     m, iz, a, b, cf, cr, k_ay = (model.mass, model.yaw_inertia, model.a, model.b, model.cf, model.cr,
@@ -85,7 +87,7 @@ def run(model: SingleTrack, tyre: TyreCurve, s: YawSignals, with_ay: bool, q: np
     eye = np.eye(nx)
     lo, hi = MU_RANGE
     mu0 = float(x0[imu])
-    keep = 1.0 - h / MU_TAU
+    keep = 1.0 - h / max(mu_tau, h)
     F[imu, imu] = keep
     for k in range(n):
         v, delta = float(s.v[k]), float(s.delta[k])

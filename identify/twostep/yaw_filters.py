@@ -54,6 +54,7 @@ class YawNoise:
     r_ay: float = 0.06 ** 2     # (m/s2)^2
     r_kin: float = 0.0065 ** 2  # (rad/s)^2
     q_mu: float = 1e-3          # 1/s: road friction (EKF only)
+    mu_tau: float = ekf.MU_TAU  # s: the friction's return to its first guess (EKF only)
 
     def scaled(self, **factors: float) -> YawNoise:
         return replace(self, **{k: getattr(self, k) * f for k, f in factors.items()})
@@ -310,7 +311,8 @@ class SingleTrackEKF(SingleTrackKalman):
     friction first guessed from the experiment's road."""
 
     TYPE = "ekf_single_track"
-    TUNED = ("q_vy", "q_r", "q_mu", "q_bias", "q_ay_bias")
+    #: the linear filter's intensities and the friction's (its noise and its return time), all on validation
+    TUNED = ("q_vy", "q_r", "q_mu", "mu_tau", "q_bias", "q_ay_bias", "r_ay")
 
     def _run(self, experiment: Experiment, noise: YawNoise) -> np.ndarray:
         setup = self._setup(experiment)
@@ -321,4 +323,5 @@ class SingleTrackEKF(SingleTrackKalman):
         q = np.r_[np.diag(Q), noise.q_mu]
         x0 = np.r_[x0, setup.friction]
         P0 = np.diag(np.r_[np.diag(P0), 0.1 ** 2])
-        return ekf.run(setup.model, setup.tyre, s, self.with_ay_, q, np.diag(R), x0, P0, experiment.sample_time)
+        return ekf.run(setup.model, setup.tyre, s, self.with_ay_, q, np.diag(R), x0, P0, experiment.sample_time,
+                       mu_tau=noise.mu_tau)
