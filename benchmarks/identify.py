@@ -5,9 +5,10 @@ the default campaign's data, collect excluded.
 
 Without --data the default campaign is collected first into benchmarks/.cache/data (reused on the
 next run; not timed). Prints the wall time of each identification, the total against the 60 s
-target, and each as a ratio to a baseline measured in the same process: one plain least-squares
-solve (numpy lstsq) on the stacked lagged regressor (10 lags) of the same training data, i.e. what a
-single linear fit costs.
+target (and the yaw-rate pair against its 40 s share, the modal spec against its 20 s), and each as a
+ratio to a baseline measured in the same process: one plain least-squares solve (numpy lstsq, one BLAS
+thread as identify runs) on the stacked lagged regressor (10 lags) of the same training data, i.e. what
+a single linear fit costs. ``--sensors`` picks the specs (e.g. ``--sensors yaw-rate yaw-rate-no-ay``).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from vsensor.identify.dataset import load_dataset
 from vsensor.identify.regressors import stack
@@ -25,6 +27,10 @@ from vsensor.identify.select import for_sensor, identify
 from vsensor.identify.signals import MODAL, YAW_RATE, YAW_RATE_NO_AY
 
 TARGET_S = 60.0
+YAW_BUDGET_S = 40.0
+"""Share of the target for the two yaw-rate specs (the modal one has the other 20 s)."""
+MODAL_BUDGET_S = 20.0
+SENSORS = (YAW_RATE, YAW_RATE_NO_AY, MODAL)
 
 
 def _data(args: argparse.Namespace) -> Path:
@@ -53,18 +59,26 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--data", help="dataset folder (default: collect the default campaign into benchmarks/.cache)")
     p.add_argument("--fmus", help="built FMUs for the collect (default: build them)")
+    p.add_argument("--sensors", nargs="+", choices=[k.name for k in SENSORS], default=[k.name for k in SENSORS],
+                   help="the specs to identify (default: all three)")
     args = p.parse_args()
     dataset = load_dataset(_data(args))
-    total = 0.0
+    seconds: dict[str, float] = {}
     print(f"{'sensor':<16} {'identify [s]':>12} {'one lstsq [s]':>14} {'ratio':>8}  selected")
-    for kind in (YAW_RATE, YAW_RATE_NO_AY, MODAL):
-        base = _baseline(dataset, kind)
+    for kind in SENSORS:
+        if kind.name not in args.sensors:
+            continue
+        with threadpool_limits(1, "blas"):     # as identify runs its products
+            base = _baseline(dataset, kind)
         t0 = time.perf_counter()
         spec = identify(kind, dataset, progress=False)
-        dt = time.perf_counter() - t0
-        total += dt
+        dt = seconds[kind.name] = time.perf_counter() - t0
         print(f"{kind.name:<16} {dt:12.2f} {base:14.3f} {dt / base:8.1f}  {spec.selection.get('selected', '')}")
-    print(f"total {total:.1f} s for the three specs (target <= {TARGET_S:.0f} s): {total / TARGET_S:.2f} of the target")
+    for label, names, budget in (("yaw rate (with and without ay)", (YAW_RATE.name, YAW_RATE_NO_AY.name), YAW_BUDGET_S),
+                                 ("modal", (MODAL.name,), MODAL_BUDGET_S), ("all three", tuple(seconds), TARGET_S)):
+        if all(n in seconds for n in names):
+            total = sum(seconds[n] for n in names)
+            print(f"{label}: {total:.1f} s (budget <= {budget:.0f} s): {total / budget:.2f} of the budget")
 
 
 if __name__ == "__main__":

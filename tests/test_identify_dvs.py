@@ -313,3 +313,95 @@ def test_feature_ops_and_their_errors():
         Feature("r", "ratio", ("m", "b"))
     with pytest.raises(FeatureError, match="are not features defined before it"):
         FeatureSet(("a",), (Feature("p", "product", ("a", "a")),))
+
+
+# ---- the reference offset read at standstill ---------------------------------------------------------
+
+def test_reference_offset_is_read_at_standstill_and_taken_from_z():
+    """A run standing still (wheels at rest) shows the yaw-rate sensor's offset; identify takes it from z
+    and records it, so the estimate has no offset where the car drives straight."""
+    offset = np.deg2rad(0.5)
+    exps = list(_small_dataset())
+    exps = [_experiment(e.name, e.split, e.data.assign(yaw_rate_sensor=e.data["yaw_rate_sensor"] + offset))
+            for e in exps]
+    rest = _inputs(400, 77).assign(wheel_speed_fl=0.0, wheel_speed_fr=0.0, wheel_speed_rl=0.0, wheel_speed_rr=0.0,
+                                   steering_wheel_angle_sensor=0.0, ay_sensor=0.0, yaw_rate=0.0)
+    rest["yaw_rate_sensor"] = offset + np.random.default_rng(4).normal(0, 0.002, len(rest))
+    ds = Dataset(tuple(exps) + (_experiment("rest", "train", rest),))
+    value, n = select.reference_offset(ds, YAW_RATE)
+    assert n == len(rest) and value[0] == pytest.approx(offset, abs=3e-4)
+    spec = select.identify(YAW_RATE, ds, candidates=select.linear_candidates(YAW_RATE, orders=(2,))[:1],
+                           progress=False)
+    assert spec.training["reference_offset"]["value"][0] == pytest.approx(offset, abs=3e-4)
+    e = ds["run4"]
+    err = predict(spec, e)["yaw_rate_virtual"].to_numpy() - e.column("yaw_rate")
+    assert abs(np.mean(err[100:])) < 0.1 * offset
+
+
+# ---- the targets on the real plant (a small campaign) -------------------------------------------------
+
+def _plant_design():
+    from vsensor.identify import excitation as ex
+    from vsensor.identify.design import KMH, ExperimentSpec, Variant, _args
+    yaw = ("yaw-rate",)
+
+    def rs(name, v, seed, split, radius=(1.0, 1.0, 1.0, 1.0)):
+        return ExperimentSpec(name, "random_steer", _args(speed=v * KMH, ay_rms=1.5, duration=12.0, seed=seed,
+                                                          friction=1.0), split, yaw, ("random",),
+                              Variant(radius_factor=radius))
+    return [rs("rs_60", 60, 21, "train", (1.0, 1.003, 0.998, 1.0)), rs("rs_110", 110, 22, "train"),
+            rs("rs_140", 140, 24, "train", (0.998, 1.0, 1.0, 1.003)), rs("rs_90", 90, 23, "validation"),
+            ExperimentSpec("step_60_5", "step_steer", _args(angle=ex.steer_for_ay(5.0, 60 * KMH), speed=60 * KMH),
+                           "train", yaw, ("impulsive",)),
+            ExperimentSpec("reversal_100_3", "reversal_steer",
+                           _args(angle=ex.steer_for_ay(3.0, 100 * KMH), speed=100 * KMH), "validation", yaw,
+                           ("impulsive",)),
+            ExperimentSpec("straight_100", "straight", _args(speed=100 * KMH, duration=6.0), "train", yaw,
+                           ("straight",), Variant(radius_factor=(1.0, 1.0, 1.004, 1.0))),
+            ExperimentSpec("test_step_80_4", "step_steer", _args(angle=ex.steer_for_ay(4.0, 80 * KMH), speed=80 * KMH),
+                           "test", yaw, ("impulsive", "step")),
+            ExperimentSpec("test_straight_120_rr+0.2%", "straight", _args(speed=120 * KMH, duration=10.0), "test", yaw,
+                           ("straight",), Variant(radius_factor=(1.0, 1.0, 1.0, 1.002)))]
+
+
+@pytest.fixture(scope="module")
+def plant_specs(fmu_path, tmp_path_factory):
+    """A small campaign of the real plant; the yaw-rate spec (speed- and slip-scheduled) and the
+    identified two-step Kalman filter fitted on it."""
+    from vsensor.identify.collect import collect
+    from vsensor.identify.lpv import LpvDVS
+    from vsensor.identify.twostep.yaw_filters import SingleTrackKalman
+    fmu_dir = fmu_path("VehiclePlant").parent
+    fmu_path("Driver"), fmu_path("EspController")
+    res = collect(tmp_path_factory.mktemp("dvs_plant"), fmu_dir, _plant_design(), progress=False)
+    assert not res.failed, res.failed
+    cand = select.Candidate("lpv yaw speed x3 slip x2 nu=20", "lpv", {},
+                            lambda: LpvDVS(20, 20, (("speed", 3), ("slip", 2)), "yaw", stride=4))
+    spec = select.identify(YAW_RATE, res.dataset, candidates=[cand], progress=False)
+    kf = SingleTrackKalman("identified").fit(res.dataset, YAW_RATE)
+    return res.dataset, spec, kf
+
+
+def test_yaw_rate_targets_on_held_out_plant_runs(plant_specs):
+    """Issue targets on the held-out runs against the plant's truth: straight at 120 km/h with a 0.2 %
+    radius difference no run had (mean error <= 1 deg/s), step steer (peak error <= 5 %, RMS <= 0.5
+    deg/s, delay within one sample) and an RMS error at most half the identified Kalman filter's."""
+    from vsensor.identify.scores import score
+    ds, spec, kf = plant_specs
+    step, straight = ds["test_step_80_4"], ds["test_straight_120_rr+0.2%"]
+    D = np.rad2deg(1.0)
+
+    def figures(e, estimate):
+        return score(estimate, e.column("yaw_rate"), e.sample_time, steering=e.column("steering_wheel_angle_sensor"),
+                     impulsive=True, min_spread=np.deg2rad(1.0))
+    s = figures(straight, predict(spec, straight)["yaw_rate_virtual"].to_numpy())
+    st = figures(step, predict(spec, step)["yaw_rate_virtual"].to_numpy())
+    sk = figures(step, kf.predict(step)[:, 0])
+    print(f"straight 120 km/h rr +0.2 %: mean error {s.mean_straight * D:.3f} deg/s; step: RMS {st.rms * D:.3f} "
+          f"deg/s, peak error {100 * st.peak_error:.2f} %, delay {st.delay:.2f} samples; identified KF RMS "
+          f"{sk.rms * D:.3f} deg/s")
+    assert s.mean_straight * D <= 1.0
+    assert st.peak_error <= 0.05
+    assert st.rms * D <= 0.5
+    assert abs(st.delay) <= 1.0
+    assert st.rms <= 0.5 * sk.rms

@@ -80,6 +80,8 @@ CASES = {
     "linear-yaw": ("yaw-rate", Candidate("linear yaw nu=5", "linear", {}, lambda: LinearDVS(5, 5, "yaw"))),
     "lpv-no-ay": ("yaw-rate-no-ay", Candidate("lpv speed x3", "lpv", {},
                                               lambda: LpvDVS(5, 5, (("speed", 3),), "yaw"))),
+    "lpv-speed-slip": ("yaw-rate", Candidate("lpv speed x3 slip x2", "lpv", {},
+                                             lambda: LpvDVS(5, 5, (("speed", 3), ("slip", 2)), "yaw", stride=4))),
     "recursive-modal": ("modal", Candidate("recursive", "recursive", {},
                                            lambda: RecursiveDVS(nu=4, ny=4, nz=2, max_nfev=3, stride=8))),
     "linear-modal-physics": ("modal", Candidate("linear modal", "linear", {}, lambda: LinearDVS(4, 4, "modal"))),
