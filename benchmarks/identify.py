@@ -75,7 +75,7 @@ def main() -> None:
         dt = seconds[kind.name] = time.perf_counter() - t0
         print(f"{kind.name:<16} {dt:12.2f} {base:14.3f} {dt / base:8.1f}  {spec.selection.get('selected', '')}")
     for label, names, budget in (("yaw rate (with and without ay)", (YAW_RATE.name, YAW_RATE_NO_AY.name), YAW_BUDGET_S),
-                                 ("modal", (MODAL.name,), MODAL_BUDGET_S), ("all three", tuple(seconds), TARGET_S)):
+                                 ("modal", (MODAL.name,), MODAL_BUDGET_S), ("all three", tuple(k.name for k in SENSORS), TARGET_S)):
         if all(n in seconds for n in names):
             total = sum(seconds[n] for n in names)
             print(f"{label}: {total:.1f} s (budget <= {budget:.0f} s): {total / budget:.2f} of the budget")

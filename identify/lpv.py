@@ -137,16 +137,16 @@ class LpvDVS(FrontendStructure):
                 raise ValueError(f"lpv: knots {k} of {name!r} must be increasing")
             self.knots_.append(k)
 
-        def moments():
-            for wi, fi, e in zip(w, f, train):
-                phi = weights(fi[::s, self.schedule_index_], self.knots_)
-                yield scheduled_moments(front.standardise(wi), phi, target(e, kind)[::s])
+        phi = weights(np.vstack([fi[::s, self.schedule_index_] for fi in f]), self.knots_)
+        moments = scheduled_moments(front.standardise(np.vstack(w)), phi,
+                                    np.vstack([target(e, kind)[::s] for e in train]))
+        del w
 
         def parts():
             for e in val:
                 fe = front.feature_matrix(e)
                 yield self._regressor(front.matrix(e, s, fe), fe[::s]), target(e, kind)[::s]
-        r = ridge.fit(ridge.Moments.sum(moments()), ridge.Samples(parts) if val else None, self.alphas)
+        r = ridge.fit(moments, ridge.Samples(parts) if val else None, self.alphas)
         g = r.augmented()                                   # (K (p+1) + 1, nz)
         K, p = int(np.prod([len(k) for k in self.knots_])), front.width
         blocks = g[:-1].T.reshape(-1, K, p + 1)             # (nz, K, p+1)

@@ -136,11 +136,11 @@ def fit(train: Moments, validation: Moments | Samples | None = None, alphas: Seq
         a = float(alphas[0])
         theta = linalg.solve(corr + a * np.eye(len(corr)), c, assume_a="pos")
         return RidgeFit(mean, scale, theta, zbar, np.full(nz, a), np.full(nz, np.nan))
-    # one eigendecomposition serves every alpha of the grid; the validation errors of all of them at once
-    lam, vec = linalg.eigh(corr)
-    lam = np.maximum(lam, 0.0)
-    vc = vec.T @ c
-    thetas = [vec @ (vc / (lam + a)[:, None]) for a in alphas]                   # each (p, nz)
+    # every alpha of the grid (a Cholesky factor each: cheaper than one eigendecomposition for a grid
+    # of this size), then the validation errors of all of them at once
+    eye = np.eye(len(corr))
+    thetas = [linalg.cho_solve(linalg.cho_factor(corr + a * eye, check_finite=False), c, check_finite=False)
+              for a in alphas]                                                   # each (p, nz)
     cand = RidgeFit(mean, scale, np.hstack(thetas), np.tile(zbar, len(alphas)), np.zeros(0), np.zeros(0))
     sse = validation.sse(cand.augmented()).reshape(len(alphas), nz)
     best = np.argmin(sse, axis=0)
