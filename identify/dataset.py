@@ -73,7 +73,8 @@ class Experiment:
         missing = [c for c in self.data.columns if c not in self.units]
         if missing:
             raise DatasetError(f"{where}: no unit for column(s) {', '.join(missing)}")
-        bad = [c for c in self.data.columns if not np.all(np.isfinite(self.data[c].to_numpy(float)))]
+        finite = np.isfinite(self.data.to_numpy(float)).all(axis=0)     # one pass, no per-column frames
+        bad = [c for c, ok in zip(self.data.columns, finite) if not ok]
         if bad:
             raise DatasetError(f"{where}: non-finite values in column(s) {', '.join(bad)}")
 
