@@ -56,6 +56,7 @@ themselves (benchmarks/cosim.py measures it).
 from __future__ import annotations
 
 import ctypes
+import math
 import shutil
 import sys
 import tempfile
@@ -251,10 +252,13 @@ class _Run:
         #: whether the buffers are copied after each step (a delayed input reads them)
         self.snapshots = (self.real.n > 0 and "real" in delayed,
                           self.ints.n > 0 and "int" in delayed)
-        self.workdir = Path(tempfile.mkdtemp(prefix="vsensor-cosim-"))
+        #: where the FMUs are extracted: made by the first load (a reused instance needs none)
+        self.workdir: Path | None = None
 
     # -- set-up ---------------------------------------------------------------------------
     def _load(self, ip: InstancePlan) -> _Instance:
+        if self.workdir is None:
+            self.workdir = Path(tempfile.mkdtemp(prefix="vsensor-cosim-"))
         unzipdir = safe_extract(ip.fmu, self.workdir / ip.name)
         check_extracted_binary(ip.fmu, unzipdir, ip.model_identifier)
         slave = FMU2Slave(guid=ip.guid, unzipDirectory=str(unzipdir),
@@ -373,7 +377,8 @@ class _Run:
             inst.slave.freeLibrary()
         self.instances.clear()
         self.stepped, self.table = (), ()
-        shutil.rmtree(self.workdir, ignore_errors=True)
+        if self.workdir is not None:
+            shutil.rmtree(self.workdir, ignore_errors=True)
 
     def frame(self) -> pd.DataFrame:
         df = make_frame(self.plan.layout, self.time, self.res_real, self.res_int, self.rows)
@@ -388,8 +393,18 @@ def _use_progress(progress: bool | None) -> bool:
     return sys.stderr.isatty() if progress is None else progress
 
 
+class RunTimeout(RuntimeError):
+    """A run went on past its wall-clock deadline; ``results`` holds the rows computed before."""
+
+    def __init__(self, name: str, time: float, budget: float, results: pd.DataFrame) -> None:
+        super().__init__(f"{name}: stopped at t = {time:.6g} s, past its time budget of {budget:g} s "
+                         "of wall-clock time")
+        self.time, self.budget, self.results = time, budget, results
+
+
 def simulate(system: System, *, progress: bool | None = None, debug_logging: bool = False,
-             log_limit: int = 200, coupling: Coupling = "gauss-seidel") -> pd.DataFrame:
+             log_limit: int = 200, coupling: Coupling = "gauss-seidel",
+             timeout: float | None = None) -> pd.DataFrame:
     """Run the System; return every output at every communication point.
 
     coupling: "gauss-seidel" (the default: loops cut at the fewest connections, the rest
@@ -397,28 +412,39 @@ def simulate(system: System, *, progress: bool | None = None, debug_logging: boo
     fmpy.ssp.simulate_ssp; see the module docstring).
     progress: a tqdm bar (shown after 2 s); None shows it when stderr is a terminal.
     debug_logging: instantiate the FMUs with loggingOn (their debug categories).
+    timeout: seconds of wall-clock time the run may take (checked between groups of steps);
+    past it the run stops with :class:`RunTimeout`.
     ``df.attrs`` holds ``units``, the ``coupling``, the step ``order``, the ``delayed``
     connections, the last ``log`` messages and ``timing`` (seconds, FMI calls per macro step).
     """
     stamp = _time.perf_counter()
     check_coupling(coupling)
     run = _Run(make_plan(resolve(system), coupling), debug_logging, log_limit)
+    return execute(run, system.name, stamp, progress, timeout)
+
+
+def execute(run: _Run, name: str, stamp: float, progress: bool | None,
+            timeout: float | None = None) -> pd.DataFrame:
+    """Initialise, step and close a prepared run (see :func:`simulate`); stamp: when it began."""
     timing = {"setup_s": 0.0, "loop_s": 0.0, "teardown_s": 0.0}
+    deadline = math.inf if timeout is None else stamp + timeout
     terminate = False
     try:
         try:
             run.initialise()
             timing["setup_s"] = _time.perf_counter() - stamp
-            stamp = _time.perf_counter()
+            loop_start = _time.perf_counter()
             n = run.plan.n_steps
             chunk = max(1, min(5000, n // 200))
             with tqdm(total=n, unit="step", disable=not _use_progress(progress), delay=2.0,
-                      desc=system.name, leave=False) as bar:
+                      desc=name, leave=False) as bar:
                 for k0 in range(0, n, chunk):
+                    if _time.perf_counter() > deadline:
+                        raise RunTimeout(name, run.time[k0], float(timeout or 0.0), run.frame())
                     k1 = min(n, k0 + chunk)
                     run.steps(k0, k1)
                     bar.update(k1 - k0)
-            timing["loop_s"] = _time.perf_counter() - stamp
+            timing["loop_s"] = _time.perf_counter() - loop_start
             terminate = True
         except _Failed as failure:
             raise FMUError(failure.instance, failure.call, failure.t, failure.status,
