@@ -170,14 +170,6 @@ HEADLINES = {
 }
 
 
-def _verdict(result: dict) -> bool | None:
-    if "passed" in result:
-        return bool(result["passed"])
-    if "hit" in result and "completed" in result:         # ISO 3888-2: through every gate, no cone
-        return bool(result["completed"]) and not result["hit"]
-    return None
-
-
 def _figure(value: object, unit: str) -> str:
     if isinstance(value, bool) or value is None:
         return str(value)
@@ -192,7 +184,8 @@ def _figure(value: object, unit: str) -> str:
 
 def headline(scenario: str, result: dict) -> list[str]:
     """The verdict (where the scenario has one), then its headline figures with units."""
-    verdict = _verdict(result)
+    from vsensor.cosim.metrics.views import verdict as scenario_verdict
+    verdict = scenario_verdict(result)
     failing = [k for k, v in result.items() if k.endswith("_ok") and v is False]
     failing += ["spin"] if result.get("spin") else []
     why = f" ({', '.join(failing)})" if failing and verdict is False else ""
@@ -304,6 +297,8 @@ def build_parser() -> argparse.ArgumentParser:
     d.set_defaults(func=_cmd_demo)
     from vsensor.identify_cli import add_commands
     add_commands(sub)
+    from vsensor.campaign_cli import add_commands as add_campaign
+    add_campaign(sub)
     sub.help = "one of: " + ", ".join(sub.choices)
     return p
 

@@ -56,3 +56,13 @@ def json_safe(value: Any) -> Any:
     if isinstance(value, np.bool_):
         return bool(value)
     return value
+
+
+def verdict(result: dict[str, Any]) -> bool | None:
+    """A scenario's pass/fail from its metrics: its own ``passed``, or (ISO 3888-2) through every
+    gate without a cone; None where the scenario has no criterion."""
+    if "passed" in result:
+        return bool(result["passed"])
+    if "hit" in result and "completed" in result:         # ISO 3888-2: through every gate, no cone
+        return bool(result["completed"]) and not result["hit"]
+    return None

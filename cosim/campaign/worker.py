@@ -1,0 +1,155 @@
+"""Where campaign runs execute: :class:`CampaignWorker` holds the FMUs of a campaign (written
+once into the worker's folder) and a :class:`vsensor.cosim.runner.Runner` (each instance
+instantiated once, fmi2Reset between runs).  As a Dask WorkerPlugin it is set up on every
+worker of the cluster, those that join or restart later included; :func:`run_task` is the
+task that runs one row there.  In a plain process (no Dask) it runs rows the same way."""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import shutil
+import socket
+import tempfile
+import threading
+import time
+from contextlib import contextmanager
+from pathlib import Path
+from collections.abc import Iterator
+
+from distributed import WorkerPlugin, get_worker
+
+from ..master import FMUError, RunTimeout
+from ..runner import Runner
+from ..vehicle import vehicle_system
+from .build import run_parts
+from .design import RunRow
+from .evaluate import evaluate
+from .spec import CampaignSpec
+from .store import Outcome
+
+#: After the timeout, how long a run stuck inside an FMU call gets before its worker
+#: process is ended (the nanny starts a fresh one; the scheduler records the death).
+HANG_GRACE = 10.0
+HANG_EVENT = "vsensor-campaign-hang"
+
+
+def plugin_name(digest: str) -> str:
+    return f"vsensor-campaign-{digest}"
+
+
+def bundle_fmus(fmu_dir: Path) -> dict[str, bytes]:
+    """The FMU files of a folder, by name."""
+    files = {p.name: p.read_bytes() for p in sorted(Path(fmu_dir).glob("*.fmu"))}
+    if not files:
+        raise FileNotFoundError(f"{fmu_dir}: no .fmu file")
+    return files
+
+
+def digest_of(files: dict[str, bytes]) -> str:
+    h = hashlib.sha256()
+    for name, data in sorted(files.items()):
+        h.update(name.encode() + b"\0" + hashlib.sha256(data).digest())
+    return h.hexdigest()[:16]
+
+
+class CampaignWorker(WorkerPlugin):
+    """The FMUs and the Runner of one process."""
+
+    def __init__(self, files: dict[str, bytes]) -> None:
+        self.files = files
+        self.digest = digest_of(files)
+        self.name = plugin_name(self.digest)
+        self.root: Path | None = None
+        self.runner: Runner | None = None
+        self.label = f"{socket.gethostname()}:{os.getpid()}"
+
+    # -- WorkerPlugin ------------------------------------------------------------------------
+    def setup(self, worker) -> None:  # noqa: ANN001  (a distributed.Worker)
+        self.open(Path(worker.local_directory))
+        self.label = f"{worker.address} pid {os.getpid()}"
+
+    def teardown(self, worker) -> None:  # noqa: ANN001
+        self.close()
+
+    # -- in any process ----------------------------------------------------------------------
+    def open(self, parent: Path | None = None) -> CampaignWorker:
+        if self.runner is None:
+            self.root = Path(tempfile.mkdtemp(prefix="vsensor-campaign-", dir=parent))
+            (self.root / "fmus").mkdir()
+            for name, data in self.files.items():
+                (self.root / "fmus" / name).write_bytes(data)
+            self.runner = Runner(self.root / "extracted")
+        return self
+
+    def close(self) -> None:
+        if self.runner is not None:
+            self.runner.close()
+            self.runner = None
+        if self.root is not None:
+            shutil.rmtree(self.root, ignore_errors=True)
+            self.root = None
+
+    def run(self, spec: CampaignSpec, row: RunRow) -> Outcome:
+        """Run one row; any failure is the outcome's reason, never an exception."""
+        self.open()
+        assert self.runner is not None and self.root is not None
+        start = time.perf_counter()
+        tables = self.root / "tables" / row.run_id
+        record = {"run_id": row.run_id, "index": row.index, **row.factors, "scenario": "",
+                  "status": "failed", "reason": ""}
+        traces = None
+        try:
+            parts = run_parts(spec, row.factors)
+            record["scenario"] = parts.scenario.name
+            system = vehicle_system(parts.scenario, self.root / "fmus", tables, parts.setup)
+            df = self.runner.simulate(system, timeout=spec.timeout)
+            traces = _traces(df, spec)
+            record.update(evaluate(spec, row.factors, parts, df))
+            record["status"] = "done"
+        except RunTimeout as exc:
+            record["reason"] = f"timeout: {exc}"
+            traces = _traces(exc.results, spec)
+        except FMUError as exc:
+            record["reason"] = f"FMU error: {exc}"
+            traces = _traces(exc.results, spec) if exc.results is not None and len(exc.results) else None
+        except Exception as exc:  # noqa: BLE001  (a run that cannot be built or evaluated)
+            record["reason"] = f"{type(exc).__name__}: {exc}"
+        finally:
+            shutil.rmtree(tables, ignore_errors=True)
+        return Outcome(row.run_id, record, traces,
+                       {"worker": self.label, "wall_s": time.perf_counter() - start})
+
+
+def _traces(df, spec: CampaignSpec):  # noqa: ANN001, ANN202  (DataFrame in, DataFrame out)
+    if not spec.traces:
+        return df.copy()
+    cols = ["time", *[c for c in spec.traces if c in df.columns]]
+    out = df[cols].copy()
+    out.attrs = {"units": {c: df.attrs.get("units", {}).get(c, "") for c in cols}}
+    return out
+
+
+@contextmanager
+def _watchdog(seconds: float, run_id: str) -> Iterator[None]:
+    """End this worker process if the run is still going after `seconds` (stuck in C)."""
+    def fire() -> None:
+        try:
+            get_worker().log_event(HANG_EVENT, {"run_id": run_id, "after_s": seconds})
+            time.sleep(1.0)                     # let the event reach the scheduler
+        finally:
+            os._exit(70)
+    timer = threading.Timer(seconds, fire)
+    timer.daemon = True
+    timer.start()
+    try:
+        yield
+    finally:
+        timer.cancel()
+
+
+def run_task(spec: CampaignSpec, row: RunRow, plugin: str) -> Outcome:
+    """The Dask task of one run, on the worker's CampaignWorker plugin."""
+    worker = get_worker().plugins[plugin]
+    with _watchdog(spec.timeout + HANG_GRACE, row.run_id):
+        return worker.run(spec, row)
