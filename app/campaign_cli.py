@@ -29,8 +29,7 @@ def _cmd_campaign(args: argparse.Namespace) -> int:
     summary = summarise_campaign(out)
     print(f"campaign {spec.name}: {done.total} runs ({done.skipped} finished before, {done.ran} run now, "
           f"{done.failed} of them failed) in {done.wall_s:.1f} s")
-    for line in summary.markdown()[2:3]:
-        print(line)
+    print(summary.headline())
     for role, path in {**summary.files, **summary.plots}.items():
         print(f"{role:<22} {path}")
     return 0

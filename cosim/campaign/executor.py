@@ -45,6 +45,10 @@ class CampaignRun:
     ran: int
     failed: int
     wall_s: float
+    #: of wall_s, the time to start the local cluster or connect to the scheduler
+    start_s: float = 0.0
+    #: of wall_s, the time to write the results table, summaries and plots at the end
+    results_s: float = 0.0
 
 
 @contextmanager
@@ -57,7 +61,7 @@ def client_for(scheduler: str | None, workers: int | None) -> Iterator[Client]:
         return
     n = workers or os.cpu_count() or 1
     with dask.config.set(LOCAL_CONFIG):
-        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
                           silence_logs=logging.ERROR) as cluster, \
                 Client(cluster, set_as_default=False) as client:
             yield client
@@ -134,12 +138,20 @@ def run_campaign(spec: CampaignSpec, out: Path, fmu_dir: Path, *, scheduler: str
             if on_outcome is not None:
                 on_outcome(outcome)
 
+        connect = time.perf_counter()
         if todo:
             if client is not None:
+                connected = time.perf_counter()
                 run_rows(client, spec, todo, fmu_dir, record)
             else:
                 with client_for(scheduler, workers) as c:
+                    connected = time.perf_counter()
                     run_rows(c, spec, todo, fmu_dir, record)
+        else:
+            connected = connect
     from .results import write_results
+    written = time.perf_counter()
     write_results(out)
-    return CampaignRun(out, len(rows), len(rows) - len(todo), len(todo), failed, time.perf_counter() - start)
+    end = time.perf_counter()
+    return CampaignRun(out, len(rows), len(rows) - len(todo), len(todo), failed, end - start,
+                       connected - connect, end - written)

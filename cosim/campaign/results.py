@@ -30,18 +30,35 @@ class CampaignSummary:
     plots: dict[str, Path] = field(default_factory=dict)
     files: dict[str, Path] = field(default_factory=dict)
 
+    def headline(self) -> str:
+        """The campaign in one sentence: runs, failures, pass rate, detection, false alarms."""
+        o = self.overall
+        return (f"{o['runs']:.0f} runs: {o['done']:.0f} done, {o['failed']:.0f} failed; "
+                f"{100 * o['pass_rate']:.1f} % of the done runs pass every criterion; "
+                f"faults detected in {100 * o['detection_rate']:.1f} % of the faulty runs "
+                f"(median {1000 * o['detection_time_median']:.0f} ms after onset); "
+                f"{o['false_alarms']:.0f} false alarms in {o['fault_free_runs']:.0f} fault-free runs.")
+
     def markdown(self) -> list[str]:
         """The summary as Markdown lines: the figures, the table per fault type, the plots."""
-        o = self.overall
-        lines = [f"## Campaign {self.name}", "",
-                 f"{o['runs']:.0f} runs: {o['done']:.0f} done, {o['failed']:.0f} failed; "
-                 f"{100 * o['pass_rate']:.1f} % of the done runs pass every criterion; "
-                 f"faults detected in {100 * o['detection_rate']:.1f} % of the faulty runs "
-                 f"(median {1000 * o['detection_time_median']:.0f} ms after onset); "
-                 f"{o['false_alarms']:.0f} false alarms in {o['fault_free_runs']:.0f} fault-free runs.", ""]
+        lines = [f"## Campaign {self.name}", "", self.headline(), ""]
         lines += _markdown_table(self.by_fault_type)
         lines += [""] + [f"![{k}]({p.name})" for k, p in self.plots.items()]
         return lines
+
+    def html(self) -> str:
+        """The summary as a self-contained HTML section (the plots embedded as PNG data)."""
+        import base64
+        import html
+        text = self.headline()
+        parts = [f"<section><h2>Campaign {html.escape(self.name)}</h2><p>{html.escape(text)}</p>",
+                 self.by_fault_type.to_html(index=False, float_format=lambda v: f"{v:.3g}", na_rep=""),
+                 "<h3>Per factor</h3>",
+                 self.by_factor.to_html(index=False, float_format=lambda v: f"{v:.3g}", na_rep="")]
+        for name, path in self.plots.items():
+            data = base64.b64encode(Path(path).read_bytes()).decode()
+            parts.append(f'<figure><img alt="{name}" src="data:image/png;base64,{data}"></figure>')
+        return "\n".join(parts) + "</section>"
 
 
 def _markdown_table(df: pd.DataFrame) -> list[str]:
