@@ -25,7 +25,7 @@ import time
 from pathlib import Path
 
 import dask
-from distributed import LocalCluster
+from distributed import Client, LocalCluster, as_completed
 
 from vsensor.cosim.build import build_or_reuse
 from vsensor.cosim.campaign import run_campaign
@@ -52,19 +52,38 @@ def uptime() -> str:
     return subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
 
 
-def serial(spec: CampaignSpec, fmus: Path, out: Path) -> float:
-    """Seconds for every run in this process, on one CampaignWorker, writing as a campaign does."""
+def serial(spec: CampaignSpec, fmus: Path, out: Path) -> tuple[float, float]:
+    """Seconds for every run in this process, on one CampaignWorker, writing as a campaign does;
+    and of those, the seconds spent writing (what the client does per run in a campaign)."""
     rows = design(spec)
     store = Store.open(out, spec, resume=False)
     store.write_design(rows)
     worker = CampaignWorker(bundle_fmus(fmus)).open()
+    writing = 0.0
     try:
         start = time.perf_counter()
         for row in rows:
-            store.record(worker.run(spec, row))
-        return time.perf_counter() - start
+            outcome = worker.run(spec, row)
+            t = time.perf_counter()
+            store.record(outcome)
+            writing += time.perf_counter() - t
+        return time.perf_counter() - start, writing
     finally:
         worker.close()
+
+
+def noop(x: int) -> int:
+    return x
+
+
+def task_overhead(address: str, n: int = 400) -> float:
+    """Seconds per no-op task round trip (submit, run, result) on the cluster at address."""
+    with Client(address, set_as_default=False) as client:
+        client.gather(client.map(noop, range(20), pure=False))
+        start = time.perf_counter()
+        for f in as_completed(client.map(noop, range(n), pure=False), loop=client.loop):
+            f.result()
+        return (time.perf_counter() - start) / n
 
 
 def on_dask(spec: CampaignSpec, fmus: Path, out: Path, workers: int | None = None,
@@ -95,8 +114,10 @@ def main() -> None:
             fmus = work / "fmus"
             build_or_reuse(fmus)
         wall: dict[str, tuple[float, float]] = {}
+        writing = None
         if "serial" in modes:
-            wall["serial"] = serial(spec, fmus, work / "serial"), 0.0
+            t, writing = serial(spec, fmus, work / "serial")
+            wall["serial"] = t, 0.0
         if "1" in modes:
             wall["1"] = on_dask(spec, fmus, work / "local1", workers=1)
         if "2" in modes:
@@ -108,6 +129,7 @@ def main() -> None:
                                   dashboard_address=":0") as cluster:
                     started = time.perf_counter() - t
                     wall["cluster"] = on_dask(spec, fmus, work / "cluster", scheduler=cluster.scheduler_address)
+                    per_task = task_overhead(cluster.scheduler_address)
             print(f"  (the existing LocalCluster took {started:.1f} s to start, not counted)")
     print(f"load after:  {uptime()}")
     print(f"\n{n} closed-loop runs of {spec.duration:g} s simulated time each")
@@ -123,6 +145,11 @@ def main() -> None:
     if "1" in rate and "serial" in rate:
         print(f"scheduler overhead per run (1 worker minus the baseline, cluster start and results excluded): "
               f"{1000 * (1 / rate['1'] - 1 / rate['serial']):.1f} ms")
+    if writing is not None:
+        print(f"  of which writing each run's row, traces and the index (this process, per run): "
+              f"{1000 * writing / n:.1f} ms")
+    if "cluster" in wall:
+        print(f"Dask's own round trip per task (no-op tasks on the 2-worker cluster): {1000 * per_task:.1f} ms")
     best = max((r for k, r in rate.items() if k in ("2", "cluster")), default=None)
     if best is not None:
         print(f"1000 runs at the 2-worker rate: {1000 / best / 60:.1f} min (target <= 10 min); "

@@ -15,7 +15,7 @@ import pytest
 from distributed import Client, LocalCluster
 
 from vsensor.cli import main
-from vsensor.cosim.campaign import example_spec_path, load_spec, run_campaign, summarise_campaign
+from vsensor.cosim.campaign import example_spec_path, load_spec, replay_run, run_campaign, summarise_campaign
 from vsensor.cosim.campaign.design import design
 from vsensor.cosim.campaign.executor import LOCAL_CONFIG
 from vsensor.cosim.campaign.spec import FAULT_TYPES, SpecError, choices, parse_spec
@@ -122,13 +122,21 @@ def test_rows_of_the_example_spec_on_a_local_cluster(fmus, cluster, tmp_path):
                   & (table["fault_magnitude"] > 9 * DEG)]
     assert len(steer) == 4 and steer["detected"].all()
     assert (steer["detection_time"] <= spec.criteria.detection_time_max).all()
-    # the vehicle variant reached the plant: the loaded car, worn tyres, larger wheels
     assert (table["vehicle"] == "loaded").all()
     summary = summarise_campaign(tmp_path / "c")
     assert set(summary.by_factor["factor"]) >= {"fault_type", "fault_onset", "manoeuvre"}
     assert summary.plots["pass_rate"].is_file() and summary.plots["detection_time"].is_file()
     traces = pd.read_parquet(next((tmp_path / "c" / "traces").glob("*.parquet")))
     assert {"time", "esp.sensor_fault", "esp.limp_home", "plant.yaw_rate"} <= set(traces.columns)
+    # a run again from its row and the campaign's spec alone, on fresh instances: the same figures
+    run = steer.iloc[0]
+    full, again = replay_run(tmp_path / "c", run["run_id"], fmus)
+    # the loaded variant's wheel radius reached the plant (its effective radius at the static load)
+    assert abs(full["plant.effective_rolling_radius_fl"].iloc[0] - 0.305) < 2e-3
+    for key, value in again.items():
+        assert pd.isna(value) and pd.isna(run[key]) or value == run[key], key
+    mine = pd.read_parquet(tmp_path / "c" / "traces" / f"{run['run_id']}.parquet")
+    pd.testing.assert_frame_equal(mine, full[mine.columns.tolist()], check_like=True)
 
 
 class Interrupt(Exception):
@@ -155,6 +163,9 @@ def test_resume_after_an_interruption_gives_the_table_of_an_uninterrupted_campai
     pd.testing.assert_frame_equal(load_table(tmp_path / "cut"), load_table(tmp_path / "whole"))
     index = json.loads((tmp_path / "cut" / "index.json").read_text())
     assert len(index["runs"]) == again.total
+    # each worker extracted and instantiated each FMU once over all its runs (fmi2Reset between)
+    assert {(e["extractions"], e["instantiations"]) for e in index["runs"].values()} == {(len(LOOP), len(LOOP))}
+    assert len({e["worker"] for e in index["runs"].values()}) >= 2
     # a resume with another spec is refused
     with pytest.raises(StoreError, match="another spec"):
         run_campaign(parse_spec(small_spec(mu=[0.8])), tmp_path / "cut", fmus, client=client, resume=True)

@@ -6,14 +6,16 @@ Every worker gets the campaign's FMUs once, through a WorkerPlugin (also on work
 join or are restarted later), and runs its rows on instances it keeps (fmi2Reset between
 runs).  This process writes each outcome as it arrives (see :mod:`.store`) and shows the
 progress.  A run whose worker process dies is retried once on another worker (the
-scheduler's ``allowed-failures`` = 1 on the local cluster); when it dies again it is
-recorded as failed, with the reason, and the campaign goes on."""
+scheduler's ``allowed-failures`` = 1 on the local cluster; an existing cluster keeps its own
+setting, Dask's default being 3); when it dies again it is recorded as failed, with the
+reason, and the campaign goes on."""
 
 from __future__ import annotations
 
 import logging
 import os
 import sys
+import time
 import uuid
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -90,9 +92,9 @@ def _progress(total: int, done: int, progress: bool | None) -> tqdm:
 def run_rows(client: Client, spec: CampaignSpec, rows: list[RunRow], fmu_dir: Path,
              on_outcome: Callable[[Outcome], None]) -> None:
     """Run the rows on the cluster; call on_outcome(outcome) for each as it finishes."""
-    plugin = CampaignWorker(bundle_fmus(fmu_dir))
-    client.register_plugin(plugin, name=plugin.name)
     tag = uuid.uuid4().hex[:8]
+    plugin = CampaignWorker(bundle_fmus(fmu_dir), tag)
+    client.register_plugin(plugin, name=plugin.name)
     try:
         futures = {client.submit(run_task, spec, row, plugin.name, key=f"vsensor-run-{row.run_id}-{tag}",
                                  pure=False): row for row in rows}
@@ -119,7 +121,6 @@ def run_campaign(spec: CampaignSpec, out: Path, fmu_dir: Path, *, scheduler: str
     `resume`), writing each as it finishes; then the results table (see :mod:`.results`).
 
     client: a Client to use instead of making one from `scheduler` / `workers`."""
-    import time
     start = time.perf_counter()
     out = Path(out)
     store = Store.open(out, spec, resume)
@@ -128,27 +129,29 @@ def run_campaign(spec: CampaignSpec, out: Path, fmu_dir: Path, *, scheduler: str
     finished = store.finished(retry_failed)
     todo = [r for r in rows if r.run_id not in finished]
     failed = 0
-    with _progress(len(rows), len(rows) - len(todo), progress) as bar:
-        def record(outcome: Outcome) -> None:
-            nonlocal failed
-            store.record(outcome)
-            failed += outcome.failed
-            bar.update(1)
-            bar.set_postfix(failed=failed, refresh=False)
-            if on_outcome is not None:
-                on_outcome(outcome)
 
-        connect = time.perf_counter()
-        if todo:
-            if client is not None:
-                connected = time.perf_counter()
-                run_rows(client, spec, todo, fmu_dir, record)
-            else:
-                with client_for(scheduler, workers) as c:
-                    connected = time.perf_counter()
-                    run_rows(c, spec, todo, fmu_dir, record)
-        else:
-            connected = connect
+    def on_cluster(c: Client) -> None:
+        """The runs, the progress bar started once the cluster is up (its rate and time left
+        are then those of the runs)."""
+        nonlocal failed
+        with _progress(len(rows), len(rows) - len(todo), progress) as bar:
+            def record(outcome: Outcome) -> None:
+                nonlocal failed
+                store.record(outcome)
+                failed += outcome.failed
+                bar.update(1)
+                bar.set_postfix(failed=failed, refresh=False)
+                if on_outcome is not None:
+                    on_outcome(outcome)
+            run_rows(c, spec, todo, fmu_dir, record)
+
+    connect = connected = time.perf_counter()
+    if todo and client is not None:
+        on_cluster(client)
+    elif todo:
+        with client_for(scheduler, workers) as c:
+            connected = time.perf_counter()
+            on_cluster(c)
     from .results import write_results
     written = time.perf_counter()
     write_results(out)

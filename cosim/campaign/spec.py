@@ -134,6 +134,16 @@ class CampaignSpec:
     def to_json(self) -> str:
         return json.dumps(asdict(self), sort_keys=True, default=str)
 
+    @classmethod
+    def from_json(cls, text: str) -> CampaignSpec:
+        """The spec written by :meth:`to_json`."""
+        d = json.loads(text)
+        factors = {k: Range(**v) if isinstance(v, dict) else tuple(v) for k, v in d["factors"].items()}
+        return cls(**{**d, "design": Design(**d["design"]), "factors": factors,
+                      "fault_magnitudes": {k: tuple(v) for k, v in d["fault_magnitudes"].items()},
+                      "vehicles": {k: VehicleVariant(**v) for k, v in d["vehicles"].items()},
+                      "criteria": Criteria(**d["criteria"]), "traces": tuple(d["traces"])})
+
     def digest(self) -> str:
         """Identifies what the runs compute (the timeout does not change a result)."""
         d = asdict(self)

@@ -141,3 +141,8 @@ def load_table(out: Path) -> pd.DataFrame:
         if k in table:
             table[k] = table[k].astype("boolean")
     return table
+
+
+def load_spec_of(out: Path) -> CampaignSpec:
+    """The spec of the campaign in `out` (as its runs ran)."""
+    return CampaignSpec.from_json(json.dumps(json.loads((Path(out) / SPEC).read_text())["spec"]))

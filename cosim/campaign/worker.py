@@ -56,13 +56,26 @@ def digest_of(files: dict[str, bytes]) -> str:
 class CampaignWorker(WorkerPlugin):
     """The FMUs and the Runner of one process."""
 
-    def __init__(self, files: dict[str, bytes]) -> None:
+    def __init__(self, files: dict[str, bytes], tag: str = "") -> None:
         self.files = files
         self.digest = digest_of(files)
-        self.name = plugin_name(self.digest)
+        #: one name per campaign: campaigns sharing a cluster do not remove each other's plugin
+        self.name = plugin_name(self.digest + (f"-{tag}" if tag else ""))
         self.root: Path | None = None
         self.runner: Runner | None = None
         self.label = f"{socket.gethostname()}:{os.getpid()}"
+        self.removed = False
+        self._lock: threading.Lock | None = None
+
+    @property
+    def lock(self) -> threading.Lock:
+        """Held by a run and by close (the plugin may be removed while a task still runs)."""
+        if self._lock is None:
+            self._lock = threading.Lock()
+        return self._lock
+
+    def __getstate__(self) -> dict:
+        return {**self.__dict__, "_lock": None, "runner": None, "root": None}
 
     # -- WorkerPlugin ------------------------------------------------------------------------
     def setup(self, worker) -> None:  # noqa: ANN001  (a distributed.Worker)
@@ -70,7 +83,9 @@ class CampaignWorker(WorkerPlugin):
         self.label = f"{worker.address} pid {os.getpid()}"
 
     def teardown(self, worker) -> None:  # noqa: ANN001
-        self.close()
+        with self.lock:
+            self.removed = True
+            self.close()
 
     # -- in any process ----------------------------------------------------------------------
     def open(self, parent: Path | None = None) -> CampaignWorker:
@@ -92,6 +107,12 @@ class CampaignWorker(WorkerPlugin):
 
     def run(self, spec: CampaignSpec, row: RunRow) -> Outcome:
         """Run one row; any failure is the outcome's reason, never an exception."""
+        with self.lock:
+            if self.removed:
+                raise RuntimeError(f"{self.name} was removed from this worker: its campaign is over")
+            return self._run(spec, row)
+
+    def _run(self, spec: CampaignSpec, row: RunRow) -> Outcome:
         self.open()
         assert self.runner is not None and self.root is not None
         start = time.perf_counter()
@@ -118,7 +139,8 @@ class CampaignWorker(WorkerPlugin):
         finally:
             shutil.rmtree(tables, ignore_errors=True)
         return Outcome(row.run_id, record, traces,
-                       {"worker": self.label, "wall_s": time.perf_counter() - start})
+                       {"worker": self.label, "wall_s": time.perf_counter() - start,
+                        "extractions": self.runner.extractions, "instantiations": self.runner.instantiations})
 
 
 def _traces(df, spec: CampaignSpec):  # noqa: ANN001, ANN202  (DataFrame in, DataFrame out)
