@@ -146,12 +146,15 @@ def run_campaign(spec: CampaignSpec, out: Path, fmu_dir: Path, *, scheduler: str
             run_rows(c, spec, todo, fmu_dir, record)
 
     connect = connected = time.perf_counter()
-    if todo and client is not None:
-        on_cluster(client)
-    elif todo:
-        with client_for(scheduler, workers) as c:
-            connected = time.perf_counter()
-            on_cluster(c)
+    try:
+        if todo and client is not None:
+            on_cluster(client)
+        elif todo:
+            with client_for(scheduler, workers) as c:
+                connected = time.perf_counter()
+                on_cluster(c)
+    finally:
+        store.write_index()
     from .results import write_results
     written = time.perf_counter()
     write_results(out)

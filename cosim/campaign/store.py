@@ -4,7 +4,8 @@
 - ``design.parquet``: every run's factors, in order;
 - ``runs/<run_id>.parquet``: the run's row of the results table (written when it finishes);
 - ``traces/<run_id>.parquet``: its traces (the rows computed, for a failed run);
-- ``index.json``: every finished run's status, reason, worker and wall time.
+- ``index.json``: every finished run's status, reason, worker and wall time (rewritten at
+  most every second while runs finish, and at the end).
 
 Every file is written to a temporary name and renamed over the target (os.replace), so an
 interruption leaves the previous version or the new one, never half a file.  A run counts as
@@ -13,6 +14,7 @@ finished when its ``runs/`` file exists; the index is rebuilt from those files o
 from __future__ import annotations
 
 import json
+import math
 import os
 import time
 from collections.abc import Callable
@@ -21,11 +23,16 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
 
 from .design import RunRow, design_table
 from .spec import CampaignSpec
 
 INDEX, SPEC, DESIGN = "index.json", "spec.json", "design.parquet"
+#: The index is rewritten at most this often [s] while runs finish, and once at the end; the
+#: runs/ files are the record (a run they hold and the index lacks is added back on resume).
+INDEX_INTERVAL = 1.0
 
 
 class StoreError(ValueError):
@@ -62,6 +69,7 @@ class Store:
     out: Path
     spec: CampaignSpec
     index: dict[str, dict[str, Any]] = field(default_factory=dict)
+    index_written: float = -math.inf
 
     @classmethod
     def open(cls, out: Path, spec: CampaignSpec, resume: bool) -> Store:
@@ -113,19 +121,22 @@ class Store:
         return {k for k, v in self.index.items() if not (retry_failed and v.get("status") != "done")}
 
     def record(self, outcome: Outcome) -> None:
-        """Write the run's traces and row, then the index."""
+        """Write the run's traces and row, then (at most every INDEX_INTERVAL s) the index."""
         if outcome.traces is not None:
+            traces = pa.Table.from_pandas(outcome.traces, preserve_index=False)
             replace_atomically(self.out / "traces" / f"{outcome.run_id}.parquet",
-                               lambda p: outcome.traces.to_parquet(p, index=False))
-        row = pd.DataFrame([outcome.row])
-        replace_atomically(self.out / "runs" / f"{outcome.run_id}.parquet", lambda p: row.to_parquet(p, index=False))
+                               lambda p: pq.write_table(traces, p))
+        row = pa.Table.from_pylist([outcome.row])
+        replace_atomically(self.out / "runs" / f"{outcome.run_id}.parquet", lambda p: pq.write_table(row, p))
         self.index[outcome.run_id] = {"status": outcome.row["status"], "reason": outcome.row["reason"],
                                       **outcome.info, "finished": time.time()}
-        self.write_index()
+        if time.monotonic() - self.index_written >= INDEX_INTERVAL:
+            self.write_index()
 
     def write_index(self) -> None:
         text = json.dumps({"name": self.spec.name, "digest": self.spec.digest(), "runs": self.index}, indent=0)
         replace_atomically(self.out / INDEX, lambda p: p.write_text(text))
+        self.index_written = time.monotonic()
 
 
 def load_table(out: Path) -> pd.DataFrame:
