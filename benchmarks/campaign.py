@@ -4,7 +4,10 @@ with 2 worker processes, and on an existing LocalCluster of 2 workers reached by
 (the --scheduler path).  Each campaign writes every run's row, traces and the index as in
 `vsensor campaign`.  Printed: runs per second, the ratio to 1 worker, the time of the whole
 campaign (cluster start included), and the scheduler's overhead per run (wall time per run on
-1 worker minus the baseline's).  The machine's load (uptime) is printed before and after.
+1 worker minus the baseline's), and per campaign how busy its workers were (the runs' time in
+the workers over the time of the runs: what the executor achieves whatever the machine's load)
+and how long a run took in its worker (which grows when the cores are shared with other work).
+The machine's load (uptime) is printed before and after.
 
 Targets: >= 1.8x with 2 workers on a 2-core machine; 1000 runs in <= 10 minutes.
 
@@ -18,6 +21,7 @@ virtual sensor.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import subprocess
 import tempfile
@@ -92,9 +96,15 @@ def on_dask(spec: CampaignSpec, fmus: Path, out: Path, workers: int | None = Non
     results table and plots at the end)."""
     start = time.perf_counter()
     done = run_campaign(spec, out, fmus, workers=workers, scheduler=scheduler, progress=True)
+    wall = time.perf_counter() - start
     if done.failed:
         print(f"  {done.failed} runs failed")
-    return time.perf_counter() - start, done.start_s + done.results_s
+    # how busy the workers were: the runs' own time in the workers over the time of the runs
+    busy = [e["wall_s"] for e in json.loads((out / "index.json").read_text())["runs"].values()]
+    running = wall - done.start_s - done.results_s
+    print(f"  {out.name}: workers busy {sum(busy) / running:.2f} of the time of the runs (summed over workers); "
+          f"a run took {1000 * sum(busy) / len(busy):.0f} ms in its worker")
+    return wall, done.start_s + done.results_s
 
 
 def main() -> None:
