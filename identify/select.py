@@ -87,15 +87,16 @@ def recursive_candidates(orders: Sequence[tuple[int, int]] = ((10, 2),), max_nfe
 
 def default_candidates(kind: SensorKind) -> list[Candidate]:
     """The default search: linear forms of several orders and the recursive form (modal); with the turn
-    kinematics (yaw rate) the linear form, the speed-scheduled one and the one scheduled on speed and
-    wheel slip (ESP and ABS braking) of two orders, on every 4th sample (20 ms: as good on the
-    validation experiments as every 2nd, at half the cost; the recursive form did not beat them
-    there and costs much more to fit)."""
+    kinematics (yaw rate) the linear form and the one scheduled on speed and wheel slip (ESP and ABS
+    braking) of two orders, on every 4th sample (20 ms: as good on the validation experiments as
+    every 2nd, at half the cost). On the campaign data the speed-only schedule (validation RMS 0.56
+    against 0.49 deg/s) and the recursive form did not beat them there and cost time to fit; both
+    remain candidates to pass."""
     if kind.name == MODAL.name:
         physics = [Candidate(f"linear modal nu={n} ny={n}", "linear", {"features": "modal", "nu": n, "ny": n},
                              lambda n=n: LinearDVS(nu=n, ny=n, features="modal", stride=2)) for n in (2, 5)]
         return linear_candidates(kind, (10, 20, 40)) + physics + recursive_candidates(((10, 2), (20, 4)))
-    return (linear_candidates(kind, (20,), stride=4)[1:] + lpv_candidates((20,), (3,), features="yaw", stride=4)
+    return (linear_candidates(kind, (20,), stride=4)[1:]
             + lpv_candidates((20, 30), (3,), features="yaw", stride=4, slip=2))
 
 
