@@ -99,14 +99,15 @@ def default_candidates(kind: SensorKind) -> list[Candidate]:
     beside a plain linear form and the physics features of :func:`.features.modal_features` (modal;
     the recursive forms cost minutes to fit on the campaign and scored no better: pass
     :func:`recursive_candidates` to include them); with the turn kinematics (yaw rate) the linear
-    form, the speed-scheduled one and the one scheduled on speed and wheel slip (ESP and ABS braking)
-    of two orders, on every 4th sample (20 ms: as good on the validation experiments as every 2nd, at
-    half the cost; the recursive form did not beat them there and costs much more to fit)."""
+    form and the one scheduled on speed and wheel slip (ESP and ABS braking) of two orders, on every
+    4th sample (20 ms: as good on the validation experiments as every 2nd, at half the cost). On the
+    campaign data the speed-only schedule (validation RMS 0.56 against 0.49 deg/s) and the recursive
+    form did not beat them and cost time to fit; both remain candidates to pass."""
     if kind.name == MODAL.name:
         physics = [Candidate("linear modal nu=2 ny=2", "linear", {"features": "modal", "nu": 2, "ny": 2},
                              lambda: LinearDVS(nu=2, ny=2, features="modal", stride=2))]
         return modal_band_candidates() + linear_candidates(kind, (10,)) + physics
-    return (linear_candidates(kind, (20,), stride=4)[1:] + lpv_candidates((20,), (3,), features="yaw", stride=4)
+    return (linear_candidates(kind, (20,), stride=4)[1:]
             + lpv_candidates((20, 30), (3,), features="yaw", stride=4, slip=2))
 
 
