@@ -3,7 +3,8 @@
 DIR is a dataset of the default campaign (``vsensor collect --out DIR``); when it holds no dataset
 yet, the default campaign is collected into it first (the FMUs are built into a temporary folder).
 The specs are identified exactly as ``vsensor identify`` does (the default candidates, selected on
-the validation experiments) and written as ``<sensor>.json`` into FOLDER: by default
+the validation experiments) and written as ``<sensor>.json``, with their figures on the test
+manoeuvres the staleness test uses as ``<sensor>.scores.csv``, into FOLDER: by default
 ``identify/default_specs`` of the source checkout in the current folder (the installed package's
 copy is not the one to edit).
 """
@@ -19,7 +20,7 @@ from ..collect import collect
 from ..dataset import INDEX, load_dataset
 from ..design import default_design
 from ..select import identify
-from . import SENSORS
+from . import SENSORS, score
 
 
 def _out(arg: str | None) -> Path:
@@ -48,7 +49,9 @@ def main(argv: list[str] | None = None) -> int:
     for kind in SENSORS:
         spec = identify(kind, dataset, progress=True)
         p = spec.save(out / f"{kind.name}.json")
-        print(f"{kind.name}: {spec.selection.get('selected')} -> {p}")
+        scores = score(spec, dataset)
+        scores.to_csv(out / f"{kind.name}.scores.csv", index=False)
+        print(f"{kind.name}: {spec.selection.get('selected')} -> {p}\n" + scores.round(3).to_string(index=False))
     return 0
 
 
