@@ -9,9 +9,13 @@ dependence, so the fit stays a ridge regression.
 
 What makes it generalise (``ModalBandDVS.fit``):
 
-- the fit is made in the band the skyhook uses: the regressor columns and the targets are
-  high-passed per experiment at ``MODAL_HIGHPASS`` (zero-phase, as ``vsensor evaluate`` scores); the
-  observer itself runs the plain causal features, the high-pass is only how the fit weighs errors;
+- the fit is made in the band the skyhook uses, with the observer's causal output stage in the loop
+  (``output_filter``, :mod:`.output_filter`; by default the first-order high-pass of the skyhook's
+  own leaky integrators): the regressor columns and the targets pass through that filter per
+  experiment, and the spec carries it, so the estimate the controller receives is the fitted one and
+  has no low-frequency offset or drift (the fit leaves those free, a closed loop does not). Without
+  an output filter the columns and targets are high-passed at ``MODAL_HIGHPASS`` (zero-phase, as
+  ``vsensor evaluate`` scores) and the observer runs the plain causal features;
 - each experiment (and output) is weighted by the inverse of its reference's energy, so the short
   bumps count as much as the long roads (the fit maximises the mean fit, not the pooled one); an
   output that hardly moves in an experiment (roll over a symmetric bump) is left out of its weight;
@@ -21,7 +25,8 @@ What makes it generalise (``ModalBandDVS.fit``):
 - the ridge parameter is chosen on the validation experiments by the same mean fit.
 
 The spec it writes is a plain ``linear`` structure: ``predict`` and the observer FMU run it with
-the ``filter``, ``digressive``, ``abs`` and ``product`` feature ops.
+the ``filter``, ``digressive``, ``abs`` and ``product`` feature ops, then the spec's ``output_filter``
+(``output_filter_`` of the fitted estimator).
 """
 
 from __future__ import annotations
@@ -29,12 +34,14 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+import pandas as pd
 from scipy import signal
 
-from .dataset import Dataset
+from .dataset import Dataset, Experiment
 from .features import NOMINAL_DIGRESSIVITY, NOMINAL_KNEE, Feature, FeatureSet, raw_features
 from .frontend import Frontend
 from .linear import LinearDVS, fit_split
+from .output_filter import OutputFilter
 from .regressors import target
 from .scores import MODAL_HIGHPASS
 from .signals import SensorKind
@@ -102,15 +109,24 @@ def _band(x: np.ndarray, sample_time: float) -> np.ndarray:
 
 class ModalBandDVS(LinearDVS):
     """Linear DVS on :func:`band_features`, fitted in the skyhook's band with every experiment
-    weighted alike (see the module docstring); writes a ``linear`` structure."""
+    weighted alike (see the module docstring); writes a ``linear`` structure and the output filter
+    (``output_filter_``, ``None`` for none) that the spec applies to its estimates."""
 
     def __init__(self, taus: Sequence[float] = TAUS, alphas: Sequence[float] = ALPHAS, lags: int = 0,
-                 derivative_time: float = DERIVATIVE_TIME, symmetric: bool = True) -> None:
+                 derivative_time: float = DERIVATIVE_TIME, symmetric: bool = True,
+                 output_filter: OutputFilter | None = OutputFilter()) -> None:
         super().__init__(nu=lags, ny=lags, features="modal-band", alphas=alphas)
         self.taus = tuple(taus)
         self.lags = lags
         self.derivative_time = derivative_time
         self.symmetric = symmetric
+        self.output_filter = output_filter
+
+    def _band(self, x: np.ndarray, sample_time: float) -> np.ndarray:
+        """Every column through the output filter (causal), or without one as evaluate scores."""
+        if self.output_filter is not None:
+            return self.output_filter.apply(x, sample_time)
+        return _band(x, sample_time)
 
     def _parts(self, front: Frontend, data: Dataset, kind: SensorKind) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
         """Per experiment: raw regressor, band-passed regressor and targets (after the settling time)."""
@@ -118,7 +134,7 @@ class ModalBandDVS(LinearDVS):
         for e in data:
             k = int(round(SETTLE / e.sample_time))
             w = front.raw(e)
-            out.append((w[k:], _band(w, e.sample_time)[k:], _band(target(e, kind), e.sample_time)[k:]))
+            out.append((w[k:], self._band(w, e.sample_time)[k:], self._band(target(e, kind), e.sample_time)[k:]))
         return out
 
     def fit(self, dataset: Dataset, kind: SensorKind) -> ModalBandDVS:
@@ -172,7 +188,19 @@ class ModalBandDVS(LinearDVS):
         self.alpha_ = alpha
         self.validation_rms_ = np.full(nz, np.nan)
         self.outputs_ = tuple(q.name for q in kind.z)
+        self.output_filter_ = self.output_filter
         return self
+
+    def predict(self, experiment: Experiment | pd.DataFrame) -> np.ndarray:
+        """The estimates as the spec's observer gives them: the linear map, then the output filter."""
+        z = super().predict(experiment)
+        if self.output_filter_ is None:
+            return z
+        if isinstance(experiment, Experiment):
+            h = experiment.sample_time
+        else:
+            h = float(np.median(np.diff(experiment["time"].to_numpy(float))))
+        return self.output_filter_.apply(z, h)
 
 
 

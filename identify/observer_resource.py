@@ -3,7 +3,8 @@ little-endian, no text parsing in C.
 
 Layout: ``b"VSOBSERV"``, u32 version (1), u32 flags (0), u64 total size, the body, u32 CRC-32 (zlib) of
 every byte before it. The body holds the dimensions, the input ranges, the corrections, the feature
-front end (ops, argument indices, weights, lags, normalisation), the validity domain, the bound and
+front end (ops, argument indices, weights, lags, normalisation), the validity domain, the bound, the
+output filter (its second-order sections and their unit initial state, :mod:`.output_filter`) and
 the structure's block (one writer per structure type in :data:`STRUCTURES`, one C file per type).
 The DVS structures run on the feature front end of their spec; the NSM reads lagged corrected inputs
 as (input, lag) taps of a delay line (its prior, when it is a DVS structure, is nested and has the
@@ -28,7 +29,7 @@ from .signals import kind as sensor_kind
 from .spec import ObserverSpec, SpecError
 
 MAGIC = b"VSOBSERV"
-VERSION = 1
+VERSION = 2
 HEADER = 24
 NO_INDEX = 0xFFFFFFFF
 BOUND_TYPES = {None: 0, "constant": 1, "structure": 2}
@@ -231,6 +232,18 @@ def _correction(w: Writer, c: WheelRadiusCorrection, ports: list[str], h: float)
     w.f64(c.initial)
 
 
+def _output_filter(w: Writer, spec: ObserverSpec) -> None:
+    """u32 number of sections (0: none), f64 sections[n][6] (b0 b1 b2 1 a1 a2), f64 initial[n][2]."""
+    f = spec.output_filter
+    if f is None:
+        w.u32(0)
+        return
+    sos = f.sections(spec.sample_time)
+    w.u32(len(sos))
+    w.f64(sos)
+    w.f64(f.initial_state(spec.sample_time))
+
+
 def resource_bytes(spec: ObserverSpec) -> bytes:
     """The binary resource of ``spec`` (raises :class:`SpecError` for a structure the engine lacks)."""
     ports = [p.name for p in spec.inputs]
@@ -257,6 +270,7 @@ def resource_bytes(spec: ObserverSpec) -> bytes:
     w.u32(BOUND_TYPES[b.type if b else None])
     if b and b.type == "constant":
         w.f64(b.value)
+    _output_filter(w, spec)
     write_structure(w, spec.structure, nz, front, ports)
     body = w.body()
     head = MAGIC + struct.pack("<IIQ", VERSION, 0, HEADER + len(body) + 4)

@@ -313,7 +313,7 @@ def identify(kind: SensorKind, dataset: Dataset, candidates: Sequence[Candidate]
                                                     "(every wheel speed below "
                                                     f"{STANDSTILL:g} rad/s), taken from z before fitting"}}
     spec = ObserverSpec(kind.name, kind.model_name, data.sample_time, inputs, outputs, structure, corrections,
-                        domain, bound, training, selection)
+                        domain, bound, training, selection, getattr(est, "output_filter_", None))
     if progress:
         print(candidate_table(spec).drop(columns=["error"]).to_string())
     return spec

@@ -28,6 +28,7 @@ from .twostep import yaw_filters as _yaw_filters  # noqa: F401  (the two-step fi
 from .dataset import Experiment
 from .features import FeatureError
 from .frontend import port_matrix
+from .output_filter import OutputFilter, OutputFilterError
 from .signals import SensorKind
 from .structures import Estimator, from_structure
 
@@ -175,6 +176,8 @@ class ObserverSpec:
     bound: ErrorBound | None = None
     training: Mapping[str, Any] = field(default_factory=dict)
     selection: Mapping[str, Any] = field(default_factory=dict)
+    #: the causal output stage on every estimate (``None``: the structure's estimate as it is)
+    output_filter: OutputFilter | None = None
 
     def __post_init__(self) -> None:
         if not (_number(self.sample_time) and self.sample_time > 0):
@@ -189,6 +192,11 @@ class ObserverSpec:
                 raise SpecError(f"corrections[{i}]: {exc}") from None
         if self.bound is not None and len(self.bound.value) != len(self.outputs):
             raise SpecError("bound.value: one value per output")
+        if self.output_filter is not None:
+            try:
+                self.output_filter.sections(self.sample_time)
+            except OutputFilterError as exc:
+                raise SpecError(str(exc)) from None
 
     # JSON
     def to_dict(self) -> dict[str, Any]:
@@ -196,6 +204,7 @@ class ObserverSpec:
                 "sample_time": self.sample_time, "inputs": [p.to_dict() for p in self.inputs],
                 "outputs": [p.to_dict() for p in self.outputs],
                 "corrections": [c.to_dict() for c in self.corrections], "structure": dict(self.structure),
+                "output_filter": self.output_filter.to_dict() if self.output_filter else None,
                 "domain": self.domain.to_dict() if self.domain else None,
                 "bound": self.bound.to_dict() if self.bound else None,
                 "training": dict(self.training), "selection": dict(self.selection)}
@@ -227,9 +236,13 @@ class ObserverSpec:
         structure = _object(d["structure"], "structure")
         domain = None if d.get("domain") is None else Domain.from_dict(d["domain"])
         bound = None if d.get("bound") is None else ErrorBound.from_dict(d["bound"], len(outputs))
+        try:
+            out_filter = None if d.get("output_filter") is None else OutputFilter.from_dict(d["output_filter"])
+        except OutputFilterError as exc:
+            raise SpecError(str(exc)) from None
         spec = cls(str(d["sensor"]), str(d["model_name"]), float(d["sample_time"]), inputs, outputs, structure,
                    corrections, domain, bound, _object(d.get("training", {}), "training"),
-                   _object(d.get("selection", {}), "selection"))
+                   _object(d.get("selection", {}), "selection"), out_filter)
         spec.estimator()   # the structure must load
         return spec
 
@@ -322,6 +335,8 @@ def predict(spec: ObserverSpec, data: Experiment | pd.DataFrame, estimator: Esti
     exp = as_experiment(spec, x, data.name if isinstance(data, Experiment) else "data")
     est = estimator if estimator is not None else spec.estimator()
     z = np.asarray(est.predict(exp), float).reshape(len(x), -1)
+    if spec.output_filter is not None:
+        z = spec.output_filter.apply(z, spec.sample_time)
     valid = np.ones(len(x), bool)
     for i, p in enumerate(spec.inputs):
         if p.min is not None:

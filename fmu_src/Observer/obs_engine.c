@@ -1,6 +1,6 @@
 /* obs_engine.c -- one sample of an observer (identify/SPEC.md): raw inputs ->
  * plausibility -> corrections -> features -> lagged, standardised regressor
- * -> structure -> bound and validity.  Mirrors vsensor.identify.spec.predict
+ * -> structure -> output filter -> bound and validity.  Mirrors vsensor.identify.spec.predict
  * operation for operation. */
 #include <math.h>
 #include <string.h>
@@ -73,6 +73,30 @@ static double feature(const ObsFeature *f, const double *x, const double *fv, do
     }
 }
 
+/* The output filter on each estimate: second-order sections in transposed direct form II, as
+ * scipy.signal.sosfilt, at rest on the first estimate (state = unit initial state x zhat_0). */
+static void output_filter(const ObsProgram *p, ObsState *s, int first)
+{
+    uint32_t k, j;
+    for (k = 0; k < p->n_out; k++) {
+        double v = s->z[k], v0 = v;
+        if (!isfinite(v)) continue;   /* never let NaN into the state */
+        for (j = 0; j < p->n_sos; j++) {
+            const double *q = p->sos[j];
+            double *zs = s->sos_z[k][j], y;
+            if (first) {   /* sosfilt_zi is per unit input of the whole cascade */
+                zs[0] = p->sos_zi[j][0] * v0;
+                zs[1] = p->sos_zi[j][1] * v0;
+            }
+            y = q[0] * v + zs[0];
+            zs[0] = q[1] * v - q[4] * y + zs[1];
+            zs[1] = q[2] * v - q[5] * y;
+            v = y;
+        }
+        s->z[k] = v;
+    }
+}
+
 void obs_sample(const ObsProgram *p, ObsState *s, const double *xin)
 {
     double x[OBS_MAX_IN], fv[OBS_MAX_FEAT], ws[OBS_MAX_WIDTH];
@@ -101,6 +125,7 @@ void obs_sample(const ObsProgram *p, ObsState *s, const double *xin)
         }
     }
     p->st.ops->step(&p->st, p, s->sstate, first, x, ws, fv, s->z, s->bound);
+    if (p->n_sos) output_filter(p, s, first);
     if (p->bound_type == OBS_BOUND_CONSTANT) memcpy(s->bound, p->bound, p->n_out * sizeof(double));
     else if (p->bound_type == OBS_BOUND_NONE) for (k = 0; k < p->n_out; k++) s->bound[k] = NAN;
     for (k = 0; k < p->n_domain; k++) {

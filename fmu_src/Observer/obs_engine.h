@@ -29,6 +29,7 @@
 #define OBS_MAX_DOMAIN 256     /* quantities of the validity domain (one per feature) */
 #define OBS_MAX_SSTATE 4096    /* doubles of structure state */
 #define OBS_MAX_DATA (1u << 22)/* doubles of structure data (coefficients) */
+#define OBS_MAX_SOS 4          /* second-order sections of the output filter */
 #define OBS_MAX_FILE (64u << 20)
 #define OBS_ERRLEN 256
 
@@ -111,6 +112,8 @@ typedef struct ObsProgram {
     double domain_min[OBS_MAX_DOMAIN], domain_max[OBS_MAX_DOMAIN];
     uint32_t bound_type;
     double bound[OBS_MAX_OUT];
+    uint32_t n_sos;                 /* output filter: sections b0 b1 b2 1 a1 a2, unit initial state */
+    double sos[OBS_MAX_SOS][6], sos_zi[OBS_MAX_SOS][2];
     ObsStructure st;
     int loaded;
 } ObsProgram;
@@ -124,6 +127,7 @@ typedef struct {
     double filt_z[OBS_MAX_FEAT];    /* state of each filter feature (scipy.signal.lfilter's z) */
     double ring[OBS_MAX_FEAT * OBS_MAX_RING];
     double sstate[OBS_MAX_SSTATE];
+    double sos_z[OBS_MAX_OUT][OBS_MAX_SOS][2];   /* output filter state (scipy.signal.sosfilt's zi) */
     double z[OBS_MAX_OUT], bound[OBS_MAX_OUT];
     int valid;
 } ObsState;

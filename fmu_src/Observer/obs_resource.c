@@ -8,6 +8,8 @@
  *   u32 op, u32 nargs, u32 args[], u32 nweights, f64 weights[], i32 lag;
  *   u32 width, f64 mean[width], f64 scale[width]; u32 domain_of, u32 n,
  *   u32 idx[n], f64 min[n], f64 max[n]; u32 bound_type [, f64 value[n_out]];
+ *   u32 n_sections, f64 sections[n][6] (b0 b1 b2 1 a1 a2), f64 initial[n][2]
+ *   (the output filter, identify/output_filter.py; 0 sections: none);
  *   u32 structure code + the structure's block (its C file).
  * Every read is bounds checked, every count against a limit, every index
  * against what it indexes, every float must be finite; the body must be
@@ -21,7 +23,7 @@
 #include "obs_engine.h"
 
 #define OBS_MAGIC "VSOBSERV"
-#define OBS_VERSION 1u
+#define OBS_VERSION 2u
 #define OBS_HEADER 24u
 
 uint32_t obs_crc32(const unsigned char *buf, size_t n)
@@ -195,6 +197,24 @@ void obs_structure_free(ObsStructure *s)
     s->ndata = 0;
 }
 
+/* The output filter: stable second-order sections (a0 = 1, poles inside the unit circle). */
+static int load_output_filter(ObsReader *r, ObsProgram *p)
+{
+    uint32_t k;
+    if (obs_u32_max(r, &p->n_sos, 0, OBS_MAX_SOS, "output filter sections")) return -1;
+    for (k = 0; k < p->n_sos; k++)
+        if (obs_f64s(r, p->sos[k], 6, "output filter section")) return -1;
+    for (k = 0; k < p->n_sos; k++)
+        if (obs_f64s(r, p->sos_zi[k], 2, "output filter initial state")) return -1;
+    for (k = 0; k < p->n_sos; k++) {
+        const double *q = p->sos[k];
+        if (q[3] != 1.0) return obs_fail(r, "output filter section %u: a0 = %g, must be 1", (unsigned)k, q[3]);
+        if (!(fabs(q[5]) < 1.0 && fabs(q[4]) < 1.0 + q[5]))
+            return obs_fail(r, "output filter section %u: a1 = %g, a2 = %g is not stable", (unsigned)k, q[4], q[5]);
+    }
+    return 0;
+}
+
 static int load_body(ObsReader *r, ObsProgram *p)
 {
     uint32_t k, width = 0;
@@ -247,6 +267,7 @@ static int load_body(ObsReader *r, ObsProgram *p)
         for (k = 0; k < p->n_out; k++)
             if (p->bound[k] < 0) return obs_fail(r, "bound value[%u] = %g is negative", (unsigned)k, p->bound[k]);
     }
+    if (load_output_filter(r, p)) return -1;
     if (obs_load_structure(r, &p->st, p, "structure type")) return -1;
     if (p->bound_type == OBS_BOUND_STRUCTURE && !p->st.ops->has_bound)
         return obs_fail(r, "bound type 'structure' but structure %s computes no bound", p->st.ops->name);
