@@ -13,6 +13,7 @@ from vsensor.identify.design import default_design
 from vsensor.identify.evaluate import score_table
 from vsensor.identify.linear import LinearDVS
 from vsensor.identify.modal import ModalBandDVS, band_features
+from vsensor.identify.output_filter import OutputFilter
 from vsensor.identify.signals import MODAL
 from vsensor.identify.spec import ObserverSpec, ports_of, predict
 from vsensor.identify import select
@@ -84,9 +85,11 @@ def test_each_output_reaches_the_target_on_every_test_experiment(test_fits):
 
 def test_spec_predict_equals_the_estimator(fitted, campaign):
     inputs, outputs = ports_of(MODAL)
-    spec = ObserverSpec(MODAL.name, MODAL.model_name, campaign.sample_time, inputs, outputs, fitted.to_structure())
+    spec = ObserverSpec(MODAL.name, MODAL.model_name, campaign.sample_time, inputs, outputs, fitted.to_structure(),
+                        output_filter=fitted.output_filter_)
     back = ObserverSpec.from_json(spec.to_json())
     assert back.structure["type"] == "linear"
+    assert back.output_filter == OutputFilter()          # the skyhook's first-order 0.2 Hz high-pass
     e = list(campaign.split("test"))[0]
     out = predict(back, e)[[p.name for p in outputs]].to_numpy()
     np.testing.assert_allclose(out, fitted.predict(e), rtol=1e-12, atol=1e-12)
