@@ -21,8 +21,15 @@ from vsensor.identify import select
 TARGET = 90.0
 """The issue's target: fit >= 90 % for each output on held-out roads and bumps."""
 #: what the structure reaches on the campaign's test experiments (mean over them), less a margin:
-#: a regression of the estimator fails here
-FLOOR = {"heave_velocity_virtual": 79.0, "roll_rate_virtual": 50.0, "pitch_rate_virtual": 78.0}
+#: a regression of the estimator fails here. Scored as evaluate scores (both signals zero-phase
+#: high-passed at 0.2 Hz), the estimate with its causal output filter (67, 43, 65 %) is below the
+#: fit without it (84, 56, 83 %), which left the low-frequency band free (offsets and drift of up to
+#: 18 deg/s the skyhook cannot use): the fit now spends coefficients on that band too
+FLOOR = {"heave_velocity_virtual": 62.0, "roll_rate_virtual": 38.0, "pitch_rate_virtual": 60.0}
+#: the same in the skyhook's band: the estimate against the truth through the same output filter
+STILL = 1e-3
+"""RMS [m/s, rad/s] below which an experiment does not excite an output (as the ride study's ``Targets.still``)."""
+BAND_FLOOR = {"heave_velocity_virtual": 69.0, "roll_rate_virtual": 35.0, "pitch_rate_virtual": 63.0}
 
 
 @pytest.fixture(scope="module")
@@ -54,18 +61,27 @@ def test_band_features_are_the_ops_the_observer_runs():
     assert len(regressor) == 4 * (2 + 6 * 5)
 
 
-def _validation_score(estimator, validation) -> float:
-    """Mean over outputs of the high-passed validation RMS error over the RMS of z (select's criterion)."""
-    e = np.vstack(select.validation_errors(estimator, validation, MODAL))
-    z = np.vstack([e_.data[[p.column for p in MODAL.z]].to_numpy() for e_ in validation])
-    return float(np.mean(np.sqrt(np.mean(e ** 2, axis=0)) / z.std(axis=0)))
+def _skyhook_band_score(predict, validation) -> float:
+    """Mean over outputs of the validation RMS error in the skyhook's band (estimate and truth through
+    the output filter, as the skyhook receives them) over the RMS of z."""
+    f = OutputFilter()
+    errs, zs = [], []
+    for e in validation:
+        k = int(round(select.SETTLE / e.sample_time))
+        z = e.data[[p.column for p in MODAL.z]].to_numpy()
+        errs.append((f.apply(z, e.sample_time) - predict(e))[k:])
+        zs.append(z)
+    err, z = np.vstack(errs), np.vstack(zs)
+    return float(np.mean(np.sqrt(np.mean(err ** 2, axis=0)) / z.std(axis=0)))
 
 
 def test_beats_the_plain_linear_form_on_validation(fitted, campaign):
+    """In the skyhook's band: the plain form's estimate through the same output filter."""
     data = campaign.split("train", "validation")
     val = data.split("validation")
     plain = LinearDVS(10, 10, "raw", stride=2).fit(data, MODAL)
-    band, raw = _validation_score(fitted, val), _validation_score(plain, val)
+    band = _skyhook_band_score(fitted.predict, val)
+    raw = _skyhook_band_score(lambda e: OutputFilter().apply(plain.predict(e), e.sample_time), val)
     print("validation score band", band, "plain", raw, "validation fit per output", fitted.validation_fit_)
     assert band < 0.6 * raw
 
@@ -75,6 +91,39 @@ def test_test_fit_stays_above_its_floor(test_fits):
     print("mean test fit", mean.round(1).to_dict())
     for output, floor in FLOOR.items():
         assert mean[output] >= floor, (output, mean[output])
+
+
+def test_fit_in_the_skyhooks_band_stays_above_its_floor(fitted, campaign):
+    """Against the truth through the output filter (what the skyhook's own estimate is), after the
+    first settle seconds; an output the experiment hardly moves (the symmetric bump's roll) left out."""
+    f = fitted.output_filter_
+    fits: dict[str, list[float]] = {p.name: [] for p in MODAL.z}
+    for e in campaign.split("test"):
+        k = int(round(select.SETTLE / e.sample_time))
+        zhat = fitted.predict(e)[k:]
+        for j, p in enumerate(MODAL.z):
+            z = f.apply(e.data[p.column].to_numpy(), e.sample_time)[k:]
+            if np.std(z) < STILL:
+                continue
+            fits[p.name].append(100.0 * (1.0 - np.linalg.norm(zhat[:, j] - z) / np.linalg.norm(z - z.mean())))
+    mean = {n: float(np.mean(v)) for n, v in fits.items()}
+    print("mean test fit in the skyhook's band", {n: round(v, 1) for n, v in mean.items()})
+    for output, floor in BAND_FLOOR.items():
+        assert mean[output] >= floor, (output, mean[output])
+
+
+def test_a_malformed_output_filter_is_refused_naming_the_field(fitted, campaign):
+    from vsensor.identify.spec import SpecError
+    inputs, outputs = ports_of(MODAL)
+    spec = ObserverSpec(MODAL.name, MODAL.model_name, campaign.sample_time, inputs, outputs, fitted.to_structure(),
+                        output_filter=fitted.output_filter_)
+    d = spec.to_dict()
+    for patch, field in (({"order": 0}, "output_filter.order"), ({"cutoff": -1.0}, "output_filter.cutoff"),
+                         ({"cutoff": 150.0}, "output_filter.cutoff"), ({"type": "lowpass"}, "output_filter.type"),
+                         ({"gain": 2.0}, "output_filter: unknown")):
+        bad = {**d, "output_filter": {**d["output_filter"], **patch}}
+        with pytest.raises(SpecError, match=field):
+            ObserverSpec.from_dict(bad)
 
 
 @pytest.mark.xfail(strict=True, reason="the 90 % target is not reached yet (see CHANGELOG: the payload and the "
