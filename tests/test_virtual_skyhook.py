@@ -1,8 +1,7 @@
 """The skyhook on the modal virtual sensor in the closed vehicle loop: the SkyhookController in
 external mode fed by a real ModalVelocityObserver FMU (four strokes, four currents), against the same
 skyhook on its five accelerometers; every ride figure (RMS heave velocity, roll and pitch rate, Wk
-comfort, dynamic tyre load) of the virtual skyhook within 5 % of the accelerometer skyhook's
-(issue 10, item 3).
+comfort, dynamic tyre load) of the virtual skyhook within 5 % of the accelerometer skyhook's.
 
 The observer is identified here from the modal experiments of the quick campaign (collected on the
 plant; train and validation splits) with the modal-band structure, once with its output filter (the
