@@ -201,11 +201,13 @@ def test_failing_runs_are_recorded_and_the_campaign_goes_on(fmus, client, tmp_pa
     data["vehicles"] = {"broken": {"plant": {"wheelbase": -1.0}}}        # refused by the plant's range check
     done = run_campaign(parse_spec(data), tmp_path / "f", fmus, client=client, progress=False)
     table = load_table(tmp_path / "f").set_index(["fault_type", "vehicle"])
-    assert done.total == 4 and done.failed == 3
+    assert done.total == 4 and done.failed == 2                        # both runs of the broken vehicle
     assert table.loc[("none", "nominal"), "status"] == "done"
     assert "FMU error" in table.loc[("none", "broken"), "reason"]
     assert "wheelbase" in table.loc[("none", "broken"), "reason"]
-    assert "NaN" in table.loc[("nan", "nominal"), "reason"]
+    # a NaN on the sensor arrives as a signal qualifier with the last valid value (as on a bus): the
+    # run goes on and the monitor detects it
+    assert table.loc[("nan", "nominal"), "status"] == "done" and bool(table.loc[("nan", "nominal"), "detected"])
     slow = parse_spec({**small_spec(fault_type=["none"], manoeuvre=["straight"], mu=[1.0]), "timeout": 1e-3})
     done = run_campaign(slow, tmp_path / "t", fmus, client=client, progress=False)
     t = load_table(tmp_path / "t")
