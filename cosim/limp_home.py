@@ -45,7 +45,7 @@ from .scenarios import manoeuvres  # noqa: E402
 from .scenarios.spec import Scenario, flat_road  # noqa: E402
 from .units import DEG, KMH, RAD_TO_DEG  # noqa: E402
 from .virtual_esp import finish, write_table  # noqa: E402
-from .vehicle import ESP, YAW_OBSERVER, Fault, Observers, VehicleSetup, vehicle_system  # noqa: E402
+from .vehicle import ESP, PLANT, YAW_OBSERVER, Fault, Observers, VehicleSetup, vehicle_system  # noqa: E402
 
 TARGET = f"{ESP}.yaw_rate_sensor"
 AY_TARGET = f"{ESP}.ay_sensor"
@@ -91,11 +91,15 @@ def fault_cases() -> list[FaultCase]:
 
 @dataclass(frozen=True)
 class ManoeuvreCase:
-    """A manoeuvre at a friction, and when a fault "during" it starts [s]."""
+    """A manoeuvre at a friction, and when a fault "during" it starts [s] (or a function of the
+    friction giving it)."""
 
     name: str
     build: Callable[[float, float], Scenario]          # (friction, A [rad]) -> scenario
-    during: float
+    during: float | Callable[[float], float]
+
+    def during_at(self, friction: float) -> float:
+        return float(self.during(friction) if callable(self.during) else self.during)
 
 
 def _sine_with_dwell(mu: float, A: float) -> Scenario:
@@ -113,15 +117,31 @@ def _braking_in_turn(mu: float, A: float) -> Scenario:
                                   friction=mu)
 
 
+#: the lane change's entry speed at friction 1; at friction mu it is scaled by sqrt(mu) (the same
+#: lateral acceleration relative to the grip: the ISO 3888-2 course at 60 km/h is beyond the grip of
+#: mu 0.5, where the car leaves it whatever its yaw-rate source)
+LANE_CHANGE_SPEED = 60.0 * KMH
+
+
+def _lane_change(mu: float, A: float) -> Scenario:
+    return manoeuvres.lane_change(LANE_CHANGE_SPEED * float(np.sqrt(min(mu, 1.0))), friction=mu)
+
+
+def _lane_change_during(mu: float) -> float:
+    """0.4 s past the course's entry (30 m; at 60 km/h from 2.2 s)."""
+    return 30.0 / (LANE_CHANGE_SPEED * float(np.sqrt(min(mu, 1.0)))) + 0.4
+
+
 def manoeuvre_cases() -> list[ManoeuvreCase]:
     """Straight driving, step steer (to the 4 m/s2 angle), sine with dwell at 6.5 A, the ISO 3888-2
-    lane change at 60 km/h and braking in a turn (from 3 s, in a turn of min(4, 6 mu) m/s2)."""
+    lane change at 60 km/h (scaled by sqrt(mu): 42 km/h at mu 0.5) and braking in a turn (from 3 s,
+    in a turn of min(4, 6 mu) m/s2)."""
     return [
         ManoeuvreCase("straight", _straight, 3.0),
         ManoeuvreCase("step steer", lambda mu, A: manoeuvres.step_steer(manoeuvres.step_steer_angle(A), friction=mu),
                       1.3),
         ManoeuvreCase("sine with dwell", _sine_with_dwell, 1.4),
-        ManoeuvreCase("lane change", lambda mu, A: manoeuvres.lane_change(60.0 * KMH, friction=mu), 2.2),
+        ManoeuvreCase("lane change", _lane_change, _lane_change_during),
         ManoeuvreCase("braking in turn", _braking_in_turn, 3.2),
     ]
 
@@ -204,7 +224,8 @@ def fault_free_drives(A: float) -> list[Driving]:
 UNITS = {"manoeuvre": "", "friction": "1", "fault": "", "timing": "", "observer": "", "source": "",
          "fault_start": "s", "detected": "", "detection_time": "s", "alarm_before_fault": "", "limp_home": "",
          "passed": "", "max_sideslip": "deg", "duration": "s", "observer_invalid_time": "s",
-         "sensor_fault_time": "s", "first_alarm": "s", "fault_size": "deg/s", "twin_alarm": "", "error": ""}
+         "sensor_fault_time": "s", "first_alarm": "s", "fault_size": "deg/s", "error_onset": "s",
+         "detection_latency": "s", "twin_alarm": "", "error": ""}
 
 
 def _passed(df: pd.DataFrame, scenario: Scenario) -> tuple[bool, float]:
@@ -229,8 +250,30 @@ def _first_rise(t: np.ndarray, flag: np.ndarray, start: float = 0.0) -> float:
     return float(t[hit[0]]) if hit.size else float("nan")
 
 
+#: the sensor error from which the detection-time target applies
+ERROR_SIZE = 5.0 * DEG
+
+
+def error_onset(df: pd.DataFrame, start: float, size: float = ERROR_SIZE) -> float:
+    """When, after ``start`` [s], the faulty sensor first errs by ``size`` or more (its FaultInjector's
+    output against the plant's sensor) or is flagged invalid, from ``start`` [s]; NaN: never (a
+    stuck, sign-flipped or halved sensor reads right while the yaw rate is small)."""
+    name = "fault_" + TARGET.replace(".", "_")
+    out, sensor = f"{name}.signal_out", f"{PLANT}.{TARGET.split('.')[1]}"
+    if out not in df.columns or sensor not in df.columns:
+        return float("nan")
+    t = df["time"].to_numpy(float)
+    bad = np.abs(df[out].to_numpy(float) - df[sensor].to_numpy(float)) >= size
+    if f"{name}.signal_valid" in df.columns:
+        bad |= ~df[f"{name}.signal_valid"].to_numpy(bool)
+    hit = np.flatnonzero(bad & (t >= start - 1e-9))
+    return float(t[hit[0]] - start) if hit.size else float("nan")
+
+
 def evaluate(df: pd.DataFrame, scenario: Scenario, start: float | None) -> dict[str, object]:
-    """The row of one run (``start``: the fault's start [s], None without a fault)."""
+    """The row of one run (``start``: the fault's start [s], None without a fault).  Detection time
+    from the fault's start, and latency from the error's onset (:func:`error_onset`): negative
+    when the monitor declared the sensor faulty before its error reached 5 deg/s."""
     t = df["time"].to_numpy(float)
     h = float(np.median(np.diff(t)))
     alarm = df[f"{ESP}.sensor_fault"].to_numpy(bool)
@@ -242,11 +285,12 @@ def evaluate(df: pd.DataFrame, scenario: Scenario, start: float | None) -> dict[
     row["observer_invalid_time"] = float((~df[valid].to_numpy(bool)).sum() * h) if valid in df.columns else float("nan")
     if start is None:
         row.update(fault_start=float("nan"), detected=False, detection_time=float("nan"),
-                   alarm_before_fault=bool(alarm.any()))
+                   alarm_before_fault=bool(alarm.any()), error_onset=float("nan"), detection_latency=float("nan"))
     else:
-        first = _first_rise(t, alarm, start)
+        first, onset = _first_rise(t, alarm, start), error_onset(df, start)
         row.update(fault_start=start, detected=bool(np.isfinite(first)), detection_time=first - start,
-                   alarm_before_fault=bool(alarm[t < start - 1e-9].any()))
+                   alarm_before_fault=bool(alarm[t < start - 1e-9].any()), error_onset=onset,
+                   detection_latency=first - start - onset)
     return row
 
 
@@ -268,7 +312,7 @@ def run_one(spec: RunSpec, fmu_dir: Path, observers: Mapping[str, Observers], A:
         if case is None:
             raise ValueError(f"RunSpec.manoeuvre {spec.manoeuvre!r} is not one of the campaign's manoeuvres")
         scenario = case.build(spec.friction, A)
-    start = None if spec.fault is None else (BEFORE if spec.timing == "before" else case.during if case else BEFORE)
+    start = None if spec.fault is None else (BEFORE if spec.timing == "before" else case.during_at(spec.friction) if case else BEFORE)
     row: dict[str, object] = {"manoeuvre": spec.manoeuvre, "friction": spec.friction,
                               "fault": spec.fault.name if spec.fault else "none", "timing": spec.timing,
                               "observer": spec.observer, "source": spec.source.name.lower(),
@@ -336,24 +380,38 @@ def by_fault_and_manoeuvre(df: pd.DataFrame) -> pd.DataFrame:
     out = pd.DataFrame({"runs": g.size(), "detected": g["detected"].mean(),
                         "detection_time_median": g["detection_time"].median(),
                         "detection_time_max": g["detection_time"].max(),
+                        "runs_with_error": g["error_onset"].apply(lambda v: int(np.isfinite(v.to_numpy(float)).sum())),
+                        "latency_max": g["detection_latency"].max(),
                         "passed": g["passed"].mean()}).reset_index()
     out.attrs["units"] = {"detected": "share", "passed": "share", "detection_time_median": "s",
-                          "detection_time_max": "s"}
+                          "detection_time_max": "s", "latency_max": "s"}
     return out
 
 
 def detection_summary(df: pd.DataFrame) -> pd.DataFrame:
     """Per fault type (auto mode, runs whose fault-free twin raised no alarm): detected share and
-    detection times; ``target_met`` for faults of 5 deg/s and more (every one detected within 100 ms)."""
+    detection times from the fault's start; over the runs where the sensor error reached 5 deg/s
+    (``runs_with_error``; the others have nothing to detect at that size), the share detected and
+    the latency from the error's onset; ``target_met`` for faults of 5 deg/s and more: every run
+    with the error detected within 100 ms of its onset."""
     auto = _attributable(df)
     g = auto.groupby("fault", sort=False)
+    err = auto[np.isfinite(auto["error_onset"].to_numpy(float))]
+    ge = err.groupby("fault", sort=False)
+    latency = err["detection_latency"].where(err["detected"].astype(bool))
     out = pd.DataFrame({"runs": g.size(), "size": g["fault_size"].first(), "detected": g["detected"].mean(),
                         "detection_time_median": g["detection_time"].median(),
-                        "detection_time_max": g["detection_time"].max()}).reset_index()
+                        "detection_time_max": g["detection_time"].max(),
+                        "runs_with_error": ge.size(), "detected_with_error": ge["detected"].mean(),
+                        "latency_median": latency.groupby(err["fault"], sort=False).median(),
+                        "latency_max": latency.groupby(err["fault"], sort=False).max()}).reset_index()
+    out["runs_with_error"] = out["runs_with_error"].fillna(0).astype(int)
     big = out["size"] >= 5.0
-    out["target_met"] = np.where(big, (out["detected"] == 1.0) & (out["detection_time_max"] <= 0.100), np.nan)
+    met = (out["detected_with_error"] == 1.0) & (out["latency_max"] <= 0.100 + 1e-9)
+    out["target_met"] = np.where(big, met, np.nan)
     out.attrs["units"] = {"size": "deg/s", "detected": "share", "detection_time_median": "s",
-                          "detection_time_max": "s"}
+                          "detection_time_max": "s", "detected_with_error": "share", "latency_median": "s",
+                          "latency_max": "s"}
     return out
 
 
@@ -381,21 +439,23 @@ def false_alarms(free: pd.DataFrame) -> pd.DataFrame:
 
 
 def detection_plot(df: pd.DataFrame, path: Path, title: str = "") -> Path:
-    """Detection time per fault type (each run a dot, by observer; auto mode, runs whose fault-free
-    twin raised no alarm), the 100 ms target, and the share of runs detected."""
+    """Detection latency per fault type, from the onset of a 5 deg/s error (each run a dot, by
+    observer, at least 1 ms; auto mode, runs whose fault-free twin raised no alarm), the 100 ms
+    target, and the share of runs detected."""
     auto = _attributable(df)
     faults = list(dict.fromkeys(auto["fault"]))
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(13.0, 4.5), gridspec_kw={"width_ratios": [3, 1]})
     rng = np.random.default_rng(0)
     for k, (obs, colour) in enumerate((("ay", "C0"), ("no-ay", "C1"))):
         for j, f in enumerate(faults):
-            part = auto[(auto["fault"] == f) & (auto["observer"] == obs) & auto["detected"].astype(bool)]
+            part = auto[(auto["fault"] == f) & (auto["observer"] == obs) & auto["detected"].astype(bool)
+                        & np.isfinite(auto["error_onset"].to_numpy(float))]
             x = j + (k - 0.5) * 0.3 + rng.uniform(-0.08, 0.08, len(part))
-            ax.plot(x, 1e3 * part["detection_time"], "o", ms=3, color=colour, alpha=0.6,
+            ax.plot(x, np.maximum(1e3 * part["detection_latency"], 1.0), "o", ms=3, color=colour, alpha=0.6,
                     label=f"observer {obs}" if j == 0 else None)
     ax.axhline(100.0, color="red", ls=":", lw=1.0, label="target 100 ms (faults >= 5 deg/s)")
     ax.set_xticks(range(len(faults)), faults, rotation=30, ha="right")
-    ax.set_ylabel("detection time [ms]")
+    ax.set_ylabel("detection from a 5 deg/s error [ms]")
     ax.set_yscale("log")
     ax.grid(True, alpha=0.3, which="both")
     ax.legend(fontsize=7)

@@ -22,7 +22,7 @@ With ``virtual_sensors="observer"`` the identified observer FMUs join the loop
 
     plant   -> yaw_observer    steering_wheel_angle_sensor, wheel speeds (and ay_sensor
                                when the observer has an ay input)
-    yaw_observer   -> esp      yaw_rate_virtual
+    yaw_observer   -> esp      yaw_rate_virtual, valid (-> yaw_rate_virtual_valid)
     plant   -> modal_observer  strokes
     skyhook -> modal_observer  damper currents                                (delayed)
     modal_observer -> skyhook  heave_velocity_in, roll_rate_in, pitch_rate_in
@@ -168,7 +168,8 @@ OBSERVER_SOURCES = {
 }
 #: What each observer's outputs feed.
 OBSERVER_TARGETS = {
-    YAW_OBSERVER: ((f"{YAW_OBSERVER}.yaw_rate_virtual", f"{ESP}.yaw_rate_virtual"),),
+    YAW_OBSERVER: ((f"{YAW_OBSERVER}.yaw_rate_virtual", f"{ESP}.yaw_rate_virtual"),
+                   (f"{YAW_OBSERVER}.valid", f"{ESP}.yaw_rate_virtual_valid")),
     MODAL_OBSERVER: ((f"{MODAL_OBSERVER}.heave_velocity_virtual", f"{SKYHOOK}.heave_velocity_in"),
                      (f"{MODAL_OBSERVER}.roll_rate_virtual", f"{SKYHOOK}.roll_rate_in"),
                      (f"{MODAL_OBSERVER}.pitch_rate_virtual", f"{SKYHOOK}.pitch_rate_in")),
@@ -292,11 +293,13 @@ def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
         driver_fmu, driver_params = fmu_dir / "Driver.fmu", driver_parameters(scenario, tables_dir)
     system.add(DRIVER, driver_fmu, **{**driver_params, **setup.driver})
     virtual = _virtual_connections(setup)
-    esp = dict(setup.esp)
-    if f"{ESP}.yaw_rate_virtual" not in {t for _, t in virtual}:
-        # nothing feeds the virtual yaw rate: monitor the sensor against the wheel-speed kinematics
-        # and the lateral acceleration together
-        esp.setdefault("monitor_reference", int(MonitorReference.KINEMATIC_AND_LATERAL_ACCELERATION))
+    # the monitor checks the sensor against the physical references, the wheel-speed kinematics and
+    # the lateral acceleration together (a virtual sensor errs outside its domain); an observer in
+    # the loop, the limp-home fallback, is a reference too where neither is trusted, while it is valid
+    observed = (f"{YAW_OBSERVER}.valid", f"{ESP}.yaw_rate_virtual_valid") in virtual
+    reference = (MonitorReference.KINEMATIC_LATERAL_ACCELERATION_AND_VIRTUAL if observed
+                 else MonitorReference.KINEMATIC_AND_LATERAL_ACCELERATION)
+    esp = {"monitor_reference": int(reference), **setup.esp}
     system.add(ESP, fmu_dir / "EspController.fmu", enabled=bool(setup.esp_enabled),
                yaw_rate_source=int(setup.yaw_rate_source), **esp)
     if setup.with_skyhook:

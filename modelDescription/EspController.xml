@@ -4,10 +4,11 @@
   <TypeDefinitions>
     <SimpleType name="MonitorReference" description="Signal the sensor monitor compares the yaw-rate sensor with">
       <Enumeration>
-        <Item name="virtual" value="0" description="yaw_rate_virtual, the virtual sensor"/>
+        <Item name="virtual" value="0" description="yaw_rate_virtual, the virtual sensor, while it has been valid (yaw_rate_virtual_valid) for virtual_valid_hold_time"/>
         <Item name="kinematic" value="1" description="The kinematic yaw rate from the rear wheel speeds, corrected for load transfer (yaw_rate_kinematic_corrected), while the rear wheels roll freely and the road is not rough (kinematic_noise_threshold)"/>
         <Item name="lateral_acceleration" value="2" description="ay_reference_factor ay_sensor / v"/>
-        <Item name="kinematic_and_lateral_acceleration" value="3" description="Both: a residual fault only while the sensor disagrees with the corrected kinematic yaw rate and with ay_reference_factor ay_sensor / v; while only the stability control brakes a rear wheel, with the latter alone (see residual_threshold_ay_rate)"/>
+        <Item name="kinematic_and_lateral_acceleration" value="3" description="Both: a residual fault only while the sensor disagrees with the corrected kinematic yaw rate and with ay_reference_factor ay_sensor / v; while only the stability control brakes a rear wheel, with the latter (see residual_threshold_ay_rate), confirmed by the kinematic yaw rate (the sensor beyond both on one side, and on a side the braked wheel cannot explain for one of them: it slows the kinematic yaw rate's wheel and yaws the car ahead of ay / v);"/>
+        <Item name="kinematic_lateral_acceleration_and_virtual" value="4" description="As kinematic_and_lateral_acceleration, and while the driver brakes, a rear wheel is under anti-lock control or |ay_sensor| exceeds kinematic_ay_max (where neither is trusted), with yaw_rate_virtual alone, once yaw_rate_virtual_valid has been true for virtual_valid_hold_time"/>
       </Enumeration>
     </SimpleType>
     <SimpleType name="YawRateSource" description="Yaw rate the ESP controller uses">
@@ -33,6 +34,7 @@
     <ScalarVariable name="yaw_rate_sensor_valid" causality="input" description="Signal qualifier sent with yaw_rate_sensor (as on CAN): false while the sensor reports its value lost or implausible; the monitor then declares the sensor faulty within one sample (fault_code 8)"><Boolean start="true"/></ScalarVariable>
     <ScalarVariable name="drive_torque_request" causality="input" description="The driver's drive torque request, front axle total (traction control passes it on to drive_torque, reduced while a driven wheel spins)"><Real unit="N.m" start="0"/></ScalarVariable>
     <ScalarVariable name="monitor_reset" causality="input" description="While true, the sensor monitor is reset and the limp-home latch released"><Boolean start="false"/></ScalarVariable>
+    <ScalarVariable name="yaw_rate_virtual_valid" causality="input" description="The virtual sensor's valid output (true while its inputs lie in the domain it was identified on): the monitor compares the sensor with yaw_rate_virtual only once this has been true for virtual_valid_hold_time (the fallback of yaw_rate_source 2 does not depend on it); true by default"><Boolean start="true"/></ScalarVariable>
     <!-- outputs -->
     <ScalarVariable name="brake_torque_fl" causality="output" description="Brake torque, front left: the driver's demand split by brake_balance plus stability braking"><Real unit="N.m"/></ScalarVariable>
     <ScalarVariable name="brake_torque_fr" causality="output" description="Brake torque, front right"><Real unit="N.m"/></ScalarVariable>
@@ -53,7 +55,7 @@
     <ScalarVariable name="limp_home" causality="output" description="Latched with yaw_rate_source 2 when sensor_fault first rises: yaw_rate_used is then the virtual sensor until monitor_reset or fmi2Reset"><Boolean/></ScalarVariable>
     <ScalarVariable name="vehicle_speed" causality="output" description="Vehicle speed estimated from the wheel speeds: the rear (non-driven) wheels' mean, or while braking the fastest wheel (of the rear two while a drive torque is requested)"><Real unit="m/s"/></ScalarVariable>
     <ScalarVariable name="yaw_rate_kinematic" causality="output" description="Kinematic yaw rate from the rear wheels, rolling_radius (w_rr - w_rl) / track_rear"><Real unit="rad/s"/></ScalarVariable>
-    <ScalarVariable name="yaw_rate_residual" causality="output" description="Yaw-rate sensor minus the monitor's reference signal (see monitor_reference; kinematic_and_lateral_acceleration: the kinematic one), through the lag residual_filter_time_constant"><Real unit="rad/s"/></ScalarVariable>
+    <ScalarVariable name="yaw_rate_residual" causality="output" description="Yaw-rate sensor minus the monitor's reference signal (see monitor_reference; kinematic_and_lateral_acceleration and kinematic_lateral_acceleration_and_virtual: the kinematic one), through the lag residual_filter_time_constant"><Real unit="rad/s"/></ScalarVariable>
     <ScalarVariable name="yaw_rate_kinematic_corrected" causality="output" description="Kinematic yaw rate corrected for the rolling radii under load transfer: yaw_rate_kinematic - v ay (kinematic_ay_correction + kinematic_ay_correction_cubic ay^2) / track_rear, ay = ay_sensor"><Real unit="rad/s"/></ScalarVariable>
     <ScalarVariable name="yaw_rate_kinematic_noise" causality="output" description="Monitor: roughness of the kinematic yaw rate, its sample-to-sample steps beyond yaw_acceleration_max times the step, through the lag kinematic_noise_time_constant (rough roads)"><Real unit="rad/s"/></ScalarVariable>
     <ScalarVariable name="yaw_rate_noise" causality="output" description="Monitor: the yaw-rate sensor's sample-to-sample steps beyond yaw_acceleration_max times the step, through the lag noise_time_constant"><Real unit="rad/s"/></ScalarVariable>
@@ -119,5 +121,6 @@
     <ScalarVariable name="stuck_excitation" causality="parameter" variability="fixed" description="...while the reference signal moves over a range wider than this"><Real min="0" minExclusive="true" unit="rad/s" start="0.05" displayUnit="deg/s"/></ScalarVariable>
     <ScalarVariable name="debounce_time" causality="parameter" variability="fixed" description="Monitor: a condition must persist this long to raise sensor_fault (up/down counter: time with the condition counts up, time without it counts down)"><Real min="0" minExclusive="true" unit="s" start="0.05"/></ScalarVariable>
     <ScalarVariable name="monitor_min_speed" causality="parameter" variability="fixed" description="Monitor: the stuck and residual checks run above this vehicle speed only (the range check always)"><Real min="0" unit="m/s" start="3"/></ScalarVariable>
+    <ScalarVariable name="virtual_valid_hold_time" causality="parameter" variability="fixed" description="Monitor: yaw_rate_virtual is a reference only once yaw_rate_virtual_valid has been true this long (the virtual sensor's error outlasts the excursion out of its domain)"><Real min="0" unit="s" start="1"/></ScalarVariable>
   </ModelVariables>
 </fmiModelDescription>

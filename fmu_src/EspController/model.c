@@ -35,11 +35,14 @@
  *  16 noise: the sensor's sample-to-sample steps beyond a physical yaw
  *     acceleration, averaged, exceed noise_threshold;
  * (2 and 4 above monitor_min_speed only).  The reference is chosen by
- * monitor_reference: the virtual sensor; the rear-wheel kinematic yaw rate
- * corrected for load transfer, trusted only while the rear wheels roll freely,
- * |ay| is within kinematic_ay_max and (alone) the road is not rough; the
- * lateral acceleration ay_reference_factor ay / v; or both, a residual only
- * when the sensor disagrees with each (see monitor()).  Any condition counts an
+ * monitor_reference: the virtual sensor, trusted only once its valid input
+ * (yaw_rate_virtual_valid) has been true for virtual_valid_hold_time; the
+ * rear-wheel kinematic yaw rate corrected for load transfer, trusted only while
+ * the rear wheels roll freely, |ay| is within kinematic_ay_max and (alone) the
+ * road is not rough; the lateral acceleration ay_reference_factor ay / v; or
+ * the last two, a residual only when the sensor disagrees with each; or these
+ * and, where neither is trusted (braking, anti-lock, large |ay|), the virtual
+ * sensor while it is trusted (see monitor()).  Any condition counts an
  * up/down counter up, none counts it down; sensor_fault rises when it reaches
  * debounce_time and falls when it is back at 0.  With yaw_rate_source 2, the
  * first sensor_fault latches limp_home and the controller uses
@@ -120,14 +123,31 @@ static double kinematic_corrected(VsInstance *c, double v, double r_kin, double 
     return r_kin - v * ay * (R(kinematic_ay_correction) + R(kinematic_ay_correction_cubic) * ay * ay) / R(track_rear);
 }
 
+/* The residual check while the stability control brakes one rear wheel (bias +1 the rear left, -1
+ * the rear right, 0 unknown: no check), on the residuals against the kinematic (res_kin) and the
+ * lateral-acceleration (res_ay) references.  The braked wheel turns slower, so the kinematic yaw
+ * rate errs towards its side (bias res_kin < 0 is explained); its yaw moment turns the car that
+ * way ahead of its lateral acceleration, so ay / v lags behind in the same direction (bias res_ay
+ * > 0 is explained).  A fault needs both residuals beyond their thresholds on one side, and on
+ * that side one of them is not explained by the braking. */
+static int one_sided(int bias, double res_kin, double res_ay, double threshold, double threshold_ay)
+{
+    const double k = bias * res_kin, a = bias * res_ay;
+    return (k > threshold && a > threshold_ay) || (k < -threshold && a < -threshold_ay);
+}
+
 /* Stage 2, the yaw-rate sensor monitor over the step h (h = 0 at initialisation).  braked: 1
  * while only the stability control brakes a rear wheel, 2 while the driver brakes or a rear wheel
  * is under anti-lock control (the rear wheels do not roll freely); with |ay| beyond
  * kinematic_ay_max an inner rear wheel may lift.  The kinematic reference is not trusted in any of
  * these, nor for kinematic_hold_time after; in mode kinematic_and_lateral_acceleration the
- * lateral-acceleration reference is then used alone (threshold raised with the activity of ay:
- * ay / v - r is the sideslip rate of transients), except under braking or beyond
- * kinematic_ay_max. */
+ * lateral-acceleration reference then decides (threshold raised with the activity of ay:
+ * ay / v - r is the sideslip rate of transients, large at the friction limit), confirmed by the
+ * kinematic one on the side of the residual that the braked wheel cannot explain for one of them
+ * (see one_sided()), except under braking or beyond
+ * kinematic_ay_max, where in mode kinematic_lateral_acceleration_and_virtual the virtual sensor
+ * is the reference while it is trusted (valid for virtual_valid_hold_time; its error outlasts an
+ * excursion out of its domain). */
 static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
 {
     const double raw = R(yaw_rate_sensor), ay = finite_or(R(ay_sensor), 0.0);
@@ -138,10 +158,18 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
     const int reference = I(monitor_reference);
     const int hard = braked >= 2 || fabs(ay) > R(kinematic_ay_max);
     double ref, residual, step, threshold_ay_alone;
-    int code = 0, kinematic_trusted, ay_alone, exceeded;
+    int code = 0, kinematic_trusted, virtual_trusted, ay_alone, exceeded;
 
+    /* which rear wheel the stability control brakes: a braked wheel turns slower, so the kinematic
+     * yaw rate can only err towards its side (0 unknown: both, the driver, anti-lock, large |ay|) */
+    if (braked || hard) {
+        const int side = hard ? 0 : (R(brake_torque_rl) > 0.0) - (R(brake_torque_rr) > 0.0);
+        M.kinematic_bias = M.kinematic_hold <= 0.0 || M.kinematic_bias == side ? side : 0;
+    }
     M.kinematic_hold = (braked || hard) ? R(kinematic_hold_time) : fmax(M.kinematic_hold - h, 0.0);
     M.hard_hold = hard ? R(kinematic_hold_time) : fmax(M.hard_hold - h, 0.0);
+    M.virtual_hold = B(yaw_rate_virtual_valid) ? fmax(M.virtual_hold - h, 0.0) : R(virtual_valid_hold_time);
+    virtual_trusted = M.virtual_hold <= 0.0;
     kinematic_trusted = M.kinematic_hold <= 0.0;
     ay_alone = !kinematic_trusted && M.hard_hold <= 0.0;
     /* activity of ay: peak hold of the rate of ay through the lag ay_activity_filter_time,
@@ -175,6 +203,7 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
     switch (reference) {
     case MONITOR_REFERENCE_KINEMATIC:
     case MONITOR_REFERENCE_KINEMATIC_AND_LATERAL_ACCELERATION:
+    case MONITOR_REFERENCE_KINEMATIC_LATERAL_ACCELERATION_AND_VIRTUAL:
         ref = r_kin_c; residual = M.residual_filtered[1]; break;
     case MONITOR_REFERENCE_LATERAL_ACCELERATION: ref = r_ay; residual = M.residual_filtered[2]; break;
     default: ref = M.last_virtual; residual = M.residual_filtered[0]; break;
@@ -187,10 +216,14 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
     case MONITOR_REFERENCE_LATERAL_ACCELERATION:
         exceeded = fabs(residual) > threshold; break;
     case MONITOR_REFERENCE_KINEMATIC_AND_LATERAL_ACCELERATION:
+    case MONITOR_REFERENCE_KINEMATIC_LATERAL_ACCELERATION_AND_VIRTUAL:
         exceeded = kinematic_trusted ? fabs(M.residual_filtered[1]) > threshold && fabs(M.residual_filtered[2]) > threshold
-                                     : ay_alone && fabs(M.residual_filtered[2]) > threshold_ay_alone;
+                 : ay_alone ? one_sided(M.kinematic_bias, M.residual_filtered[1], M.residual_filtered[2],
+                                        threshold, threshold_ay_alone)
+                 : reference == MONITOR_REFERENCE_KINEMATIC_LATERAL_ACCELERATION_AND_VIRTUAL
+                   && virtual_trusted && fabs(M.residual_filtered[0]) > threshold;
         break;
-    default: exceeded = fabs(residual) > threshold; break;
+    default: exceeded = virtual_trusted && fabs(residual) > threshold; break;
     }
 
     if (B(monitor_reset)) {
@@ -441,6 +474,8 @@ fmi2Status model_initialize(VsInstance *c)
     M.anchored = 0;
     M.stuck_anchor = M.ref_min = M.ref_max = 0.0;
     M.kinematic_hold = M.hard_hold = 0.0;
+    M.kinematic_bias = 0;
+    M.virtual_hold = B(yaw_rate_virtual_valid) ? 0.0 : R(virtual_valid_hold_time);
     M.ay_activity = 0.0;
     M.kinematic_noise = 0.0;
     M.previous_kinematic = 0.0;

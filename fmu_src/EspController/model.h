@@ -27,6 +27,9 @@ typedef struct {
     int anchored;
     double kinematic_hold;    /* time left before the kinematic reference is trusted again, s */
     double hard_hold;         /* the same for braking, anti-lock or |ay| beyond kinematic_ay_max, s */
+    int kinematic_bias;       /* while the kinematic reference is not trusted after stability braking of one rear wheel:
+                                 +1 the rear left (the kinematic yaw rate reads high), -1 the rear right, 0 unknown */
+    double virtual_hold;      /* time left before yaw_rate_virtual is a reference again (valid for long enough), s */
     double ay_activity;       /* decaying peak hold of |d/dt of the lagged ay|, m/s3 */
     double ay_filtered;       /* ay_sensor through the lag ay_activity_filter_time, m/s2 */
     double kinematic_noise;   /* lagged steps of the kinematic yaw rate beyond yaw_acceleration_max h, rad/s */
