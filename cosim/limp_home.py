@@ -312,7 +312,9 @@ def run_one(spec: RunSpec, fmu_dir: Path, observers: Mapping[str, Observers], A:
         if case is None:
             raise ValueError(f"RunSpec.manoeuvre {spec.manoeuvre!r} is not one of the campaign's manoeuvres")
         scenario = case.build(spec.friction, A)
-    start = None if spec.fault is None else (BEFORE if spec.timing == "before" else case.during_at(spec.friction) if case else BEFORE)
+    start = None
+    if spec.fault is not None:
+        start = case.during_at(spec.friction) if spec.timing == "during" and case else BEFORE
     row: dict[str, object] = {"manoeuvre": spec.manoeuvre, "friction": spec.friction,
                               "fault": spec.fault.name if spec.fault else "none", "timing": spec.timing,
                               "observer": spec.observer, "source": spec.source.name.lower(),

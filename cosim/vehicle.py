@@ -294,12 +294,9 @@ def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
     system.add(DRIVER, driver_fmu, **{**driver_params, **setup.driver})
     virtual = _virtual_connections(setup)
     # the monitor checks the sensor against the physical references, the wheel-speed kinematics and
-    # the lateral acceleration together (a virtual sensor errs outside its domain); an observer in
-    # the loop, the limp-home fallback, is a reference too where neither is trusted, while it is valid
-    observed = (f"{YAW_OBSERVER}.valid", f"{ESP}.yaw_rate_virtual_valid") in virtual
-    reference = (MonitorReference.KINEMATIC_LATERAL_ACCELERATION_AND_VIRTUAL if observed
-                 else MonitorReference.KINEMATIC_AND_LATERAL_ACCELERATION)
-    esp = {"monitor_reference": int(reference), **setup.esp}
+    # the lateral acceleration together, with or without a virtual sensor in the loop (the limp-home
+    # fallback): an observer errs outside its domain, and at large ay even while it is valid
+    esp = {"monitor_reference": int(MonitorReference.KINEMATIC_AND_LATERAL_ACCELERATION), **setup.esp}
     system.add(ESP, fmu_dir / "EspController.fmu", enabled=bool(setup.esp_enabled),
                yaw_rate_source=int(setup.yaw_rate_source), **esp)
     if setup.with_skyhook:

@@ -35,10 +35,11 @@ def fmus(fmu_dir, fmu_path):
 
 
 def severe_manoeuvres() -> list[Scenario]:
-    """Fault-free, severe: step steer 0.66 g at 120 km/h, sine with dwell, lane change, split-mu
+    """Fault-free, severe: step steer 0.66 g at 120 km/h, sine with dwell (6.5 A also at mu 0.5), lane change, split-mu
     braking, braking in a turn, full throttle, the ISO 4138 circle to 0.8 g, rough roads."""
     scs = [m.step_steer(d * 35 * DEG, 120 * KMH) for d in (1, -1)]
     scs += [m.sine_with_dwell(A, k, d) for k in (3.0, 5.0, 6.5) for d in (1, -1)]
+    scs += [m.sine_with_dwell(A, 6.5, d, friction=0.5) for d in (1, -1)]
     scs += [m.lane_change(60 * KMH), m.split_mu_braking(), m.split_mu_braking(friction_left=0.3, friction_right=1.0)]
     scs += [m.braking_in_turn(d * 25 * DEG, brake_demand=b) for d, b in ((1, 2500.0), (-1, 5000.0))]
     scs += [m.full_throttle(), m.full_throttle(friction_left=1.0)]

@@ -1,6 +1,7 @@
 """The identified yaw-rate observer in the closed vehicle loop: the ESP on the virtual yaw rate
 against the ESP on the sensor (sine with dwell), and the limp-home campaign's machinery (a stuck
-sensor detected, auto mode passing where the sensor-only ESP fails).
+sensor detected, auto mode passing where the sensor-only ESP fails, no monitor alarm on severe
+fault-free runs, an offset of 10 deg/s detected within 100 ms).
 
 The observer is identified here from the yaw-rate experiments of the quick campaign (collected on
 the plant; its train and validation splits) with one fixed structure, then packaged: a real YawRateObserver.fmu, smaller than the
@@ -9,6 +10,7 @@ default one."""
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from vsensor.cosim import limp_home as lh
@@ -108,8 +110,9 @@ def test_stuck_at_zero_is_detected_and_auto_mode_passes_where_the_sensor_esp_fai
     assert step["detected"] and step["limp_home"] and not step["alarm_before_fault"]
     assert 0.0 <= step["detection_time"] <= 0.100
     assert step["passed"]
-    # the sine with dwell: limp-home (the monitor may already have alarmed on the observer's error
-    # before the fault: see the xfail below), and the car passes; on the stuck sensor alone it fails
+    # the sine with dwell: detected, no alarm before the fault, limp-home, and the car passes; on
+    # the stuck sensor alone it fails
+    assert auto["detected"] and not auto["alarm_before_fault"]
     assert auto["limp_home"] and auto["passed"]
     assert not sensor["passed"]
     for run in free:                   # no false alarm on the fault-free step steer and straight run
@@ -118,11 +121,40 @@ def test_stuck_at_zero_is_detected_and_auto_mode_passes_where_the_sensor_esp_fai
     assert rescued["auto_rescues"].all()
 
 
-@pytest.mark.xfail(strict=True, reason="known: the monitor, comparing the sensor with the observer, raises a "
-                   "false alarm on the fault-free 6.5 A sine with dwell, where the observer leaves its domain")
-def test_no_false_alarm_on_the_fault_free_severe_sine_with_dwell(loop_fmus, observers, tmp_path):
-    df = lh.run_campaign([lh.RunSpec("sine with dwell", 1.0)], loop_fmus, {"ay": observers}, A, tmp_path, progress=False)
-    assert not df["alarm_before_fault"].iloc[0]
+def test_no_false_alarm_on_severe_fault_free_runs_with_the_observer_in_the_loop(loop_fmus, observers, tmp_path):
+    """Auto mode, the observer in the loop: the monitor (physical references, the observer only
+    where neither is trusted and while valid) raises no alarm on the 6.5 A sine with dwell both ways
+    at mu 1 and at mu 0.5, nor on the lane change at both frictions, though the observer leaves its
+    domain on some of them; the car passes each."""
+    specs = [lh.RunSpec(name, mu) for name in ("sine with dwell", "lane change") for mu in (1.0, 0.5)]
+    df = lh.run_campaign(specs, loop_fmus, {"ay": observers}, A, tmp_path, progress=False)
+    right = lh.run_one(lh.RunSpec("sine with dwell", 1.0), loop_fmus, {"ay": observers}, A, tmp_path / "right",
+                       scenario=manoeuvres.sine_with_dwell(A, 6.5, direction=-1))
+    df = pd.concat([df, pd.DataFrame([right])], ignore_index=True)
+    print(df[["manoeuvre", "friction", "alarm_before_fault", "sensor_fault_time", "observer_invalid_time",
+              "passed", "max_sideslip"]].to_string(index=False))
+    assert df["error"].eq("").all()
+    assert not df["alarm_before_fault"].any() and not df["limp_home"].any()
+    assert df["passed"].all()
+    assert df["observer_invalid_time"].max() > 0.0      # the observer did leave its domain
+
+
+@pytest.mark.parametrize("manoeuvre", ["straight", "step steer"])
+def test_offset_of_10_deg_s_is_detected_within_100_ms_with_the_observer_in_the_loop(loop_fmus, observers, tmp_path,
+                                                                                    manoeuvre):
+    """An offset of 10 deg/s before and during straight driving and the step steer: detected within
+    100 ms of its onset, no alarm before it, limp-home and a stable car; the fault-free twin quiet."""
+    offset = next(f for f in lh.fault_cases() if f.name == "offset-10")
+    specs = [lh.RunSpec(manoeuvre, 1.0, offset, t) for t in ("before", "during")] + [lh.RunSpec(manoeuvre, 1.0)]
+    df = lh.run_campaign(specs, loop_fmus, {"ay": observers}, A, tmp_path, progress=False)
+    print(df[["manoeuvre", "timing", "detected", "detection_time", "error_onset", "detection_latency",
+              "alarm_before_fault", "limp_home", "passed"]].to_string(index=False))
+    faulty, free = df.iloc[:2], df.iloc[2]
+    assert not free["alarm_before_fault"] and not free["limp_home"]
+    assert faulty["detected"].all() and faulty["limp_home"].all() and faulty["passed"].all()
+    assert not faulty["alarm_before_fault"].any()
+    assert (faulty["error_onset"] <= 0.01).all()       # an offset errs at once
+    assert (faulty["detection_latency"] <= 0.100 + 1e-9).all()
 
 
 def test_campaign_specs_cover_faults_manoeuvres_frictions_and_observers():

@@ -40,9 +40,8 @@
  * rear-wheel kinematic yaw rate corrected for load transfer, trusted only while
  * the rear wheels roll freely, |ay| is within kinematic_ay_max and (alone) the
  * road is not rough; the lateral acceleration ay_reference_factor ay / v; or
- * the last two, a residual only when the sensor disagrees with each; or these
- * and, where neither is trusted (braking, anti-lock, large |ay|), the virtual
- * sensor while it is trusted (see monitor()).  Any condition counts an
+ * the last two, a residual only when the sensor disagrees with each (see
+ * monitor()).  Any condition counts an
  * up/down counter up, none counts it down; sensor_fault rises when it reaches
  * debounce_time and falls when it is back at 0.  With yaw_rate_source 2, the
  * first sensor_fault latches limp_home and the controller uses
@@ -144,10 +143,9 @@ static int one_sided(int bias, double res_kin, double res_ay, double threshold, 
  * lateral-acceleration reference then decides (threshold raised with the activity of ay:
  * ay / v - r is the sideslip rate of transients, large at the friction limit), confirmed by the
  * kinematic one on the side of the residual that the braked wheel cannot explain for one of them
- * (see one_sided()), except under braking or beyond
- * kinematic_ay_max, where in mode kinematic_lateral_acceleration_and_virtual the virtual sensor
- * is the reference while it is trusted (valid for virtual_valid_hold_time; its error outlasts an
- * excursion out of its domain). */
+ * (see one_sided()), except under braking or beyond kinematic_ay_max (no residual check).  With
+ * reference virtual the residual check runs only while the virtual sensor is trusted (valid for
+ * virtual_valid_hold_time: its error outlasts an excursion out of its domain). */
 static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
 {
     const double raw = R(yaw_rate_sensor), ay = finite_or(R(ay_sensor), 0.0);
@@ -203,7 +201,6 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
     switch (reference) {
     case MONITOR_REFERENCE_KINEMATIC:
     case MONITOR_REFERENCE_KINEMATIC_AND_LATERAL_ACCELERATION:
-    case MONITOR_REFERENCE_KINEMATIC_LATERAL_ACCELERATION_AND_VIRTUAL:
         ref = r_kin_c; residual = M.residual_filtered[1]; break;
     case MONITOR_REFERENCE_LATERAL_ACCELERATION: ref = r_ay; residual = M.residual_filtered[2]; break;
     default: ref = M.last_virtual; residual = M.residual_filtered[0]; break;
@@ -216,12 +213,9 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
     case MONITOR_REFERENCE_LATERAL_ACCELERATION:
         exceeded = fabs(residual) > threshold; break;
     case MONITOR_REFERENCE_KINEMATIC_AND_LATERAL_ACCELERATION:
-    case MONITOR_REFERENCE_KINEMATIC_LATERAL_ACCELERATION_AND_VIRTUAL:
         exceeded = kinematic_trusted ? fabs(M.residual_filtered[1]) > threshold && fabs(M.residual_filtered[2]) > threshold
-                 : ay_alone ? one_sided(M.kinematic_bias, M.residual_filtered[1], M.residual_filtered[2],
-                                        threshold, threshold_ay_alone)
-                 : reference == MONITOR_REFERENCE_KINEMATIC_LATERAL_ACCELERATION_AND_VIRTUAL
-                   && virtual_trusted && fabs(M.residual_filtered[0]) > threshold;
+                 : ay_alone && one_sided(M.kinematic_bias, M.residual_filtered[1], M.residual_filtered[2],
+                                         threshold, threshold_ay_alone);
         break;
     default: exceeded = virtual_trusted && fabs(residual) > threshold; break;
     }
