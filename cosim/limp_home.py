@@ -443,7 +443,7 @@ def false_alarms(free: pd.DataFrame) -> pd.DataFrame:
 def detection_plot(df: pd.DataFrame, path: Path, title: str = "") -> Path:
     """Detection latency per fault type, from the onset of a 5 deg/s error (each run a dot, by
     observer, at least 1 ms; auto mode, runs whose fault-free twin raised no alarm), the 100 ms
-    target, and the share of runs detected."""
+    target, and the share of the runs with such an error that were detected."""
     auto = _attributable(df)
     faults = list(dict.fromkeys(auto["fault"]))
     fig, (ax, bx) = plt.subplots(1, 2, figsize=(13.0, 4.5), gridspec_kw={"width_ratios": [3, 1]})
@@ -461,11 +461,12 @@ def detection_plot(df: pd.DataFrame, path: Path, title: str = "") -> Path:
     ax.set_yscale("log")
     ax.grid(True, alpha=0.3, which="both")
     ax.legend(fontsize=7)
-    share = auto.groupby("fault", sort=False)["detected"].mean().reindex(faults)
+    with_error = auto[np.isfinite(auto["error_onset"].to_numpy(float))]
+    share = with_error.groupby("fault", sort=False)["detected"].mean().reindex(faults)
     bx.barh(range(len(faults)), 100.0 * share.to_numpy(float))
     bx.set_yticks(range(len(faults)), faults)
     bx.invert_yaxis()
-    bx.set_xlabel("runs detected [%]")
+    bx.set_xlabel("runs with a 5 deg/s error detected [%]")
     bx.grid(True, alpha=0.3)
     return finish(fig, path, title)
 
