@@ -130,6 +130,10 @@ def limp_home_section(report: Report, fmus: Path, observers: dict[str, Path], A:
     alarms = int(free["runs_with_monitor_alarm"].sum())
     report.claim(Claim("No false alarm without a fault", "0 runs with a monitor alarm",
                        f"{alarms} of {int(free['runs'].sum())} runs", alarms == 0, "Limp-home"))
+    invalid = int(free["runs_with_observer_invalid"].sum())
+    report.claim(Claim("... and the virtual sensor stays valid without a fault", "0 runs with the observer's valid false",
+                       f"{invalid} of {int(free['runs'].sum())} runs ({free['observer_invalid_time'].sum():.1f} s)",
+                       invalid == 0, "Limp-home"))
     rescued = auto[~auto["passed_sensor_only"].astype(bool)]
     ok = bool(rescued["passed_auto"].astype(bool).all()) if len(rescued) else None
     report.claim(Claim("Limp-home on the virtual sensor keeps the car stable where the faulty sensor does not",

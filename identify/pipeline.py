@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+from collections.abc import Collection
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -80,23 +81,25 @@ def _code_digest() -> str:
     return h.hexdigest()[:16]
 
 
-def evaluate_stage(out: Path, dataset: Dataset, specs: dict[str, Path], two_step: bool = False,
+def evaluate_stage(out: Path, dataset: Dataset, specs: dict[str, Path], two_step: bool | Collection[str] = False,
                    log=print) -> dict[str, pd.DataFrame]:  # noqa: ANN001
-    """Score each spec (and on request the two-step baselines) on the test split into
-    OUT/identify/<sensor>; returns the comparison against the truth per sensor. A sensor's scores
-    are reused while its spec, the dataset, the request and the identify code are unchanged."""
+    """Score each spec (and on request the two-step baselines: for every sensor, or for those named
+    in ``two_step``) on the test split into OUT/identify/<sensor>; returns the comparison against the
+    truth per sensor. A sensor's scores are reused while its spec, the dataset, the request and the
+    identify code are unchanged."""
     comps = {}
     data = _data_digest(out / "data")
     for name, path in specs.items():
+        baselines = two_step if isinstance(two_step, bool) else name in two_step
         folder = out / "identify" / name
-        stamp = hashlib.sha256(path.read_bytes()).hexdigest()[:16] + f"-{data}-{two_step}-{_code_digest()}"
+        stamp = hashlib.sha256(path.read_bytes()).hexdigest()[:16] + f"-{data}-{baselines}-{_code_digest()}"
         record, table_csv = folder / "scores.digest", folder / "comparison_truth.csv"
         if record.is_file() and table_csv.is_file() and record.read_text() == stamp:
             log(f"evaluate {name}: reused {table_csv}")
             comps[name] = pd.read_csv(table_csv)
             continue
         record.unlink(missing_ok=True)
-        table, _ = evaluate_specs([path], dataset, folder, two_step=two_step)
+        table, _ = evaluate_specs([path], dataset, folder, two_step=baselines)
         comps[name] = comparison(table, "truth")
         record.write_text(stamp)
     return comps
