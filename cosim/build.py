@@ -12,6 +12,7 @@ import shutil
 import subprocess
 import tempfile
 import zipfile
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import metadata, resources
 from pathlib import Path
@@ -212,19 +213,25 @@ def build_or_reuse(out_dir: str | os.PathLike[str], names: list[str] | None = No
     out_dir = Path(out_dir)
     done = []
     for name in names or buildable_models():
-        target, record = out_dir / f"{name}.fmu", out_dir / f"{name}.fmu.build.json"
-        inputs = build_inputs_hash(name, cc)
-        try:
-            recorded = json.loads(record.read_text())
-            reuse = recorded == {"inputs": inputs, "fmu": _file_hash(target)}
-        except (OSError, ValueError):
-            reuse = False
-        if not reuse:
-            record.unlink(missing_ok=True)
-            build_fmu(name, out_dir, cc)
-            record.write_text(json.dumps({"inputs": inputs, "fmu": _file_hash(target)}, indent=1))
+        target = out_dir / f"{name}.fmu"
+        reuse = make_or_reuse(target, build_inputs_hash(name, cc), lambda: build_fmu(name, out_dir, cc))
         done.append((BuildResult(name, target, read_guid(target)), reuse))
     return done
+
+
+def make_or_reuse(target: Path, inputs: str, make: Callable[[], object]) -> bool:
+    """Keep ``target`` when ``<target>.build.json`` records ``inputs`` (the hash of what it is made
+    from) and the file is the one recorded; else ``make()`` it and record both. True when reused."""
+    record = target.with_name(target.name + ".build.json")
+    try:
+        if json.loads(record.read_text()) == {"inputs": inputs, "fmu": _file_hash(target)}:
+            return True
+    except (OSError, ValueError):
+        pass
+    record.unlink(missing_ok=True)
+    make()
+    record.write_text(json.dumps({"inputs": inputs, "fmu": _file_hash(target)}, indent=1))
+    return False
 
 
 def packaged_driver(driver_fmu: Path, scenario: Scenario, dest: Path) -> tuple[Path, dict[str, Value]]:

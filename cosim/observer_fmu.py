@@ -134,25 +134,15 @@ def package_or_reuse(spec_path: str | Path, out: str | Path, cc: str | None = No
     """:func:`package` the spec file ``spec_path`` at ``out`` unless the FMU there was packaged from the
     same spec with the same engine, generator and compiler (recorded in ``<out>.build.json``);
     returns the FMU and whether it was reused."""
-    import json
     from vsensor.identify import observer_resource
-    from .build import _file_hash, build_inputs_hash
+    from .build import build_inputs_hash, make_or_reuse
     spec_path, out = Path(spec_path), Path(out)
     h = hashlib.sha256(spec_path.read_bytes())
     h.update(build_inputs_hash(ENGINE, cc).encode())
     for f in (Path(__file__), Path(observer_resource.__file__)):
         h.update(f.read_bytes())
-    inputs, record = h.hexdigest(), out.with_name(out.name + ".build.json")
-    try:
-        if json.loads(record.read_text()) == {"inputs": inputs, "fmu": _file_hash(out)}:
-            return out, True
-    except (OSError, ValueError):
-        pass
-    record.unlink(missing_ok=True)
     out.parent.mkdir(parents=True, exist_ok=True)
-    package(spec_path, out, cc)
-    record.write_text(json.dumps({"inputs": inputs, "fmu": _file_hash(out)}, indent=1))
-    return out, False
+    return out, make_or_reuse(out, h.hexdigest(), lambda: package(spec_path, out, cc))
 
 
 def example_spec(sensor: str = "yaw-rate", structure: str = "linear", order: int = 10, seed: int = 0) -> ObserverSpec:
