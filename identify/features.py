@@ -199,6 +199,27 @@ NOMINAL_DIGRESSIVITY, NOMINAL_KNEE = 0.5, 0.15
 """The damper curve's shape (the plant's defaults): digressivity [1] and knee velocity [m/s]."""
 
 
+def damper_terms(corner: str, current: str, derivative_time: float, sample_time: float,
+                 rate_group: str = "s") -> list[Feature]:
+    """The damper force's terms at ``corner``: the stroke rate (the derivative of ``stroke_<corner>``,
+    low-passed with ``derivative_time`` [s]; in ``rate_group``), its digressive shape d, |d|, and d and
+    |d| times the feature ``current``."""
+    s, h = f"stroke_{corner}", sample_time
+    a_d = float(np.exp(-h / derivative_time))
+    rate, shape, shape_abs = f"stroke_rate_{corner}", f"damper_shape_{corner}", f"damper_shape_abs_{corner}"
+    return [
+        Feature(rate, "filter", (s,), (a_d, (1 - a_d) / h, -(1 - a_d) / h), group=rate_group,
+                unit="m/s", description=f"d/dt {s}, low-passed ({derivative_time:g} s)"),
+        Feature(shape, "digressive", (rate,), (NOMINAL_DIGRESSIVITY, NOMINAL_KNEE),
+                group="s", unit="m/s", description=f"digressive shape of {rate}"),
+        Feature(shape_abs, "abs", (shape,), group="s", unit="m/s", description=f"|{shape}|"),
+        Feature(f"damper_shape_current_{corner}", "product", (shape, current), group="s", unit="m/s.A",
+                description=f"{shape} x {current}"),
+        Feature(f"damper_shape_abs_current_{corner}", "product", (shape_abs, current), group="s",
+                unit="m/s.A", description=f"{shape_abs} x {current}"),
+    ]
+
+
 def modal_features(kind: SensorKind, sample_time: float = 0.005) -> FeatureSet:
     """The plain inputs plus, per corner, what the suspension forces make of the body velocity. The body
     velocity is the integral of the spring and damper forces over the sprung mass: k s + F(ds/dt, i),
@@ -210,24 +231,12 @@ def modal_features(kind: SensorKind, sample_time: float = 0.005) -> FeatureSet:
     corners = [c for c in ("fl", "fr", "rl", "rr")
                if {f"stroke_{c}", f"damper_current_{c}"} <= set(base.ports)]
     h = sample_time
-    a_d = float(np.exp(-h / MODAL_DERIVATIVE_TIME))
     a_i = float(np.exp(-h / MODAL_INTEGRAL_TIME))
     integral = (a_i, h, 0.0)
     extra: list[Feature] = []
     for c in corners:
         s, i = f"stroke_{c}", f"damper_current_{c}"
-        extra += [
-            Feature(f"stroke_rate_{c}", "filter", (s,), (a_d, (1 - a_d) / h, -(1 - a_d) / h), group="s",
-                    unit="m/s", description=f"d/dt {s}, low-passed ({MODAL_DERIVATIVE_TIME:g} s)"),
-            Feature(f"damper_shape_{c}", "digressive", (f"stroke_rate_{c}",), (NOMINAL_DIGRESSIVITY, NOMINAL_KNEE),
-                    group="s", unit="m/s", description=f"digressive shape of stroke_rate_{c}"),
-            Feature(f"damper_shape_abs_{c}", "abs", (f"damper_shape_{c}",), group="s", unit="m/s",
-                    description=f"|damper_shape_{c}|"),
-            Feature(f"damper_shape_current_{c}", "product", (f"damper_shape_{c}", i), group="s", unit="m/s.A",
-                    description=f"damper_shape_{c} x {i}"),
-            Feature(f"damper_shape_abs_current_{c}", "product", (f"damper_shape_abs_{c}", i), group="s",
-                    unit="m/s.A", description=f"damper_shape_abs_{c} x {i}"),
-        ]
+        extra += damper_terms(c, i, MODAL_DERIVATIVE_TIME, h)
         for src in (s, f"damper_shape_{c}", f"damper_shape_abs_{c}", f"damper_shape_current_{c}",
                     f"damper_shape_abs_current_{c}"):
             extra.append(Feature(f"integral_{src}", "filter", (src,), integral, unit="",

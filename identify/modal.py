@@ -38,7 +38,7 @@ import pandas as pd
 from scipy import signal
 
 from .dataset import Dataset, Experiment
-from .features import NOMINAL_DIGRESSIVITY, NOMINAL_KNEE, Feature, FeatureSet, raw_features
+from .features import Feature, FeatureSet, damper_terms, raw_features
 from .frontend import Frontend
 from .linear import LinearDVS, fit_split
 from .output_filter import OutputFilter
@@ -69,7 +69,6 @@ def band_features(kind: SensorKind, taus: Sequence[float] = TAUS, sample_time: f
     ``u``) per corner; the intermediates are group ``s`` (not in the regressor)."""
     ports = raw_features(kind).ports
     h = sample_time
-    a_d = float(np.exp(-h / derivative_time))
     a_v = float(np.exp(-h / valve_time))
     feats: list[Feature] = []
     for c in CORNERS:
@@ -81,16 +80,7 @@ def band_features(kind: SensorKind, taus: Sequence[float] = TAUS, sample_time: f
             Feature(f"current_{c}", "input", (i,), group="s", unit="A", description=f"damper current command {c}"),
             Feature(f"valve_current_{c}", "filter", (f"current_{c}",), (a_v, 0.0, 1.0 - a_v), group="s", unit="A",
                     description=f"{i} through the valve's first-order lag ({valve_time:g} s)"),
-            Feature(f"stroke_rate_{c}", "filter", (s,), (a_d, (1 - a_d) / h, -(1 - a_d) / h), group="y",
-                    unit="m/s", description=f"d/dt {s}, low-passed ({derivative_time:g} s)"),
-            Feature(f"damper_shape_{c}", "digressive", (f"stroke_rate_{c}",), (NOMINAL_DIGRESSIVITY, NOMINAL_KNEE),
-                    group="s", unit="m/s", description=f"digressive shape of stroke_rate_{c}"),
-            Feature(f"damper_shape_abs_{c}", "abs", (f"damper_shape_{c}",), group="s", unit="m/s",
-                    description=f"|damper_shape_{c}|"),
-            Feature(f"damper_shape_current_{c}", "product", (f"damper_shape_{c}", f"valve_current_{c}"), group="s",
-                    unit="m/s.A", description=f"damper_shape_{c} x valve_current_{c}"),
-            Feature(f"damper_shape_abs_current_{c}", "product", (f"damper_shape_abs_{c}", f"valve_current_{c}"),
-                    group="s", unit="m/s.A", description=f"damper_shape_abs_{c} x valve_current_{c}"),
+            *damper_terms(c, f"valve_current_{c}", derivative_time, h, rate_group="y"),
         ]
         for src in (s, f"damper_shape_{c}", f"damper_shape_abs_{c}", f"damper_shape_current_{c}",
                     f"damper_shape_abs_current_{c}", f"valve_current_{c}"):
