@@ -22,11 +22,6 @@ TWO_STEP_FACTOR = 0.5    # DVS RMS at most this fraction of the identified two-s
 MODAL_FIT = 90.0         # %, each output, high-passed at 0.2 Hz
 
 
-def _read(path: Path) -> pd.DataFrame:
-    """A table written by the closed-loop studies (units in the second header line)."""
-    return pd.read_csv(path, skiprows=[1], keep_default_na=False, na_values=[""])
-
-
 def comfort_section(report: Report, fmus: Path, work: Path, quick: bool, modal_observer: Path | None = None
                     ) -> pd.DataFrame:
     """The skyhook on its five accelerometers against a sweep of constant passive currents, and (with
@@ -86,7 +81,7 @@ def esp_virtual_section(report: Report, fmus: Path, observer: Path, A: float, wo
         plot = ve.comparison_plot(logs, work / "manoeuvres.png", "ESP on the sensor against the virtual sensor")
     else:
         files = ve.run_comparison(work, fmus, obs, A)
-        swd, table, plot = _read(files["swd"]), _read(files["manoeuvres"]), files["plot"]
+        swd, table, plot = ve.read_table(files["swd"]), ve.read_table(files["manoeuvres"]), files["plot"]
     agree = ve.sine_with_dwell_agreement(swd)
     report.table("esp_virtual_swd", agree, "FMVSS 126 sine with dwell at mu = 1: the ESP on the virtual yaw rate "
                  "against the ESP on the sensor, per steer direction and amplitude")
@@ -108,15 +103,16 @@ def limp_home_section(report: Report, fmus: Path, observers: dict[str, Path], A:
     """Yaw-rate sensor faults: detection, false alarms, auto mode against the sensor-only ESP."""
     from vsensor.cosim import limp_home as lh
     from vsensor.cosim.vehicle import Observers
+    from vsensor.cosim.virtual_esp import read_table
     campaign = lh.quick_campaign(A) if quick else lh.demo_campaign(A)
     files = lh.limp_home(work, fmus, {k: Observers(yaw_rate=v) for k, v in observers.items()}, A, campaign)
     report.heading("Limp-home: yaw-rate sensor faults")
-    det, free, auto = _read(files["detection"]), _read(files["false_alarms"]), _read(files["auto_vs_sensor"])
-    report.paragraph(f"{len(_read(files['runs']))} fault runs and {int(free['runs'].sum())} fault-free runs "
+    det, free, auto = read_table(files["detection"]), read_table(files["false_alarms"]), read_table(files["auto_vs_sensor"])
+    report.paragraph(f"{len(read_table(files['runs']))} fault runs and {int(free['runs'].sum())} fault-free runs "
                      f"({free['driving_time'].sum() / 60:.1f} min of driving per observer set). The full campaign: "
                      "`vsensor limp-home --out DIR`.")
     report.table("limp_home_detection", det, "Detection per fault type (auto mode; times in s)")
-    report.table("limp_home_by_fault_and_manoeuvre", _read(files["by_fault_and_manoeuvre"]),
+    report.table("limp_home_by_fault_and_manoeuvre", read_table(files["by_fault_and_manoeuvre"]),
                  "Per fault type and manoeuvre: detected share, detection time [s], passed share")
     report.table("limp_home_false_alarms", free, "Fault-free driving: monitor alarms and the observer's valid")
     report.table("limp_home_auto_vs_sensor", auto, "Sine with dwell with the fault: auto mode against the ESP on the "
@@ -171,10 +167,9 @@ def _yaw_claims(report: Report, comp: pd.DataFrame, factor: float, label: str) -
 def identification_section(report: Report, chain, out: Path) -> None:  # noqa: ANN001 (ChainResult)
     """The identification table of each sensor, its figures and the claims of the seed it measures."""
     report.heading("Virtual sensors identified directly from data")
-    split = chain.dataset.summary().groupby("split")["duration"].agg(["count", "sum"])
-    report.paragraph("Dataset: " + ", ".join(f"{s} {int(r['count'])} experiments ({r['sum']:.0f} s)"
-                                             for s, r in split.iterrows())
-                     + ". Scores on the held-out test experiments, against the plant's truth; rates in deg/s.")
+    from vsensor.identify.pipeline import dataset_line
+    report.paragraph(dataset_line(chain.dataset)
+                     + " Scores on the held-out test experiments, against the plant's truth; rates in deg/s.")
     for name, comp in chain.comparisons.items():
         report.heading(name, 3)
         report.table(f"identify_{name}", comp, f"{name}: each estimator on the test experiments "

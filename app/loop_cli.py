@@ -52,12 +52,11 @@ def _no_ay_default(fmus: Path) -> Path:
 
 
 def _cmd_esp_compare(args: argparse.Namespace) -> int:
-    from vsensor.cosim.virtual_esp import run_comparison, sine_with_dwell_agreement
+    from vsensor.cosim.virtual_esp import read_table, run_comparison, sine_with_dwell_agreement
     out, fmus = _prepare(args)
     obs = _observers(args.observer_fmus or fmus, "--observer-fmus")
     files = run_comparison(out, fmus, obs, _A(args, fmus, out))
-    import pandas as pd
-    agree = sine_with_dwell_agreement(pd.read_csv(files["swd"], skiprows=[1]))
+    agree = sine_with_dwell_agreement(read_table(files["swd"]))
     print(f"sine with dwell: sensor passes {int(agree['passed_sensor'].sum())}/{len(agree)}, virtual "
           f"{int(agree['passed_virtual'].sum())}/{len(agree)}; largest ratio difference "
           f"{agree[['d_ratio_1000_points', 'd_ratio_1750_points']].abs().to_numpy().max():.2f} points; "

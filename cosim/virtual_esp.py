@@ -249,6 +249,11 @@ def write_table(df: pd.DataFrame, path: Path) -> Path:
     return Path(path)
 
 
+def read_table(path: Path) -> pd.DataFrame:
+    """A table of :func:`write_table` (the units line skipped; a fault named ``nan`` stays a name)."""
+    return pd.read_csv(path, skiprows=[1], keep_default_na=False, na_values=[""])
+
+
 def run_comparison(out: Path, fmu_dir: Path, observers: Observers, A: float | None = None,
                    progress: bool = True) -> dict[str, Path]:
     """The whole comparison into ``out``: swd.csv, swd_agreement.csv, swd.png, manoeuvres.csv and
