@@ -1,4 +1,4 @@
-"""The identification chain on the built-in defaults, as the demo runs it: collect the campaign,
+"""The identification chain on the built-in defaults, the demo's stages: collect the campaign,
 identify the three observer specs (yaw rate with and without ay, modal velocities) and score each
 on the held-out test experiments. Each stage reuses what an earlier run left when it is up to date
 (collect by experiment digest, a spec while the dataset index it was identified from is unchanged)."""
@@ -105,20 +105,17 @@ def evaluate_stage(out: Path, dataset: Dataset, specs: dict[str, Path], two_step
     return comps
 
 
-def run_chain(out: Path, fmu_dir: Path, quick: bool = False, two_step: bool = False,
-              log=print) -> ChainResult:  # noqa: ANN001
-    """Collect into OUT/data, identify into OUT/specs, evaluate into OUT/identify/<sensor>."""
-    dataset = collect_stage(out, fmu_dir, quick, log)
-    specs = identify_stage(out, dataset, log)
-    return ChainResult(dataset, specs, evaluate_stage(out, dataset, specs, two_step))
+def dataset_line(dataset: Dataset) -> str:
+    """One sentence: the experiments and seconds of each split of ``dataset``."""
+    split = dataset.summary().groupby("split")["duration"].agg(["count", "sum"])
+    return "Dataset: " + ", ".join(f"{s} {int(r['count'])} experiments ({r['sum']:.0f} s)"
+                                   for s, r in split.iterrows()) + "."
 
 
 def summary_lines(chain: ChainResult) -> list[str]:
     """Markdown: the identification result of each sensor on the test experiments."""
     lines = ["## Virtual sensors identified from the data (held-out test experiments, against the truth)", ""]
-    split = chain.dataset.summary().groupby("split")["duration"].agg(["count", "sum"])
-    lines.append("Dataset: " + ", ".join(f"{s} {int(r['count'])} experiments ({r['sum']:.0f} s)"
-                                         for s, r in split.iterrows()) + ".")
+    lines.append(dataset_line(chain.dataset))
     for name, comp in chain.comparisons.items():
         lines += ["", f"### {name} ({chain.specs[name].name})", "", to_markdown(comp.round(4))]
     return lines

@@ -109,16 +109,3 @@ def design_table(rows: list[RunRow]) -> pd.DataFrame:
             df[k] = df[k].astype(float)
     df.attrs["units"] = {k: f.unit for k, f in FACTORS.items()}
     return df
-
-
-def factors_varied(spec: CampaignSpec) -> list[str]:
-    """The factors the spec gives more than one level (or a range), in FACTORS order."""
-    out = []
-    for k in FACTORS:
-        levels = spec.factors.get(k)
-        if isinstance(levels, Range) or (levels is not None and len(levels) > 1):
-            out.append(k)
-        elif k == "fault_magnitude" and any(len(v) > 1 for v in spec.fault_magnitudes.values()):
-            out.append(k)
-    return out
-
