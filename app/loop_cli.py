@@ -67,12 +67,16 @@ def _cmd_esp_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_limp_home(args: argparse.Namespace) -> int:
+    from vsensor.cli import UsageError
     from vsensor.cosim.limp_home import Campaign, limp_home, quick_campaign
     out, fmus = _prepare(args)
     observers = {"ay": _observers(args.observer_fmus or fmus, "--observer-fmus"),
                  "no-ay": _observers(args.observer_fmus_no_ay or _no_ay_default(fmus), "--observer-fmus-no-ay")}
     A = _A(args, fmus, out)
-    _print(limp_home(out, fmus, observers, A, quick_campaign(A) if args.quick else Campaign()))
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers must be >= 1 (got {args.workers})")
+    _print(limp_home(out, fmus, observers, A, quick_campaign(A) if args.quick else Campaign(),
+                     workers=args.workers, scheduler=args.scheduler))
     return 0
 
 
@@ -96,4 +100,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                    "the shipped no-ay spec, packaged into FMUS/no_ay/)")
     h.add_argument("--quick", action="store_true", help="mu 1 only, straight and sine with dwell, a short "
                    "fault-free set")
+    h.add_argument("--workers", type=int, metavar="N", help="run the campaign on Dask distributed, on a "
+                   "LocalCluster of N worker processes (default: every run here, one after another)")
+    h.add_argument("--scheduler", metavar="tcp://HOST:PORT", help="run the campaign on an existing Dask "
+                   "distributed cluster (its workers get the FMUs; no shared folder needed)")
     h.set_defaults(func=_cmd_limp_home)

@@ -304,6 +304,13 @@ def _setup(spec: RunSpec, observers: Mapping[str, Observers], start: float | Non
                         faults=faults, esp=dict(spec.esp))
 
 
+def row_head(spec: RunSpec) -> dict[str, object]:
+    """The columns of a run's row that its spec gives (``error`` empty)."""
+    return {"manoeuvre": spec.manoeuvre, "friction": spec.friction, "fault": spec.fault.name if spec.fault else "none",
+            "timing": spec.timing, "observer": spec.observer, "source": spec.source.name.lower(),
+            "fault_size": spec.fault.size if spec.fault else float("nan"), "error": ""}
+
+
 def run_one(spec: RunSpec, fmu_dir: Path, observers: Mapping[str, Observers], A: float, work: Path,
             scenario: Scenario | None = None) -> dict[str, object]:
     """Run ``spec`` (a manoeuvre of :func:`manoeuvre_cases`, or the given ``scenario``)."""
@@ -315,10 +322,7 @@ def run_one(spec: RunSpec, fmu_dir: Path, observers: Mapping[str, Observers], A:
     start = None
     if spec.fault is not None:
         start = case.during_at(spec.friction) if spec.timing == "during" and case else BEFORE
-    row: dict[str, object] = {"manoeuvre": spec.manoeuvre, "friction": spec.friction,
-                              "fault": spec.fault.name if spec.fault else "none", "timing": spec.timing,
-                              "observer": spec.observer, "source": spec.source.name.lower(),
-                              "fault_size": spec.fault.size if spec.fault else float("nan"), "error": ""}
+    row = row_head(spec)
     try:
         df = simulate(vehicle_system(scenario, fmu_dir, work, _setup(spec, observers, start)), progress=False)
     except FMUError as exc:          # a run that stops is a result too: say so in its row
@@ -326,29 +330,47 @@ def run_one(spec: RunSpec, fmu_dir: Path, observers: Mapping[str, Observers], A:
     return {**row, **evaluate(df, scenario, start)}
 
 
-def run_campaign(specs: Sequence[RunSpec], fmu_dir: Path, observers: Mapping[str, Observers], A: float,
-                 work: Path, progress: bool = True) -> pd.DataFrame:
-    """Each spec in turn (a plain loop with a progress bar): one row per run."""
-    rows = [run_one(s, fmu_dir, observers, A, Path(work) / f"run{k}")
-            for k, s in enumerate(tqdm(specs, desc="limp-home", unit="run", disable=not progress))]
+#: (jobs of (RunSpec, the scenario of a fault-free drive or None), progress label) -> one row per
+#: job, in order: :func:`serial_runner` here, :func:`.limp_home_cluster.cluster_runner` on Dask
+RunJobs = Callable[[Sequence[tuple[RunSpec, "Scenario | None"]], str], list[dict[str, object]]]
+
+
+def serial_runner(fmu_dir: Path, observers: Mapping[str, Observers], A: float, work: Path,
+                  progress: bool = True) -> RunJobs:
+    """Each job in turn in this process (a plain loop with a progress bar)."""
+    def run(jobs: Sequence[tuple[RunSpec, Scenario | None]], label: str) -> list[dict[str, object]]:
+        return [run_one(s, fmu_dir, observers, A, Path(work) / f"{label}{k}", scenario=sc)
+                for k, (s, sc) in enumerate(tqdm(jobs, desc=label, unit="run", disable=not progress))]
+    return run
+
+
+def _table(rows: list[dict[str, object]]) -> pd.DataFrame:
     out = pd.DataFrame(rows, columns=list(UNITS))
     out.attrs["units"] = dict(UNITS)
     return out
+
+
+def run_campaign(specs: Sequence[RunSpec], fmu_dir: Path, observers: Mapping[str, Observers], A: float,
+                 work: Path, progress: bool = True, runner: RunJobs | None = None) -> pd.DataFrame:
+    """Each spec (by ``runner``: default :func:`serial_runner`): one row per run."""
+    run = runner or serial_runner(fmu_dir, observers, A, work, progress)
+    return _table(run([(s, None) for s in specs], "limp-home"))
+
+
+def fault_free_jobs(drives: Sequence[Driving], observer_names: Sequence[str] = ("ay", "no-ay"),
+                    esp: Mapping[str, float] | None = None) -> list[tuple[RunSpec, Scenario]]:
+    """Each fault-free drive with the ESP in auto mode (``esp``: its parameters), for each observer."""
+    return [(RunSpec(d.name, float(d.scenario.road["friction_left"].iloc[0]), observer=o, esp=dict(esp or {})),
+             d.scenario) for o in observer_names for d in drives]
 
 
 def run_fault_free(drives: Sequence[Driving], fmu_dir: Path, observers: Mapping[str, Observers], A: float,
                    work: Path, observer_names: Sequence[str] = ("ay", "no-ay"), progress: bool = True,
-                   esp: Mapping[str, float] | None = None) -> pd.DataFrame:
+                   esp: Mapping[str, float] | None = None, runner: RunJobs | None = None) -> pd.DataFrame:
     """Each fault-free drive with the ESP in auto mode (``esp``: its parameters), for each observer:
     one row per run."""
-    runs = [(d, o) for o in observer_names for d in drives]
-    rows = []
-    for k, (d, obs) in enumerate(tqdm(runs, desc="fault-free", unit="run", disable=not progress)):
-        spec = RunSpec(d.name, float(d.scenario.road["friction_left"].iloc[0]), observer=obs, esp=dict(esp or {}))
-        rows.append(run_one(spec, fmu_dir, observers, A, Path(work) / f"free{k}", scenario=d.scenario))
-    out = pd.DataFrame(rows, columns=list(UNITS))
-    out.attrs["units"] = dict(UNITS)
-    return out
+    run = runner or serial_runner(fmu_dir, observers, A, work, progress)
+    return _table(run(fault_free_jobs(drives, observer_names, esp), "fault-free"))
 
 
 # ---- tables and plots -------------------------------------------------------------------------------
@@ -506,14 +528,25 @@ def demo_campaign(A: float) -> Campaign:
 
 
 def limp_home(out: Path, fmu_dir: Path, observers: Mapping[str, Observers], A: float,
-              campaign: Campaign = Campaign(), progress: bool = True) -> dict[str, Path]:
+              campaign: Campaign = Campaign(), progress: bool = True, *, workers: int | None = None,
+              scheduler: str | None = None) -> dict[str, Path]:
     """The campaign into ``out``: runs.csv (every run), fault_free.csv, by_fault_and_manoeuvre.csv,
-    detection.csv, false_alarms.csv, auto_vs_sensor.csv and detection.png."""
+    detection.csv, false_alarms.csv, auto_vs_sensor.csv and detection.png. With ``workers`` (a
+    LocalCluster of that many processes) or ``scheduler`` (an existing Dask cluster), the runs are
+    tasks on Dask distributed (:mod:`.limp_home_cluster`); otherwise they run here, one after another."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     drives = fault_free_drives(A) if campaign.drives is None else campaign.drives
-    free = run_fault_free(drives, fmu_dir, observers, A, out / "work", progress=progress, esp=campaign.esp)
-    runs = with_twins(run_campaign(campaign.specs(), fmu_dir, observers, A, out / "work", progress), free)
+    if workers is None and scheduler is None:
+        return _limp_home(out, campaign, drives, serial_runner(fmu_dir, observers, A, out / "work", progress))
+    from .limp_home_cluster import cluster_runner
+    with cluster_runner(fmu_dir, observers, A, scheduler=scheduler, workers=workers, progress=progress) as run:
+        return _limp_home(out, campaign, drives, run)
+
+
+def _limp_home(out: Path, campaign: Campaign, drives: Sequence[Driving], run: RunJobs) -> dict[str, Path]:
+    free = _table(run(fault_free_jobs(drives, esp=campaign.esp), "fault-free"))
+    runs = with_twins(_table(run([(s, None) for s in campaign.specs()], "limp-home")), free)
     files = {"runs": write_table(runs, out / "runs.csv"), "fault_free": write_table(free, out / "fault_free.csv"),
              "by_fault_and_manoeuvre": write_table(by_fault_and_manoeuvre(runs), out / "by_fault_and_manoeuvre.csv"),
              "detection": write_table(detection_summary(runs), out / "detection.csv"),

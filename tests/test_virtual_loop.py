@@ -157,6 +157,22 @@ def test_offset_of_10_deg_s_is_detected_within_100_ms_with_the_observer_in_the_l
     assert (faulty["detection_latency"] <= 0.100 + 1e-9).all()
 
 
+def test_limp_home_runs_on_a_dask_cluster_give_the_rows_of_the_plain_loop(loop_fmus, observers, tmp_path):
+    """The same runs as tasks on a LocalCluster of two worker processes (the FMUs shipped to the
+    workers, no shared folder needed) give the same rows, in the same order, as the plain loop."""
+    from vsensor.cosim.limp_home_cluster import cluster_runner
+    offset = next(f for f in lh.fault_cases() if f.name == "offset-10")
+    specs = [lh.RunSpec("step steer", 1.0, offset, "during"), lh.RunSpec("straight", 1.0),
+             lh.RunSpec("step steer", 1.0, offset, "before", observer="no-ay", ay_failed=True)]
+    obs = {"ay": observers, "no-ay": observers}
+    plain = lh.run_campaign(specs, loop_fmus, obs, A, tmp_path / "plain", progress=False)
+    with cluster_runner(loop_fmus, obs, A, workers=2, progress=False) as run:
+        dask = lh.run_campaign(specs, loop_fmus, obs, A, tmp_path / "dask", runner=run)
+    print(dask[["manoeuvre", "timing", "observer", "detected", "detection_time", "passed", "error"]].to_string())
+    assert dask["error"].eq("").all()
+    pd.testing.assert_frame_equal(plain, dask)
+
+
 def test_campaign_specs_cover_faults_manoeuvres_frictions_and_observers():
     specs = lh.fault_specs()
     faults, cases = lh.fault_cases(), lh.manoeuvre_cases()

@@ -1,0 +1,157 @@
+"""The runs of the limp-home campaign (:mod:`.limp_home`) on Dask distributed, so that a campaign
+grows beyond one machine: a LocalCluster of worker processes made for it (``workers``), or an
+existing cluster (``scheduler``, ``tcp://host:port``), with the same tasks as the plain loop.
+
+Every worker gets the loop's FMUs and the observer FMUs once, through a WorkerPlugin (also on
+workers that join or restart later), and writes them into its own folder: the workers need no
+shared file system. Each task is :func:`vsensor.cosim.limp_home.run_one` on one run; the rows come
+back in the order of the runs, whatever order the workers finish them in, so a campaign gives the
+same tables on a cluster as in one process. A run whose task fails (its worker died twice) is a
+row with ``passed`` False and the reason in ``error``, as a run that stops is in the plain loop."""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+import threading
+import uuid
+from collections.abc import Callable, Mapping, Sequence
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any, Iterator
+
+from distributed import Client, WorkerPlugin, as_completed, get_worker
+from tqdm import tqdm
+
+from .campaign.executor import client_for
+from .campaign.worker import bundle_fmus, digest_of
+from .vehicle import Observers
+
+#: one run: its RunSpec and the scenario of a fault-free drive (None: the campaign's manoeuvre)
+Job = tuple[Any, Any]
+#: (jobs, progress label) -> one row per job, in order
+RunJobs = Callable[[Sequence[Job], str], list[dict[str, object]]]
+
+
+def bundle_observers(observers: Mapping[str, Observers]) -> dict[str, dict[str, bytes]]:
+    """The observer FMU files of each observer set, by set name and field (``yaw_rate``, ``modal``)."""
+    out: dict[str, dict[str, bytes]] = {}
+    for name, obs in observers.items():
+        out[name] = {what: Path(p).read_bytes() for what, p in (("yaw_rate", obs.yaw_rate), ("modal", obs.modal))
+                     if p is not None}
+    return out
+
+
+class LimpHomeWorker(WorkerPlugin):
+    """The FMUs of one limp-home campaign in one worker process."""
+
+    def __init__(self, fmus: dict[str, bytes], observers: dict[str, dict[str, bytes]], tag: str) -> None:
+        self.fmus = fmus
+        self.observer_files = observers
+        flat = {**fmus, **{f"{n}/{w}": b for n, files in observers.items() for w, b in files.items()}}
+        self.name = f"vsensor-limp-home-{digest_of(flat)}-{tag}"
+        self.root: Path | None = None
+        self.observers: dict[str, Observers] = {}
+        self._lock: threading.Lock | None = None
+
+    def __getstate__(self) -> dict:
+        return {**self.__dict__, "_lock": None, "root": None, "observers": {}}
+
+    @property
+    def lock(self) -> threading.Lock:
+        if self._lock is None:
+            self._lock = threading.Lock()
+        return self._lock
+
+    def setup(self, worker) -> None:  # noqa: ANN001  (a distributed.Worker)
+        self.open(Path(worker.local_directory))
+
+    def teardown(self, worker) -> None:  # noqa: ANN001
+        with self.lock:
+            self.close()
+
+    def open(self, parent: Path | None = None) -> Path:
+        """Write the FMUs (once) and return the folder of the loop's FMUs."""
+        if self.root is None:
+            self.root = Path(tempfile.mkdtemp(prefix="vsensor-limp-home-", dir=parent))
+            (self.root / "fmus").mkdir()
+            for name, data in self.fmus.items():
+                (self.root / "fmus" / name).write_bytes(data)
+            for set_name, files in self.observer_files.items():
+                folder = self.root / "observers" / set_name
+                folder.mkdir(parents=True)
+                paths = {}
+                for what, data in files.items():
+                    p = folder / ("YawRateObserver.fmu" if what == "yaw_rate" else "ModalVelocityObserver.fmu")
+                    p.write_bytes(data)
+                    paths[what] = p
+                self.observers[set_name] = Observers(**paths)
+        return self.root / "fmus"
+
+    def close(self) -> None:
+        if self.root is not None:
+            shutil.rmtree(self.root, ignore_errors=True)
+            self.root = None
+            self.observers = {}
+
+    def run(self, spec: Any, scenario: Any, A: float, key: str) -> dict[str, object]:
+        from .limp_home import run_one
+        with self.lock:
+            fmus = self.open()
+            assert self.root is not None
+            work = self.root / "work" / key
+            try:
+                return run_one(spec, fmus, self.observers, A, work, scenario)
+            finally:
+                shutil.rmtree(work, ignore_errors=True)
+
+
+def run_task(spec: Any, scenario: Any, A: float, key: str, plugin: str) -> dict[str, object]:
+    """The Dask task of one limp-home run, on the worker's :class:`LimpHomeWorker`."""
+    return get_worker().plugins[plugin].run(spec, scenario, A, key)
+
+
+def _failed_row(spec: Any, exc: BaseException) -> dict[str, object]:
+    from .limp_home import row_head
+    return {**row_head(spec), "passed": False, "error": f"the task failed: {type(exc).__name__}: {exc}"}
+
+
+def run_on(client: Client, fmu_dir: Path, observers: Mapping[str, Observers], A: float,
+           progress: bool = True) -> RunJobs:
+    """A :data:`RunJobs` that runs each job as a task on ``client``'s cluster."""
+    def run(jobs: Sequence[Job], label: str) -> list[dict[str, object]]:
+        if not jobs:
+            return []
+        tag = uuid.uuid4().hex[:8]
+        plugin = LimpHomeWorker(bundle_fmus(fmu_dir), bundle_observers(observers), tag)
+        client.register_plugin(plugin, name=plugin.name)
+        rows: list[dict[str, object] | None] = [None] * len(jobs)
+        try:
+            futures = {client.submit(run_task, spec, scenario, A, f"run{k}", plugin.name,
+                                     key=f"vsensor-limp-home-{k}-{tag}", pure=False): k
+                       for k, (spec, scenario) in enumerate(jobs)}
+            with tqdm(total=len(jobs), desc=label, unit="run", disable=not progress) as bar:
+                for future in as_completed(futures, loop=client.loop):
+                    k = futures[future]
+                    try:
+                        rows[k] = future.result()
+                    except Exception as exc:  # noqa: BLE001  (recorded in its row, the campaign goes on)
+                        rows[k] = _failed_row(jobs[k][0], exc)
+                    future.release()
+                    bar.update(1)
+        finally:
+            try:
+                client.unregister_worker_plugin(plugin.name)
+            except Exception:  # noqa: BLE001  (a cluster without the workers any more)
+                pass
+        return [r for r in rows if r is not None]
+    return run
+
+
+@contextmanager
+def cluster_runner(fmu_dir: Path, observers: Mapping[str, Observers], A: float, *, scheduler: str | None = None,
+                   workers: int | None = None, progress: bool = True) -> Iterator[RunJobs]:
+    """A :data:`RunJobs` on the cluster at ``scheduler``, or on a LocalCluster of ``workers`` processes
+    (default: one per core) made for it and closed after."""
+    with client_for(scheduler, workers) as client:
+        yield run_on(client, fmu_dir, observers, A, progress)
