@@ -190,6 +190,15 @@ def default_design(quick: bool = False) -> list[ExperimentSpec]:
         b.add(f"bank_rs_{v}_{slope:+g}", "random_steer", "train", YAW, ("random", "bank"), _variant(k), bank=slope,
               speed=v * KMH, ay_rms=1.0, duration=15.0, seed=k, friction=1.0); k += 1
 
+    # the sine with dwell on lower friction, up to the 270 deg the FMVSS 126 series reaches: the car
+    # slides (ay is then no longer v r) while the ESP brakes, and steering x speed spans the series'
+    for i, (amp, v, mu, split) in enumerate(((5.0, 70, 0.5, "train"), (6.5, 80, 0.7, "train"),
+                                              (4.0, 60, 0.4, "validation"), (12.0, 85, 0.8, "train"),
+                                              (7.0, 70, 0.5, "train"), (5.5, 90, 0.6, "train"))):
+        b.add(f"swd_{amp:g}A_{v}_mu{mu:g}", "sine_with_dwell", split, YAW, ("impulsive",), _variant(k),
+              A=22.5 * DEG, amplitude_factor=amp, speed=v * KMH, friction=mu,
+              direction=1 if i % 2 == 0 else -1); k += 1
+
     # ---- held-out test experiments for the yaw-rate sensor ----
     base = Variant()
     b.add("test_step_80_4", "step_steer", "test", YAW, ("impulsive", "step"), base,
