@@ -61,7 +61,22 @@ def weights(rhos: np.ndarray, knots: Sequence[np.ndarray]) -> np.ndarray:
     return phi
 
 
-SCHEDULES = {SPEED: with_speed, "slip": with_slip}
+SIGNED_SLIP = "axle_slip"
+
+
+def with_axle_slip(features: FeatureSet) -> FeatureSet:
+    """``features`` with ``axle_slip = (w_fl + w_fr - w_rl - w_rr) / max(w_fl + w_fr + w_rl + w_rr, 4 rad/s)``:
+    the sign of the axles' mismatch says which axle's wheels run slower (a front wheel braked: negative;
+    a rear wheel braked: positive), and so which axle's speed difference still gives the yaw rate."""
+    if SIGNED_SLIP in features.names:
+        return features
+    feats = with_slip(features)
+    extra = (Feature(SIGNED_SLIP, "ratio", ("axle_mismatch", "wheel_sum"), (4.0,), group="s", unit="1",
+                     description="axle_mismatch / max(wheel_sum, 4 rad/s)"),)
+    return FeatureSet(feats.ports, feats.features + extra)
+
+
+SCHEDULES = {SPEED: with_speed, "slip": with_slip, SIGNED_SLIP: with_axle_slip}
 
 
 def scheduled_moments(ws: np.ndarray, phi: np.ndarray, z: np.ndarray) -> ridge.Moments:

@@ -22,7 +22,7 @@ from vsensor.cosim.units import RAD_TO_DEG
 from . import corrections as corr
 from .dataset import Dataset, Experiment
 from .linear import LinearDVS
-from .lpv import LpvDVS
+from .lpv import SIGNED_SLIP, LpvDVS
 from .modal import TAUS, ModalBandDVS
 from .recursive import RecursiveDVS
 from .regressors import target
@@ -67,12 +67,16 @@ def linear_candidates(kind: SensorKind, orders: Sequence[int] = (5, 10, 20, 30),
 
 
 def lpv_candidates(orders: Sequence[int] = (10, 20), knots: Sequence[int] = (3,), features: str = "raw",
-                   stride: int = 2, slip: int = 0) -> list[Candidate]:
+                   stride: int = 2, slip: int = 0, axle_slip: Sequence[float] = ()) -> list[Candidate]:
     """Speed-scheduled DVS (knots over the training speeds) for each order ``nu = ny``; with ``slip``
-    knots of the wheel-slip indicator too (the tensor grid of both)."""
-    def schedules(k: int) -> tuple[tuple[str, int], ...]:
+    knots of the wheel-slip indicator too (the tensor grid of both), or with the knots ``axle_slip``
+    of its signed form (:func:`.lpv.with_axle_slip`: which axle's wheels run slower)."""
+    def schedules(k: int) -> tuple[tuple[str, int | tuple[float, ...]], ...]:
+        if axle_slip:
+            return (("speed", k), (SIGNED_SLIP, tuple(axle_slip)))
         return (("speed", k),) + ((("slip", slip),) if slip else ())
-    label = f" slip x{slip}" if slip else ""
+    label = (f" axle-slip {'/'.join(f'{v:g}' for v in axle_slip)}" if axle_slip
+             else f" slip x{slip}" if slip else "")
     return [Candidate(f"lpv {features} speed x{k}{label} nu={n} ny={n}", "lpv",
                       {"features": features, "schedule": f"speed x{k}{label}", "nu": n, "ny": n},
                       lambda n=n, k=k: LpvDVS(nu=n, ny=n, schedules=schedules(k), features=features, stride=stride))
@@ -94,21 +98,29 @@ def modal_band_candidates(taus: Sequence[tuple[float, ...]] = (TAUS,)) -> list[C
                       lambda ts=ts: ModalBandDVS(taus=ts)) for ts in taus]
 
 
+#: knots of the signed axle slip in the default yaw-rate candidates: a braked front wheel at about 40 %
+#: slip gives -0.1, a braked rear wheel +0.1
+AXLE_SLIP_KNOTS = (-0.1, 0.0, 0.1)
+
+
 def default_candidates(kind: SensorKind) -> list[Candidate]:
     """The default search: the modal sensor from the suspension forces fitted in the skyhook's band,
     beside a plain linear form and the physics features of :func:`.features.modal_features` (modal;
     the recursive forms cost minutes to fit on the campaign and scored no better: pass
     :func:`recursive_candidates` to include them); with the turn kinematics (yaw rate) the linear
-    form and the one scheduled on speed and wheel slip (ESP and ABS braking) of two orders, on every
-    4th sample (20 ms: as good on the validation experiments as every 2nd, at half the cost). On the
-    campaign data the speed-only schedule (validation RMS 0.56 against 0.49 deg/s) and the recursive
-    form did not beat them and cost time to fit; both remain candidates to pass."""
+    form and the one scheduled on speed and on the signed slip of the axles (:func:`.lpv.with_axle_slip`:
+    which axle the ESP or the ABS brakes, and so which axle's speed difference still tells the yaw
+    rate) of two orders, on every 4th sample (20 ms: as good on the validation experiments as every
+    2nd, at half the cost). On the campaign data the speed-only schedule (validation RMS 0.56 against
+    0.49 deg/s), the schedule on the unsigned slip (``lpv_candidates(slip=2)``: validation score 0.1268
+    against 0.1265 with ay, 0.187 against 0.172 without) and the recursive form did not beat them and
+    cost time to fit; they remain candidates to pass."""
     if kind.name == MODAL.name:
         physics = [Candidate("linear modal nu=2 ny=2", "linear", {"features": "modal", "nu": 2, "ny": 2},
                              lambda: LinearDVS(nu=2, ny=2, features="modal", stride=2))]
         return modal_band_candidates() + linear_candidates(kind, (10,)) + physics
     return (linear_candidates(kind, (20,), stride=4)[1:]
-            + lpv_candidates((20, 30), (3,), features="yaw", stride=4, slip=2))
+            + lpv_candidates((20, 30), (3,), features="yaw", stride=4, axle_slip=AXLE_SLIP_KNOTS))
 
 
 def default_corrections(kind: SensorKind) -> tuple[corr.WheelRadiusCorrection, ...]:

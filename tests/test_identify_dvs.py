@@ -398,3 +398,21 @@ def test_yaw_rate_targets_on_held_out_plant_runs(plant_spec):
     assert st.peak_error <= 0.05
     assert st.rms * D <= 0.5
     assert abs(st.delay) <= 1.0
+
+
+def test_the_signed_axle_slip_says_which_axle_runs_slower():
+    """axle_slip: negative when a front wheel is braked (the front axle slower), positive for a rear
+    one, zero when every wheel rolls alike; its magnitude is the unsigned slip schedule's."""
+    from vsensor.identify.features import yaw_features
+    from vsensor.identify.lpv import SIGNED_SLIP, with_axle_slip
+    feats = with_axle_slip(yaw_features(YAW_RATE))
+    order = [p.name for p in YAW_RATE.inputs]
+    rows = {"rolling": (0.0, 50.0, 50.0, 50.0, 50.0, 0.0), "front braked": (0.0, 30.0, 50.0, 50.0, 50.0, 0.0),
+            "rear braked": (0.0, 50.0, 50.0, 50.0, 30.0, 0.0)}
+    assert order == ["steering_wheel_angle", "wheel_speed_fl", "wheel_speed_fr", "wheel_speed_rl",
+                     "wheel_speed_rr", "ay"]
+    values = feats.evaluate(np.array(list(rows.values())))
+    signed, unsigned = values[:, feats.names.index(SIGNED_SLIP)], values[:, feats.names.index("slip")]
+    assert signed[0] == 0.0 and signed[1] < 0.0 < signed[2]
+    np.testing.assert_allclose(np.abs(signed), unsigned)
+    np.testing.assert_allclose(signed[1], -20.0 / 180.0)
