@@ -88,28 +88,91 @@ static fmi2Status check_parameters(VsInstance *c)
     return fmi2OK;
 }
 
+/* Whether the controller uses the virtual sensor's estimate (yaw_rate_source virtual, or limp_home). */
+static int estimated_yaw_rate(const VsInstance *c)
+{
+    return I(yaw_rate_source) == YAW_RATE_SOURCE_VIRTUAL || M.latched;
+}
+
+/* Stage 7b, the yaw-moment build-up delay (GMA) over the step h: at the first anti-lock release of
+ * a front wheel since the driver began to brake, while the other front wheel rolls (split
+ * friction: the released wheel is on the low-friction side), the other wheel's share of the
+ * driver's demand is limited (in allocate_brakes) to the torque the released wheel carried when it
+ * began to slip, rising from there at abs_gma_rate: the yaw moment of the unequal brake forces
+ * builds up slowly enough for the driver to counter-steer and for the stability control to act.
+ * It ends when the limit reaches the driver's share, when that wheel is released too (the
+ * friction is not split), when the driver stops braking or below abs_min_speed.  rising[k]: front
+ * wheel k began a release phase at this update, lock[k] the torque it carried then. */
+static void yaw_moment_delay(VsInstance *c, double h, double v, const int rising[2], const double lock[2],
+                             const double tq[2])
+{
+    const double demand = finite_or(R(brake_demand), 0.0);
+    const double share = 0.5 * R(brake_balance) * fmax(demand, 0.0);
+    int k;
+    if (demand <= R(braking_threshold)) M.abs_cycled[0] = M.abs_cycled[1] = M.split_friction = 0;
+    if (!B(abs_enabled) || !B(abs_gma_enabled) || demand <= R(braking_threshold) || v <= R(abs_min_speed)) {
+        M.gma_wheel = -1;
+    } else if (M.gma_wheel >= 0) {
+        /* on an estimated yaw rate (the virtual sensor, or limp-home) the stability control may see
+         * the yaw late: the moment builds up more slowly still */
+        M.gma_limit += R(abs_gma_rate) * h;
+        if (rising[M.gma_wheel] || M.gma_limit >= share) M.gma_wheel = -1;
+    } else {
+        for (k = 0; k < 2; k++)
+            if (rising[k] && !rising[1 - k] && !M.abs_cycled[k] && !M.abs_cycled[1 - k]) {
+                M.gma_wheel = 1 - k;
+                M.gma_limit = fmin(tq[1 - k], lock[k]);
+                M.split_friction = 1;
+            }
+    }
+    for (k = 0; k < 2; k++)
+        if (rising[k]) M.abs_cycled[k] = 1;
+    B(abs_gma_active) = M.gma_wheel >= 0 ? fmi2True : fmi2False;
+    B(abs_split_friction) = M.split_friction ? fmi2True : fmi2False;
+}
+
 /* Stage 7, anti-lock braking over the step h: each wheel whose slip (v - w R) / v
  * exceeds abs_slip_release has its brake torque let through at a falling
  * share (abs_release_rate per s) until the slip is below abs_slip_apply, when
- * the share rises again (abs_apply_rate per s).  Applied to tq[] in place;
- * returns whether any wheel is in its release phase. */
+ * the share rises again (abs_apply_rate per s).  With abs_rear_select_low the
+ * rear wheels, while both are braked, are let through at the lower of their two
+ * shares (select-low: on split friction the rear brakes do not yaw the car, and
+ * neither rear wheel loses its side force).  Applied to tq[] in place, then the
+ * yaw-moment build-up delay is updated (stage 7b); returns whether any wheel is
+ * in its release phase. */
 static int anti_lock(VsInstance *c, double h, double v, const double w[4], double tq[4])
 {
-    int k, any = 0;
+    int k, any = 0, rising[4];
+    double lock[4], share[4], vr;
+    /* the reference speed: vehicle_speed, rate-limited while a wheel is braked */
+    if (h > 0.0 && (tq[0] > 0.0 || tq[1] > 0.0 || tq[2] > 0.0 || tq[3] > 0.0))
+        M.abs_reference_speed = vs_clamp(v, M.abs_reference_speed - R(abs_reference_deceleration_max) * h,
+                                         M.abs_reference_speed + R(abs_reference_acceleration_max) * h);
+    else
+        M.abs_reference_speed = v;
+    vr = M.abs_reference_speed;
+    R(abs_reference_speed) = vr;
     for (k = 0; k < 4; k++) {
-        double slip = v > R(min_speed) ? (v - w[k] * R(rolling_radius)) / v : 0.0;
+        double slip = vr > R(abs_min_speed) ? (vr - w[k] * R(rolling_radius)) / vr : 0.0;
+        const int was = M.abs_active[k];
+        lock[k] = tq[k] * M.abs_gain[k];          /* let through at the last update's share */
         if (!B(abs_enabled) || tq[k] <= 0.0) {
             M.abs_gain[k] = 1.0;
             M.abs_active[k] = 0;
-            continue;
+        } else {
+            if (slip > R(abs_slip_release)) M.abs_active[k] = 1;
+            else if (slip < R(abs_slip_apply)) M.abs_active[k] = 0;
+            M.abs_gain[k] = vs_clamp(M.abs_gain[k] + (M.abs_active[k] ? -R(abs_release_rate) : R(abs_apply_rate)) * h,
+                                     0.0, 1.0);
         }
-        if (slip > R(abs_slip_release)) M.abs_active[k] = 1;
-        else if (slip < R(abs_slip_apply)) M.abs_active[k] = 0;
-        M.abs_gain[k] = vs_clamp(M.abs_gain[k] + (M.abs_active[k] ? -R(abs_release_rate) : R(abs_apply_rate)) * h,
-                                 0.0, 1.0);
-        tq[k] *= M.abs_gain[k];
+        share[k] = M.abs_gain[k];
+        rising[k] = M.abs_active[k] && !was;
         any |= M.abs_active[k];
     }
+    if (B(abs_enabled) && B(abs_rear_select_low) && tq[2] > 0.0 && tq[3] > 0.0)
+        share[2] = share[3] = fmin(share[2], share[3]);
+    yaw_moment_delay(c, h, vr, rising, lock, tq);
+    for (k = 0; k < 4; k++) tq[k] *= share[k];
     return any;
 }
 
@@ -350,9 +413,13 @@ static double yaw_moment(VsInstance *c, double h, double v, double e)
     if (M.active) {
         double edb = e > 0.0 ? fmax(e - R(dead_band), 0.0) : fmin(e + R(dead_band), 0.0);
         double integ = M.integral + edb * h, mmax = R(yaw_moment_max);
-        double u = R(yaw_kp) * edb + R(yaw_ki) * integ;
+        /* an estimated yaw rate under anti-lock braking on split friction: the gains times
+         * split_friction_virtual_gain (the estimate may read the yaw low there) */
+        const double gain = M.split_friction && estimated_yaw_rate(c) ? R(split_friction_virtual_gain) : 1.0;
+        const double kp = gain * R(yaw_kp), ki = gain * R(yaw_ki);
+        double u = kp * edb + ki * integ;
         if (!((u > mmax && edb > 0.0) || (u < -mmax && edb < 0.0))) M.integral = integ;
-        mz = vs_clamp(R(yaw_kp) * edb + R(yaw_ki) * M.integral, -mmax, mmax);
+        mz = vs_clamp(kp * edb + ki * M.integral, -mmax, mmax);
     } else {
         M.integral = 0.0;
     }
@@ -372,6 +439,7 @@ static void allocate_brakes(VsInstance *c, double mz, int oversteer, double tq[4
     int k;
     tq[0] = tq[1] = 0.5 * R(brake_balance) * demand;
     tq[2] = tq[3] = 0.5 * (1.0 - R(brake_balance)) * demand;
+    if (M.gma_wheel >= 0) tq[M.gma_wheel] = fmin(tq[M.gma_wheel], M.gma_limit);   /* stage 7b */
     if (dt_stab > 0.0) {
         const int left = mz > 0.0;
         const int other[2] = {left ? 1 : 0, left ? 3 : 2};
@@ -482,6 +550,11 @@ fmi2Status model_initialize(VsInstance *c)
         M.abs_gain[k] = 1.0;
         M.abs_active[k] = 0;
     }
+    M.abs_cycled[0] = M.abs_cycled[1] = 0;
+    M.gma_wheel = -1;
+    M.gma_limit = 0.0;
+    M.split_friction = 0;
+    M.abs_reference_speed = 0.0;
     M.asr_integral = 0.0;
     M.asr_brake_integral[0] = M.asr_brake_integral[1] = 0.0;
     update(c, 0.0);

@@ -40,7 +40,12 @@ typedef struct {
     int have_previous;
     /* anti-lock braking: the share of each wheel's brake torque let through, in [0, 1] */
     double abs_gain[4];
+    double abs_reference_speed; /* the speed the anti-lock braking takes the slips against, m/s */
     int abs_active[4];        /* release phase of the wheel (slip beyond abs_slip_release) */
+    int abs_cycled[2];        /* a front wheel has been released by the anti-lock braking since the driver began to brake */
+    int gma_wheel;            /* yaw-moment build-up delay: the front wheel whose driver torque is limited (0 fl, 1 fr), -1 none */
+    double gma_limit;         /* its limit, rising at abs_gma_rate, N.m */
+    int split_friction;       /* the yaw-moment build-up delay began since the driver began to brake */
     /* traction control */
     double asr_integral;      /* integral of the drive slip beyond asr_slip_target, s */
     double asr_brake_integral[2]; /* per driven (front) wheel: integral of its slip beyond asr_brake_slip, s */
