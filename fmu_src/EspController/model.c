@@ -123,6 +123,7 @@ static void yaw_moment_delay(VsInstance *c, double h, double v, const int rising
                 M.gma_wheel = 1 - k;
                 M.gma_limit = fmin(tq[1 - k], lock[k]);
                 M.split_friction = 1;
+                M.split_side = k == 1 ? 1 : -1;
             }
     }
     for (k = 0; k < 2; k++)
@@ -381,14 +382,22 @@ static double reference_yaw_rate(VsInstance *c, double h, double v)
     return M.r_ref;
 }
 
-/* Stage 4: the yaw rate the controller uses; a new source restarts the controller. */
-static double select_yaw_rate(VsInstance *c)
+/* Stage 4: the yaw rate the controller uses; a new source restarts the controller.  An estimated
+ * yaw rate while the driver brakes on split friction (abs_split_friction) is not trusted to read
+ * low: towards the high-friction side, the controller uses the larger of it and the
+ * lateral-acceleration yaw rate ay_reference_factor ay_sensor / v (which reads low, not high,
+ * while the car begins to spin: ay / v = r + d(sideslip)/dt). */
+static double select_yaw_rate(VsInstance *c, double v)
 {
     double r;
     switch (I(yaw_rate_source)) {
     case YAW_RATE_SOURCE_VIRTUAL: r = M.last_virtual; break;
     case YAW_RATE_SOURCE_AUTO: r = M.latched ? M.last_virtual : M.last_sensor; break;
     default: r = M.last_sensor; break;
+    }
+    if (M.split_friction && estimated_yaw_rate(c)) {
+        const double r_ay = R(ay_reference_factor) * finite_or(R(ay_sensor), 0.0) / (v > 1.0 ? v : 1.0);
+        r = M.split_side * fmax(M.split_side * r, M.split_side * r_ay);
     }
     R(yaw_rate_used) = r;
     if (M.latched != M.last_limp_home) {
@@ -506,7 +515,7 @@ static void update(VsInstance *c, double h)
     v = estimate_speed(c, w);
     monitor(c, h, v, R(yaw_rate_kinematic), rear_wheels_braked(c));
     r_ref = reference_yaw_rate(c, h, v);
-    r = select_yaw_rate(c);
+    r = select_yaw_rate(c, v);
     e = r_ref - r;
     mz = yaw_moment(c, h, v, e);
     allocate_brakes(c, mz, e * r < 0.0, tq);   /* oversteer: yaws more than, or against, the reference */
@@ -554,6 +563,7 @@ fmi2Status model_initialize(VsInstance *c)
     M.gma_wheel = -1;
     M.gma_limit = 0.0;
     M.split_friction = 0;
+    M.split_side = 0;
     M.abs_reference_speed = 0.0;
     M.asr_integral = 0.0;
     M.asr_brake_integral[0] = M.asr_brake_integral[1] = 0.0;
