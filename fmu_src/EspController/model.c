@@ -95,8 +95,9 @@ static int estimated_yaw_rate(const VsInstance *c)
 }
 
 /* Stage 7b, the yaw-moment build-up delay (GMA) over the step h: at the first anti-lock release of
- * a front wheel since the driver began to brake, while the other front wheel rolls (split
- * friction: the released wheel is on the low-friction side), the other wheel's share of the
+ * a front wheel since the driver began to brake, while the other front wheel rolls and the car
+ * brakes straight (|ay_sensor| within abs_straight_ay_max: split friction, not the unloaded inner wheel of a turn: the released
+ * wheel is on the low-friction side), the other wheel's share of the
  * driver's demand is limited (in allocate_brakes) to the torque the released wheel carried when it
  * began to slip, rising from there at abs_gma_rate: the yaw moment of the unequal brake forces
  * builds up slowly enough for the driver to counter-steer and for the stability control to act.
@@ -117,7 +118,7 @@ static void yaw_moment_delay(VsInstance *c, double h, double v, const int rising
          * the yaw late: the moment builds up more slowly still */
         M.gma_limit += R(abs_gma_rate) * h;
         if (rising[M.gma_wheel] || M.gma_limit >= share) M.gma_wheel = -1;
-    } else {
+    } else if (fabs(finite_or(R(ay_sensor), 0.0)) <= R(abs_straight_ay_max)) {  /* not in a turn */
         for (k = 0; k < 2; k++)
             if (rising[k] && !rising[1 - k] && !M.abs_cycled[k] && !M.abs_cycled[1 - k]) {
                 M.gma_wheel = 1 - k;
@@ -136,9 +137,11 @@ static void yaw_moment_delay(VsInstance *c, double h, double v, const int rising
  * exceeds abs_slip_release has its brake torque let through at a falling
  * share (abs_release_rate per s) until the slip is below abs_slip_apply, when
  * the share rises again (abs_apply_rate per s).  With abs_rear_select_low the
- * rear wheels, while both are braked, are let through at the lower of their two
- * shares (select-low: on split friction the rear brakes do not yaw the car, and
- * neither rear wheel loses its side force).  Applied to tq[] in place, then the
+ * rear wheels, while both are braked and the car brakes straight (|ay_sensor|
+ * within abs_straight_ay_max, or split friction found), are let through at the
+ * lower of their two shares (select-low: on split friction the rear brakes do not
+ * yaw the car, and neither rear wheel loses its side force; in a turn the inner
+ * rear wheel, unloaded, would hold back the outer one).  Applied to tq[] in place, then the
  * yaw-moment build-up delay is updated (stage 7b); returns whether any wheel is
  * in its release phase. */
 static int anti_lock(VsInstance *c, double h, double v, const double w[4], double tq[4])
@@ -170,7 +173,8 @@ static int anti_lock(VsInstance *c, double h, double v, const double w[4], doubl
         rising[k] = M.abs_active[k] && !was;
         any |= M.abs_active[k];
     }
-    if (B(abs_enabled) && B(abs_rear_select_low) && tq[2] > 0.0 && tq[3] > 0.0)
+    if (B(abs_enabled) && B(abs_rear_select_low) && tq[2] > 0.0 && tq[3] > 0.0
+        && (M.split_friction || fabs(finite_or(R(ay_sensor), 0.0)) <= R(abs_straight_ay_max)))
         share[2] = share[3] = fmin(share[2], share[3]);
     yaw_moment_delay(c, h, vr, rising, lock, tq);
     for (k = 0; k < 4; k++) tq[k] *= share[k];
