@@ -111,20 +111,20 @@ static void yaw_moment_delay(VsInstance *c, double h, double v, const int rising
     const double share = 0.5 * R(brake_balance) * fmax(demand, 0.0);
     int k;
     if (demand <= R(braking_threshold)) M.abs_cycled[0] = M.abs_cycled[1] = M.split_friction = 0;
-    if (!B(abs_enabled) || !B(abs_gma_enabled) || demand <= R(braking_threshold) || v <= R(abs_min_speed)) {
+    if (!B(abs_enabled) || demand <= R(braking_threshold) || v <= R(abs_min_speed)) {
         M.gma_wheel = -1;
     } else if (M.gma_wheel >= 0) {
-        /* on an estimated yaw rate (the virtual sensor, or limp-home) the stability control may see
-         * the yaw late: the moment builds up more slowly still */
         M.gma_limit += R(abs_gma_rate) * h;
         if (rising[M.gma_wheel] || M.gma_limit >= share) M.gma_wheel = -1;
     } else if (fabs(finite_or(R(ay_sensor), 0.0)) <= R(abs_straight_ay_max)) {  /* not in a turn */
         for (k = 0; k < 2; k++)
             if (rising[k] && !rising[1 - k] && !M.abs_cycled[k] && !M.abs_cycled[1 - k]) {
-                M.gma_wheel = 1 - k;
-                M.gma_limit = fmin(tq[1 - k], lock[k]);
                 M.split_friction = 1;
                 M.split_side = k == 1 ? 1 : -1;
+                if (B(abs_gma_enabled)) {
+                    M.gma_wheel = 1 - k;
+                    M.gma_limit = fmin(tq[1 - k], lock[k]);
+                }
             }
     }
     for (k = 0; k < 2; k++)
@@ -399,7 +399,7 @@ static double select_yaw_rate(VsInstance *c, double v)
     case YAW_RATE_SOURCE_AUTO: r = M.latched ? M.last_virtual : M.last_sensor; break;
     default: r = M.last_sensor; break;
     }
-    if (M.split_friction && estimated_yaw_rate(c)) {
+    if (M.split_friction && estimated_yaw_rate(c) && B(split_friction_virtual)) {
         const double r_ay = R(ay_reference_factor) * finite_or(R(ay_sensor), 0.0) / (v > 1.0 ? v : 1.0);
         r = M.split_side * fmax(M.split_side * r, M.split_side * r_ay);
     }
@@ -428,7 +428,8 @@ static double yaw_moment(VsInstance *c, double h, double v, double e)
         double integ = M.integral + edb * h, mmax = R(yaw_moment_max);
         /* an estimated yaw rate under anti-lock braking on split friction: the gains times
          * split_friction_virtual_gain (the estimate may read the yaw low there) */
-        const double gain = M.split_friction && estimated_yaw_rate(c) ? R(split_friction_virtual_gain) : 1.0;
+        const double gain = M.split_friction && estimated_yaw_rate(c) && B(split_friction_virtual)
+                            ? R(split_friction_virtual_gain) : 1.0;
         const double kp = gain * R(yaw_kp), ki = gain * R(yaw_ki);
         double u = kp * edb + ki * integ;
         if (!((u > mmax && edb > 0.0) || (u < -mmax && edb < 0.0))) M.integral = integ;
