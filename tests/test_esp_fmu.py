@@ -252,6 +252,91 @@ def test_anti_lock_releases_a_locking_wheel_and_reapplies(fmu):
     np.testing.assert_allclose(off["brake_torque_fl"], full)
 
 
+FRONT, REAR = 0.5 * 0.65, 0.5 * 0.35       # each wheel's share of the driver's demand
+GMA_RATE = 1000.0                           # abs_gma_rate, N.m/s
+
+
+def split_braking(fmu, stop=1.0, params=None, slipping=("fr",), **signals):
+    """The driver's demand ramps from 0 at 0.05 s to 4000 N.m at 0.25 s at 20 m/s; the wheels in
+    ``slipping`` show 30 % slip from 0.1 s to 0.15 s (a low-friction wheel locking), then roll."""
+    demand = lambda t: np.clip((t - 0.05) / 0.2, 0.0, 1.0) * 4000.0
+    slip = lambda t: np.where((t >= 0.1) & (t < 0.15), 14.0, 20.0) / R_WHEEL
+    return run(fmu, stop=stop, params=params, brake_demand=demand,
+               **{f"wheel_speed_{w}": slip for w in slipping}, **signals), demand
+
+
+def test_yaw_moment_build_up_delay_on_split_friction(fmu):
+    """The front-right wheel alone locks at 0.1 s while the driver's demand still rises: the
+    front-left (high-friction) wheel's driver torque is held at what the right one carried when it
+    began to slip and rises from there at abs_gma_rate, while the others follow the demand."""
+    res, demand = split_braking(fmu, stop=1.5)
+    t = res["time"]
+    onset = t[np.argmax(res["abs_split_friction"])]
+    assert 0.1 <= onset <= 0.1 + 3 * H
+    lock = FRONT * held(demand, np.array([onset]))[0]          # fr's torque when it began to slip
+    late = t > onset + 2 * H
+    share = FRONT * held(demand, t)
+    limit = lock + GMA_RATE * (t - onset)
+    assert res["abs_split_friction"][late].all()
+    np.testing.assert_allclose(res["brake_torque_fl"][late], np.minimum(limit, share)[late], atol=5.0)
+    assert res["abs_gma_active"][late & (limit < share - 5.0)].all()
+    assert not res["abs_gma_active"][limit > share + 5.0].any()      # the limit has reached the demand
+    np.testing.assert_allclose(res["brake_torque_rr"][late], REAR * held(demand, t[late]))
+    off, _ = split_braking(fmu, stop=1.5, params={"abs_gma_enabled": False})
+    np.testing.assert_allclose(off["brake_torque_fl"], share)
+    assert off["abs_split_friction"][late].all() and not off["abs_gma_active"].any()
+
+
+@pytest.mark.parametrize("case", ["both front wheels", "in a turn"])
+def test_no_yaw_moment_build_up_delay_on_even_friction_or_in_a_turn(fmu, case):
+    """Both front wheels locking together (even friction), or the inner one in a turn (|ay_sensor|
+    beyond abs_straight_ay_max): no split friction, nothing holds the left wheel back."""
+    both = case == "both front wheels"
+    res, demand = split_braking(fmu, stop=0.5, **({"slipping": ("fl", "fr")} if both else {"ay_sensor": 3.0}))
+    assert not res["abs_split_friction"].any() and not res["abs_gma_active"].any()
+    expected = res["brake_torque_fr"] if both else FRONT * held(demand, res["time"])
+    np.testing.assert_allclose(res["brake_torque_fl"], expected)
+
+
+@pytest.mark.parametrize("ay, select_low", [(0.0, True), (3.0, False)])
+def test_rear_select_low_while_braking_straight(fmu, ay, select_low):
+    """Driver braking 2000 N.m, the rear-left wheel slips from 0.1 s to 0.3 s: braking straight the
+    rear right is let through at the rear left's share (select-low); in a turn it keeps its own."""
+    slipping = lambda t: np.where((t >= 0.1) & (t < 0.3), 14.0 / R_WHEEL, 20.0 / R_WHEEL)
+    res = run(fmu, stop=0.5, brake_demand=2000.0, ay_sensor=ay, wheel_speed_rl=slipping)
+    t, full = res["time"], REAR * 2000.0
+    released = (t > 0.15) & (t < 0.3)
+    assert res["brake_torque_rl"][released].max() < 0.5 * full
+    if select_low:
+        np.testing.assert_allclose(res["brake_torque_rr"], res["brake_torque_rl"])
+    else:
+        np.testing.assert_allclose(res["brake_torque_rr"], full)
+    off = run(fmu, stop=0.5, params={"abs_rear_select_low": False}, brake_demand=2000.0, ay_sensor=ay,
+              wheel_speed_rl=slipping)
+    np.testing.assert_allclose(off["brake_torque_rr"], full)
+
+
+def test_estimated_yaw_rate_on_split_friction_is_not_trusted_to_read_low(fmu):
+    """Split friction found at 0.1 s (the right front wheel locks first: the car yaws left); from
+    0.2 s the virtual sensor reads 0.05 rad/s and ay_sensor / v gives 0.2 rad/s: on the virtual
+    yaw rate the controller uses the larger towards the left, with its gains doubled; on the sensor,
+    or with split_friction_virtual false, the yaw rate as it is."""
+    ay = lambda t: np.where(t < 0.2, 0.0, 0.2 * 20.0 / 0.919)
+    common = dict(yaw_rate_virtual=0.05, yaw_rate_sensor=0.05, ay_sensor=ay)
+    res, _ = split_braking(fmu, stop=0.4, params={"yaw_rate_source": 1}, **common)
+    t = res["time"]
+    late = t > 0.2 + 2 * H
+    np.testing.assert_allclose(res["yaw_rate_used"][late], 0.2, rtol=1e-9)
+    for params in ({"yaw_rate_source": 0}, {"yaw_rate_source": 1, "split_friction_virtual": False}):
+        plain, _ = split_braking(fmu, stop=0.4, params=params, **common)
+        np.testing.assert_allclose(plain["yaw_rate_used"][late], 0.05)
+    # the same error with the gain 1 and 2: twice the moment while neither is limited
+    one, _ = split_braking(fmu, stop=0.4, params={"yaw_rate_source": 1, "split_friction_virtual_gain": 1.0}, **common)
+    window = late & (t < 0.25)
+    assert res["esp_active"][window].all() and (np.abs(res["yaw_moment_demand"][window]) < 5000.0).all()
+    np.testing.assert_allclose(res["yaw_moment_demand"][window], 2.0 * one["yaw_moment_demand"][window], rtol=1e-9)
+
+
 def test_stability_braking_while_the_driver_brakes_releases_the_other_side_first(fmu):
     """Braking straight (no steering) while the car yaws left at 0.3 rad/s: the controller needs a
     moment to the right, and takes it first from the left wheels' driver torque."""
