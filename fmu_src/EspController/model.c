@@ -148,8 +148,8 @@ static int anti_lock(VsInstance *c, double h, double v, const double w[4], doubl
 {
     int k, any = 0, rising[4];
     double lock[4], share[4], vr;
-    /* the reference speed: vehicle_speed, rate-limited while a wheel is braked */
-    if (h > 0.0 && (tq[0] > 0.0 || tq[1] > 0.0 || tq[2] > 0.0 || tq[3] > 0.0))
+    /* the reference speed: vehicle_speed, rate-limited while the driver brakes */
+    if (h > 0.0 && finite_or(R(brake_demand), 0.0) > R(braking_threshold))
         M.abs_reference_speed = vs_clamp(v, M.abs_reference_speed - R(abs_reference_deceleration_max) * h,
                                          M.abs_reference_speed + R(abs_reference_acceleration_max) * h);
     else
