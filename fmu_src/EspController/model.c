@@ -60,6 +60,13 @@
  * other is braked by a one-sided PI (split friction: the spinning wheel is held
  * so that the other one drives).
  *
+ * Anti-lock braking (above abs_min_speed): slip thresholds per wheel against a
+ * reference speed (vehicle_speed, rate-limited while the driver brakes); on
+ * split friction (one front wheel released first while braking straight) the
+ * yaw-moment build-up delay on the other front wheel and rear select-low, and on
+ * an estimated yaw rate the controller's split-friction measures (see
+ * yaw_moment_delay(), anti_lock(), select_yaw_rate()).
+ *
  * Outputs at a communication point come from the inputs held over the step
  * just taken. */
 #include <math.h>
