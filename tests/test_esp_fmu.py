@@ -287,6 +287,47 @@ def test_yaw_moment_build_up_delay_on_split_friction(fmu):
     assert off["abs_split_friction"][late].all() and not off["abs_gma_active"].any()
 
 
+def test_split_friction_state_is_saved_restored_and_serialised(load_fmu):
+    """The anti-lock and split-friction state (shares, release phases, the build-up limit, the
+    reference speed, split side) in an FMU state: saved during the build-up delay on the virtual yaw
+    rate, the run from there is reproduced exactly, also by a fresh instance from the serialised state."""
+    ld = load_fmu("EspController")
+    names = ["brake_torque_fl", "brake_torque_fr", "brake_torque_rl", "brake_torque_rr", "yaw_rate_used",
+             "yaw_moment_demand", "abs_reference_speed"]
+    flags = ["abs_gma_active", "abs_split_friction", "abs_active", "esp_active"]
+
+    def step(fmu, k):
+        t = k * H
+        fmu.setReal([ld.vr["brake_demand"], ld.vr["ay_sensor"], ld.vr["yaw_rate_virtual"]],
+                    [min(max((t - 0.05) / 0.2, 0.0), 1.0) * 4000.0, 0.0 if t < 0.2 else 4.0, 0.05])
+        w = [20.0 / R_WHEEL] * 4
+        if 0.1 <= t < 0.15 or 0.3 <= t < 0.32:
+            w[1] = 14.0 / R_WHEEL
+        fmu.setReal([ld.vr[f"wheel_speed_{c}"] for c in WHEELS], w)
+        fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
+        return tuple(fmu.getReal([ld.vr[n] for n in names])) + tuple(fmu.getBoolean([ld.vr[n] for n in flags]))
+
+    fmu, _ = ld.slave()
+    fmu.setInteger([ld.vr["yaw_rate_source"]], [1])
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    before = [step(fmu, k) for k in range(125)]
+    assert before[-1][len(names)] and before[-1][len(names) + 1]        # build-up delay, split friction
+    state = fmu.getFMUstate()
+    blob = fmu.serializeFMUstate(state)
+    reference = [step(fmu, k) for k in range(125, 200)]
+    fmu.setFMUstate(state)
+    assert [step(fmu, k) for k in range(125, 200)] == reference
+    other, _ = ld.slave("other")
+    restored = other.deSerializeFMUstate(blob)
+    other.setFMUstate(restored)
+    assert [step(other, k) for k in range(125, 200)] == reference
+    for f, st in ((fmu, state), (other, restored)):
+        f.freeFMUstate(st)
+        f.freeInstance()
+
+
 @pytest.mark.parametrize("case", ["both front wheels", "in a turn"])
 def test_no_yaw_moment_build_up_delay_on_even_friction_or_in_a_turn(fmu, case):
     """Both front wheels locking together (even friction), or the inner one in a turn (|ay_sensor|
