@@ -295,8 +295,11 @@ def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
     virtual = _virtual_connections(setup)
     # the monitor checks the sensor against the physical references, the wheel-speed kinematics and
     # the lateral acceleration together, with or without a virtual sensor in the loop (the limp-home
-    # fallback): an observer errs outside its domain, and at large ay even while it is valid
-    esp = {"monitor_reference": int(MonitorReference.KINEMATIC_AND_LATERAL_ACCELERATION), **setup.esp}
+    # fallback): an observer errs outside its domain, and at large ay even while it is valid; where a
+    # virtual sensor feeds the ESP, the monitor also compares the sensor with it while it is valid
+    fed_virtual = any(t == f"{ESP}.yaw_rate_virtual" for _, t in virtual)
+    esp = {"monitor_reference": int(MonitorReference.KINEMATIC_AND_LATERAL_ACCELERATION),
+           "virtual_reference": fed_virtual, **setup.esp}
     system.add(ESP, fmu_dir / "EspController.fmu", enabled=bool(setup.esp_enabled),
                yaw_rate_source=int(setup.yaw_rate_source), **esp)
     if setup.with_skyhook:

@@ -210,6 +210,42 @@ static int one_sided(int bias, double res_kin, double res_ay, double threshold, 
     return (k > threshold && a > threshold_ay) || (k < -threshold && a < -threshold_ay);
 }
 
+/* The jump check over the step h: a step of the sensor from one sample to the next beyond
+ * jump_threshold (a yaw acceleration no car reaches) opens a window of jump_window in which the
+ * step is confirmed or explained by the references (ref: the virtual, the uncorrected kinematic and
+ * the lateral-acceleration yaw rates; trusted: each one's trust now).  A reference is usable for
+ * this step if it was trusted when the step came and did not step by as much itself (a common
+ * cause: the lateral acceleration failing at the same time); the step is confirmed while, against
+ * every usable reference still trusted (at least one), the sensor has moved since the step by at
+ * least jump_confirm_fraction of the step more than the reference, in the step's direction.
+ * step: the sensor's change over this sample (0 when it has no previous valid value). */
+static int jump_check(VsInstance *c, double h, double raw, double step, const double ref[3], const int trusted[3])
+{
+    const double threshold = R(jump_threshold);
+    int k, usable = 0, confirmed = 1;
+    if (fabs(step) > threshold && M.have_previous_reference) {
+        M.jump_left = R(jump_window);
+        M.jump_size = step;
+        M.jump_sensor_before = raw - step;
+        for (k = 0; k < 3; k++) {
+            M.jump_reference_before[k] = M.previous_reference[k];
+            M.jump_usable[k] = trusted[k] && !(fabs(ref[k] - M.previous_reference[k]) > threshold
+                                               && (ref[k] - M.previous_reference[k]) * step > 0.0);
+        }
+    } else {
+        M.jump_left = fmax(M.jump_left - h, 0.0);
+    }
+    if (M.jump_left <= 0.0) return 0;
+    for (k = 0; k < 3; k++) {
+        double moved;
+        if (!M.jump_usable[k] || !trusted[k]) continue;
+        usable++;
+        moved = ((raw - M.jump_sensor_before) - (ref[k] - M.jump_reference_before[k])) * (M.jump_size > 0.0 ? 1.0 : -1.0);
+        if (!(moved >= R(jump_confirm_fraction) * fabs(M.jump_size))) confirmed = 0;
+    }
+    return usable > 0 && confirmed;
+}
+
 /* Stage 2, the yaw-rate sensor monitor over the step h (h = 0 at initialisation).  braked: 1
  * while only the stability control brakes a rear wheel, 2 while the driver brakes or a rear wheel
  * is under anti-lock control (the rear wheels do not roll freely); with |ay| beyond
@@ -230,8 +266,10 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
     const double threshold = R(residual_threshold) + R(residual_threshold_ay) * fabs(ay);
     const int reference = I(monitor_reference);
     const int hard = braked >= 2 || fabs(ay) > R(kinematic_ay_max);
+    const double jump_ref[3] = {M.last_virtual, r_kin, r_ay};
     double ref, residual, step, threshold_ay_alone;
-    int code = 0, kinematic_trusted, virtual_trusted, ay_alone, exceeded;
+    int code = 0, kinematic_trusted, virtual_trusted, ay_alone, exceeded, jump = 0, k;
+    int jump_trusted[3];
 
     /* which rear wheel the stability control brakes: a braked wheel turns slower, so the kinematic
      * yaw rate can only err towards its side (0 unknown: both, the driver, anti-lock, large |ay|) */
@@ -245,6 +283,9 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
     virtual_trusted = M.virtual_hold <= 0.0;
     kinematic_trusted = M.kinematic_hold <= 0.0;
     ay_alone = !kinematic_trusted && M.hard_hold <= 0.0;
+    jump_trusted[0] = virtual_trusted && (reference == MONITOR_REFERENCE_VIRTUAL || B(virtual_reference));
+    jump_trusted[1] = kinematic_trusted && reference != MONITOR_REFERENCE_LATERAL_ACCELERATION && reference != MONITOR_REFERENCE_VIRTUAL;
+    jump_trusted[2] = reference == MONITOR_REFERENCE_LATERAL_ACCELERATION || reference == MONITOR_REFERENCE_KINEMATIC_AND_LATERAL_ACCELERATION;
     /* activity of ay: peak hold of the rate of ay through the lag ay_activity_filter_time,
      * decaying with ay_activity_time */
     if (h > 0.0) {
@@ -305,14 +346,19 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
     if (!isfinite(raw) || fabs(raw) >= R(sensor_range)) code |= ESP_FAULT_RANGE;
     if (!(code & (ESP_FAULT_RANGE | ESP_FAULT_QUALIFIER))) {
         /* noise: sample-to-sample steps beyond what yaw_acceleration_max allows, averaged */
-        step = M.have_previous && h > 0.0 ? fmax(fabs(raw - M.previous_sensor) - R(yaw_acceleration_max) * h, 0.0) : 0.0;
+        const double change = M.have_previous && h > 0.0 ? raw - M.previous_sensor : 0.0;
+        step = fmax(fabs(change) - R(yaw_acceleration_max) * h, 0.0);
         M.noise = h > 0.0 ? vs_lag(M.noise, step, R(noise_time_constant), h) : 0.0;
         M.previous_sensor = raw;
         M.have_previous = 1;
         if (M.noise > R(noise_threshold)) code |= ESP_FAULT_NOISE;
+        jump = jump_check(c, h, raw, change, jump_ref, jump_trusted);
     } else {
         M.have_previous = 0;
+        M.jump_left = 0.0;
     }
+    for (k = 0; k < 3; k++) M.previous_reference[k] = jump_ref[k];
+    M.have_previous_reference = 1;
     R(yaw_rate_noise) = M.noise;
     if (v > R(monitor_min_speed) && !(code & (ESP_FAULT_RANGE | ESP_FAULT_QUALIFIER))) {
         if (!M.anchored || fabs(raw - M.stuck_anchor) > R(stuck_tolerance)) {
@@ -325,6 +371,7 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
             if (M.ref_max - M.ref_min > R(stuck_excitation)) code |= ESP_FAULT_STUCK;
         }
         if (exceeded) code |= ESP_FAULT_RESIDUAL;
+        if (jump) code |= ESP_FAULT_JUMP;
     } else {
         M.anchored = 0;
     }
@@ -567,6 +614,13 @@ fmi2Status model_initialize(VsInstance *c)
     M.noise = 0.0;
     M.previous_sensor = 0.0;
     M.have_previous = 0;
+    M.previous_reference[0] = M.previous_reference[1] = M.previous_reference[2] = 0.0;
+    M.have_previous_reference = 0;
+    M.jump_left = M.jump_size = M.jump_sensor_before = 0.0;
+    for (k = 0; k < 3; k++) {
+        M.jump_reference_before[k] = 0.0;
+        M.jump_usable[k] = 0;
+    }
     for (k = 0; k < 4; k++) {
         M.abs_gain[k] = 1.0;
         M.abs_active[k] = 0;

@@ -7,7 +7,7 @@
 #endif
 
 /* Bits of the fault_code output. */
-enum { ESP_FAULT_RANGE = 1, ESP_FAULT_STUCK = 2, ESP_FAULT_RESIDUAL = 4, ESP_FAULT_QUALIFIER = 8, ESP_FAULT_NOISE = 16 };
+enum { ESP_FAULT_RANGE = 1, ESP_FAULT_STUCK = 2, ESP_FAULT_RESIDUAL = 4, ESP_FAULT_QUALIFIER = 8, ESP_FAULT_NOISE = 16, ESP_FAULT_JUMP = 32 };
 
 typedef struct {
     /* yaw-moment controller */
@@ -38,6 +38,14 @@ typedef struct {
     double noise;             /* lagged sample-to-sample steps beyond yaw_acceleration_max h */
     double previous_sensor;   /* the sensor at the last update (noise check) */
     int have_previous;
+    /* jump check: a step of the sensor beyond jump_threshold in one sample, confirmed by the references */
+    double previous_reference[3]; /* the virtual, the (uncorrected) kinematic and the ay references at the last update */
+    int have_previous_reference;
+    double jump_left;         /* time left in the confirmation window, s (0: no jump pending) */
+    double jump_size;         /* the sensor's step that opened the window, rad/s */
+    double jump_sensor_before; /* the sensor just before the step, rad/s */
+    double jump_reference_before[3]; /* each reference just before the step, rad/s */
+    int jump_usable[3];       /* the reference was trusted at the step and did not step itself */
     /* anti-lock braking: the share of each wheel's brake torque let through, in [0, 1] */
     double abs_gain[4];
     double abs_reference_speed; /* the speed the anti-lock braking takes the slips against, m/s */
