@@ -164,24 +164,26 @@ def virtual(t):
     return 0.3 * np.sin(2 * np.pi * 0.5 * t)
 
 
-@pytest.mark.parametrize("fault", ["stuck", "offset", "range"])
+@pytest.mark.parametrize("fault", ["stuck", "offset", "offset without jump check", "range"])
 def test_monitor_latches_limp_home_with_source_auto(fmu, fault):
     t_fault = 1.0
     faulty = {"stuck": lambda t: np.where(t < t_fault, virtual(t), virtual(t_fault)),
               "offset": lambda t: virtual(t) + np.where(t < t_fault, 0.0, 0.2),
-              "range": lambda t: np.where(t < t_fault, virtual(t), 6.0)}[fault]
+              "range": lambda t: np.where(t < t_fault, virtual(t), 6.0)}[fault.split(" ")[0]]
+    params = {"yaw_rate_source": 2, **({"jump_window": 0.0} if "without" in fault else {})}
     # the fault goes away again at 2.5 s: the latch stays
     sensor = lambda t: np.where(t < 2.5, faulty(t), virtual(t))
-    res = run(fmu, stop=3.0, params={"yaw_rate_source": 2}, yaw_rate_sensor=sensor,
-              yaw_rate_virtual=virtual)
+    res = run(fmu, stop=3.0, params=params, yaw_rate_sensor=sensor, yaw_rate_virtual=virtual)
     t = res["time"]
     limp = res["limp_home"]
     assert not limp[t < t_fault].any() and not res["sensor_fault"][t < t_fault].any()
     t_latch = t[np.argmax(limp)]
     assert limp.any() and t_latch < t_fault + 0.6, "fault not detected in time"
-    if fault == "range":   # an immediate condition: exactly the debounce time
+    if fault in ("range", "offset"):   # an immediate condition (the offset's step: the jump check): the debounce time
         assert t_latch == pytest.approx(t_fault + DEBOUNCE, abs=2 * H)
-    if fault == "offset":  # the residual's lag first: 0.2 rad/s crosses 0.06 after 0.02 ln(0.2/0.14) s
+    if fault == "offset":
+        assert (res["fault_code"][(t > t_fault + H) & (t < t_latch)] & 32).all()
+    if "without" in fault:  # the residual's lag first: 0.2 rad/s crosses 0.06 after 0.02 ln(0.2/0.14) s
         assert t_latch == pytest.approx(t_fault + DEBOUNCE + 0.02 * math.log(0.2 / 0.14), abs=2 * H)
     assert limp[t >= t_latch].all()                           # latched, even once healthy again
     after = t > t_latch

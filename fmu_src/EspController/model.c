@@ -210,8 +210,19 @@ static int one_sided(int bias, double res_kin, double res_ay, double threshold, 
     return (k > threshold && a > threshold_ay) || (k < -threshold && a < -threshold_ay);
 }
 
+/* Whether ay_sensor has failed over the step h: it has not changed at all for ay_stuck_time (a
+ * healthy accelerometer's noise moves it every few samples; 0: no such check). */
+static int ay_frozen(VsInstance *c, double h)
+{
+    const double ay = finite_or(R(ay_sensor), 0.0);
+    M.ay_frozen_time = h > 0.0 && ay == M.ay_previous ? M.ay_frozen_time + h : 0.0;
+    M.ay_previous = ay;
+    return R(ay_stuck_time) > 0.0 && M.ay_frozen_time >= R(ay_stuck_time) - 1e-9;
+}
+
 /* The jump check over the step h: a step of the sensor from one sample to the next beyond
- * jump_threshold (a yaw acceleration no car reaches) opens a window of jump_window in which the
+ * yaw_acceleration_max h + jump_threshold (beyond any car's yaw acceleration and the sensor's
+ * noise) opens a window of jump_window in which the
  * step is confirmed or explained by the references (ref: the virtual, the uncorrected kinematic and
  * the lateral-acceleration yaw rates; trusted: each one's trust now).  A reference is usable for
  * this step if it was trusted when the step came and did not step by as much itself (a common
@@ -221,7 +232,7 @@ static int one_sided(int bias, double res_kin, double res_ay, double threshold, 
  * step: the sensor's change over this sample (0 when it has no previous valid value). */
 static int jump_check(VsInstance *c, double h, double raw, double step, const double ref[3], const int trusted[3])
 {
-    const double threshold = R(jump_threshold);
+    const double threshold = R(jump_threshold) + R(yaw_acceleration_max) * h;
     int k, usable = 0, confirmed = 1;
     if (fabs(step) > threshold && M.have_previous_reference) {
         M.jump_left = R(jump_window);
@@ -259,7 +270,8 @@ static int jump_check(VsInstance *c, double h, double raw, double step, const do
  * virtual_valid_hold_time: its error outlasts an excursion out of its domain). */
 static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
 {
-    const double raw = R(yaw_rate_sensor), ay = finite_or(R(ay_sensor), 0.0);
+    const int ay_failed = ay_frozen(c, h);
+    const double raw = R(yaw_rate_sensor), ay = ay_failed ? v * r_kin : finite_or(R(ay_sensor), 0.0);
     const double r_kin_c = kinematic_corrected(c, v, r_kin, ay);
     const double r_ay = R(ay_reference_factor) * ay / (v > 0.1 ? v : 0.1);
     const double tau = R(residual_filter_time_constant);
@@ -285,7 +297,8 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
     ay_alone = !kinematic_trusted && M.hard_hold <= 0.0;
     jump_trusted[0] = virtual_trusted && (reference == MONITOR_REFERENCE_VIRTUAL || B(virtual_reference));
     jump_trusted[1] = kinematic_trusted && reference != MONITOR_REFERENCE_LATERAL_ACCELERATION && reference != MONITOR_REFERENCE_VIRTUAL;
-    jump_trusted[2] = reference == MONITOR_REFERENCE_LATERAL_ACCELERATION || reference == MONITOR_REFERENCE_KINEMATIC_AND_LATERAL_ACCELERATION;
+    jump_trusted[2] = !ay_failed && (reference == MONITOR_REFERENCE_LATERAL_ACCELERATION
+                                     || reference == MONITOR_REFERENCE_KINEMATIC_AND_LATERAL_ACCELERATION);
     /* activity of ay: peak hold of the rate of ay through the lag ay_activity_filter_time,
      * decaying with ay_activity_time */
     if (h > 0.0) {
@@ -329,6 +342,12 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
     case MONITOR_REFERENCE_LATERAL_ACCELERATION:
         exceeded = fabs(residual) > threshold; break;
     case MONITOR_REFERENCE_KINEMATIC_AND_LATERAL_ACCELERATION:
+        if (ay_failed) {   /* the kinematic reference alone, as with reference kinematic (the virtual sensor
+                            * does not see the yaw moment of stability braking: no confirmation) */
+            exceeded = kinematic_trusted && M.kinematic_noise <= R(kinematic_noise_threshold)
+                       && fabs(M.residual_filtered[1]) > threshold;
+            break;
+        }
         exceeded = kinematic_trusted ? fabs(M.residual_filtered[1]) > threshold && fabs(M.residual_filtered[2]) > threshold
                  : ay_alone && one_sided(M.kinematic_bias, M.residual_filtered[1], M.residual_filtered[2],
                                          threshold, threshold_ay_alone);
@@ -617,6 +636,8 @@ fmi2Status model_initialize(VsInstance *c)
     M.previous_reference[0] = M.previous_reference[1] = M.previous_reference[2] = 0.0;
     M.have_previous_reference = 0;
     M.jump_left = M.jump_size = M.jump_sensor_before = 0.0;
+    M.ay_previous = finite_or(R(ay_sensor), 0.0);
+    M.ay_frozen_time = 0.0;
     for (k = 0; k < 3; k++) {
         M.jump_reference_before[k] = 0.0;
         M.jump_usable[k] = 0;

@@ -46,6 +46,8 @@ typedef struct {
     double jump_sensor_before; /* the sensor just before the step, rad/s */
     double jump_reference_before[3]; /* each reference just before the step, rad/s */
     int jump_usable[3];       /* the reference was trusted at the step and did not step itself */
+    double ay_previous;       /* ay_sensor at the last update */
+    double ay_frozen_time;    /* how long ay_sensor has not changed at all, s */
     /* anti-lock braking: the share of each wheel's brake torque let through, in [0, 1] */
     double abs_gain[4];
     double abs_reference_speed; /* the speed the anti-lock braking takes the slips against, m/s */
