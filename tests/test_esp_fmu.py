@@ -179,12 +179,16 @@ def test_monitor_latches_limp_home_with_source_auto(fmu, fault):
     assert not limp[t < t_fault].any() and not res["sensor_fault"][t < t_fault].any()
     t_latch = t[np.argmax(limp)]
     assert limp.any() and t_latch < t_fault + 0.6, "fault not detected in time"
-    if fault in ("range", "offset"):   # an immediate condition (the offset's step: the jump check): the debounce time
+    if fault == "range":   # an immediate condition: exactly the debounce time
         assert t_latch == pytest.approx(t_fault + DEBOUNCE, abs=2 * H)
-    if fault == "offset":
-        assert (res["fault_code"][(t > t_fault + H) & (t < t_latch)] & 32).all()
-    if "without" in fault:  # the residual's lag first: 0.2 rad/s crosses 0.06 after 0.02 ln(0.2/0.14) s
+    if fault.startswith("offset"):  # the residual's lag first: 0.2 rad/s crosses 0.06 after 0.02 ln(0.2/0.14) s
         assert t_latch == pytest.approx(t_fault + DEBOUNCE + 0.02 * math.log(0.2 / 0.14), abs=2 * H)
+        # the jump check (fault_code 32) sees the step too, once the lagged residual has moved by half of it
+        jump = (res["fault_code"] & 32) > 0
+        if "without" in fault:
+            assert not jump.any()
+        else:
+            assert jump[t == t_latch][0] and t[np.argmax(jump)] == pytest.approx(t_fault + 0.02 * math.log(2.0), abs=2 * H)
     assert limp[t >= t_latch].all()                           # latched, even once healthy again
     after = t > t_latch
     np.testing.assert_allclose(res["yaw_rate_used"][after], held(virtual, t[after]), atol=1e-9)

@@ -222,24 +222,31 @@ static int ay_frozen(VsInstance *c, double h)
 
 /* The jump check over the step h: a step of the sensor from one sample to the next beyond
  * yaw_acceleration_max h + jump_threshold (beyond any car's yaw acceleration and the sensor's
- * noise) opens a window of jump_window in which the
- * step is confirmed or explained by the references (ref: the virtual, the uncorrected kinematic and
- * the lateral-acceleration yaw rates; trusted: each one's trust now).  A reference is usable for
- * this step if it was trusted when the step came and did not step by as much itself (a common
- * cause: the lateral acceleration failing at the same time); the step is confirmed while, against
- * every usable reference still trusted (at least one), the sensor has moved since the step by at
- * least jump_confirm_fraction of the step more than the reference, in the step's direction.
- * step: the sensor's change over this sample (0 when it has no previous valid value). */
-static int jump_check(VsInstance *c, double h, double raw, double step, const double ref[3], const int trusted[3])
+ * noise) opens a window of jump_window in which the step is confirmed or explained by the
+ * references (ref: the virtual, the uncorrected kinematic and the lateral-acceleration yaw rates;
+ * trusted: each one's trust now).  A reference is usable for this step if it was trusted when the
+ * step came and did not step by as much itself (a common cause: the lateral acceleration failing
+ * at the same time); the step is confirmed while, against every usable reference still trusted
+ * (at least one), the sensor minus the reference (through the lag residual_filter_time_constant,
+ * against the sensor's noise) has moved since just before the step by at least
+ * jump_confirm_fraction of the step, in the step's direction.  step: the sensor's change over this
+ * sample (0 when it has no previous valid value); the lagged residuals are updated here. */
+static int jump_check(VsInstance *c, double h, double step, const double ref[3], const int trusted[3])
 {
     const double threshold = R(jump_threshold) + R(yaw_acceleration_max) * h;
+    double before[3];
     int k, usable = 0, confirmed = 1;
+    for (k = 0; k < 3; k++) {
+        before[k] = M.jump_residual[k];
+        M.jump_residual[k] = h > 0.0 && M.have_previous_reference
+            ? vs_lag(M.jump_residual[k], M.last_sensor - ref[k], R(residual_filter_time_constant), h)
+            : M.last_sensor - ref[k];
+    }
     if (fabs(step) > threshold && M.have_previous_reference) {
         M.jump_left = R(jump_window);
         M.jump_size = step;
-        M.jump_sensor_before = raw - step;
         for (k = 0; k < 3; k++) {
-            M.jump_reference_before[k] = M.previous_reference[k];
+            M.jump_residual_before[k] = before[k];
             M.jump_usable[k] = trusted[k] && !(fabs(ref[k] - M.previous_reference[k]) > threshold
                                                && (ref[k] - M.previous_reference[k]) * step > 0.0);
         }
@@ -251,7 +258,7 @@ static int jump_check(VsInstance *c, double h, double raw, double step, const do
         double moved;
         if (!M.jump_usable[k] || !trusted[k]) continue;
         usable++;
-        moved = ((raw - M.jump_sensor_before) - (ref[k] - M.jump_reference_before[k])) * (M.jump_size > 0.0 ? 1.0 : -1.0);
+        moved = (M.jump_residual[k] - M.jump_residual_before[k]) * (M.jump_size > 0.0 ? 1.0 : -1.0);
         if (!(moved >= R(jump_confirm_fraction) * fabs(M.jump_size))) confirmed = 0;
     }
     return usable > 0 && confirmed;
@@ -371,7 +378,7 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
         M.previous_sensor = raw;
         M.have_previous = 1;
         if (M.noise > R(noise_threshold)) code |= ESP_FAULT_NOISE;
-        jump = jump_check(c, h, raw, change, jump_ref, jump_trusted);
+        jump = jump_check(c, h, change, jump_ref, jump_trusted);
     } else {
         M.have_previous = 0;
         M.jump_left = 0.0;
@@ -635,11 +642,11 @@ fmi2Status model_initialize(VsInstance *c)
     M.have_previous = 0;
     M.previous_reference[0] = M.previous_reference[1] = M.previous_reference[2] = 0.0;
     M.have_previous_reference = 0;
-    M.jump_left = M.jump_size = M.jump_sensor_before = 0.0;
+    M.jump_left = M.jump_size = 0.0;
     M.ay_previous = finite_or(R(ay_sensor), 0.0);
     M.ay_frozen_time = 0.0;
     for (k = 0; k < 3; k++) {
-        M.jump_reference_before[k] = 0.0;
+        M.jump_residual[k] = M.jump_residual_before[k] = 0.0;
         M.jump_usable[k] = 0;
     }
     for (k = 0; k < 4; k++) {

@@ -43,8 +43,8 @@ typedef struct {
     int have_previous_reference;
     double jump_left;         /* time left in the confirmation window, s (0: no jump pending) */
     double jump_size;         /* the sensor's step that opened the window, rad/s */
-    double jump_sensor_before; /* the sensor just before the step, rad/s */
-    double jump_reference_before[3]; /* each reference just before the step, rad/s */
+    double jump_residual[3];  /* the sensor minus each reference, lagged, rad/s */
+    double jump_residual_before[3]; /* the same just before the step, rad/s */
     int jump_usable[3];       /* the reference was trusted at the step and did not step itself */
     double ay_previous;       /* ay_sensor at the last update */
     double ay_frozen_time;    /* how long ay_sensor has not changed at all, s */
