@@ -153,3 +153,73 @@ def test_detection_time_per_fault_type(fmus, tmp_path, reference):
                 continue
             assert row["detected"] and row["detection_time_s"] <= limit + 1e-9, row
     assert (table["detected"] == table["limp_home"]).all()
+
+
+# ---- faults that start while the kinematic reference is not trusted ------------------------------------
+
+@pytest.fixture(scope="module")
+def shipped_observers(fmus, tmp_path_factory):
+    """The yaw-rate observers of the shipped default specs, with and without ay (as `vsensor limp-home`)."""
+    from vsensor.cosim.observer_fmu import package_or_reuse
+    from vsensor.cosim.vehicle import Observers
+    from vsensor.identify import default_specs
+    out = tmp_path_factory.mktemp("shipped_observers")
+    return {name: Observers(yaw_rate=package_or_reuse(default_specs.path(spec), out / name / "YawRateObserver.fmu")[0])
+            for name, spec in (("ay", "yaw-rate"), ("no-ay", "yaw-rate-no-ay"))}
+
+
+#: the loops of the braking-in-a-turn test: the ESP on its sensor with no virtual sensor in the loop
+#: (kinematic and ay references), and the limp-home campaign's auto mode with each observer (without
+#: ay: esp.ay_sensor stuck at zero from the fault's start too)
+BRAKING_LOOPS = ("no virtual sensor", "observer ay", "observer no-ay, ay failed")
+
+
+def test_offset_of_5_deg_s_during_braking_in_a_turn_is_detected_within_100_ms(fmus, shipped_observers, tmp_path):
+    """The limp-home campaign's braking in a turn (from 3 s, ABS cycling on the inner rear wheel at
+    mu 1), an offset of +-5 deg/s from 3.2 s: the kinematic reference is not trusted and the
+    residual check has no reference it may use alone; the jump check finds the step."""
+    from vsensor.cosim import limp_home as lh
+    case = next(c for c in lh.manoeuvre_cases() if c.name == "braking in turn")
+    rows = []
+    for mu in (1.0, 0.5):
+        sc, start = case.build(mu, A), case.during_at(mu)
+        for sign in (1, -1):
+            for loop in BRAKING_LOOPS:
+                faults = (Fault("esp.yaw_rate_sensor", FaultType.OFFSET, start, 0.0, sign * 5 * DEG),)
+                if loop == "no virtual sensor":
+                    setup = VehicleSetup(faults=faults)
+                else:
+                    obs = loop.split(" ")[1].rstrip(",")
+                    if "failed" in loop:
+                        faults += (Fault("esp.ay_sensor", FaultType.STUCK_VALUE, start, 0.0, 0.0),)
+                    setup = VehicleSetup(yaw_rate_source=YawRateSource.AUTO, virtual_sensors="observer",
+                                         observers=shipped_observers[obs], faults=faults)
+                df = simulate(vehicle_system(sc, fmus, tmp_path / f"{mu}_{sign}_{len(rows)}", setup), progress=False)
+                t, alarm = df["time"].to_numpy(), df["esp.sensor_fault"].to_numpy(bool)
+                late = t >= start - 1e-9
+                first = int(np.argmax(alarm & late))
+                rows.append({"friction": mu, "offset_deg_s": 5 * sign, "loop": loop,
+                             "rear_abs_or_braked": bool((df["esp.brake_torque_rl"].to_numpy()[late] > 0).any()),
+                             "alarm_before": bool(alarm[~late].any()), "detected": bool(alarm[late].any()),
+                             "detection_time_s": float(t[first] - start) if alarm[late].any() else math.nan,
+                             "jump_code": bool(df["esp.fault_code"].to_numpy()[first] & 32)})
+    table = pd.DataFrame(rows)
+    print(table.to_string(index=False))
+    assert table["rear_abs_or_braked"].all()               # the rear wheels are braked when the fault comes
+    assert not table["alarm_before"].any()
+    assert table["detected"].all() and (table["detection_time_s"] <= 0.1 + 1e-9).all(), table
+    assert table["jump_code"].all()                        # found by the jump check
+
+
+def test_no_false_alarm_on_the_limp_home_fault_free_set_with_the_observers_in_the_loop(fmus, shipped_observers, tmp_path):
+    """The limp-home campaign's fault-free drives (over 30 min each way: the sine-with-dwell series up to
+    270 deg both ways, severe step and reversal steer, split-mu braking, braking in a turn, rough
+    roads, the circle), auto mode with each shipped observer: the monitor, jump check included, never
+    raises its alarm."""
+    from vsensor.cosim import limp_home as lh
+    free = lh.run_fault_free(lh.fault_free_drives(A), fmus, shipped_observers, A, tmp_path, progress=False)
+    summary = lh.false_alarms(free)
+    print(summary.to_string(index=False))
+    assert (free["error"] == "").all(), free[free["error"] != ""]
+    assert (summary["driving_time"] >= 30 * 60).all()
+    assert not free["alarm_before_fault"].any(), free[free["alarm_before_fault"]][["manoeuvre", "observer", "first_alarm"]]

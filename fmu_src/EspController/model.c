@@ -34,7 +34,12 @@
  *     debouncing, and the value is not used (the last valid one is kept);
  *  16 noise: the sensor's sample-to-sample steps beyond a physical yaw
  *     acceleration, averaged, exceed noise_threshold;
- * (2 and 4 above monitor_min_speed only).  The reference is chosen by
+ *  32 jump: a single step of the sensor beyond a physical yaw acceleration
+ *     that the references it can be checked against do not follow (see
+ *     jump_check(): a fault that starts while the kinematic reference is not
+ *     trusted is found at once);
+ * (2, 4 and 32 above monitor_min_speed only; an ay_sensor frozen for
+ * ay_stuck_time counts as failed, see ay_frozen()).  The reference is chosen by
  * monitor_reference: the virtual sensor, trusted only once its valid input
  * (yaw_rate_virtual_valid) has been true for virtual_valid_hold_time; the
  * rear-wheel kinematic yaw rate corrected for load transfer, trusted only while
