@@ -198,6 +198,30 @@ def test_monitor_latches_limp_home_with_source_auto(fmu, fault):
     assert np.isfinite(res["yaw_moment_demand"]).all()
 
 
+@pytest.mark.parametrize("gain_ratio_min", [0.75, 0.0])
+def test_gain_check_finds_a_sensor_reading_half_the_yaw_rate_in_a_steady_turn(fmu, gain_ratio_min):
+    """A steady turn at 20 m/s and 0.3 rad/s (ay / v and the virtual sensor agree), the sensor's gain
+    falling from 1 at 1 s to 0.5 at 2 s (no step); the residual check is kept out of it (a wide
+    threshold): the gain check (fault_code 64) finds it once the gain is below 0.75, and not at all
+    when it is off (gain_ratio_min 0)."""
+    r, v = 0.3, 20.0
+    rng = np.random.default_rng(3)
+    ay_noise = rng.normal(0.0, 0.05, 4000)                   # a healthy accelerometer moves every sample
+    gain = lambda t: np.clip(1.0 - 0.5 * (t - 1.0), 0.5, 1.0)
+    params = {"monitor_reference": 3, "virtual_reference": True, "residual_threshold": 10.0,
+              "gain_ratio_min": gain_ratio_min, "yaw_rate_source": 2}
+    res = run(fmu, stop=2.5, params=params, speed=v, yaw_rate_sensor=lambda t: r * gain(t),
+              yaw_rate_virtual=r, ay_sensor=lambda t: r * v / 0.919 + ay_noise[: t.size])
+    t, code = res["time"], res["fault_code"]
+    if gain_ratio_min == 0.0:
+        assert not res["sensor_fault"].any() and not (code & 64).any()
+        return
+    found = t[np.argmax((code & 64) > 0)]
+    assert not res["sensor_fault"][t < 1.5].any() and not (code[t < 1.5] & 64).any()
+    assert 1.5 < found < 1.6                                 # gain 0.75 at 1.5 s, through the 0.05 s lag
+    assert res["sensor_fault"][t > found + DEBOUNCE + 2 * H].all() and res["limp_home"][-1]
+
+
 def test_source_sensor_and_virtual_select(fmu):
     sensor = lambda t: virtual(t) + np.where(t < 0.5, 0.0, 0.2)
     for source, expect in ((0, sensor), (1, virtual)):

@@ -38,7 +38,10 @@
  *     that the references it can be checked against do not follow (see
  *     jump_check(): a fault that starts while the kinematic reference is not
  *     trusted is found at once);
- * (2, 4 and 32 above monitor_min_speed only; an ay_sensor frozen for
+ *  64 gain: in quasi-steady cornering the sensor reads less than
+ *     gain_ratio_min times ay / v and the virtual sensor, which agree (see
+ *     gain_check());
+ * (2, 4, 32 and 64 above monitor_min_speed only; an ay_sensor frozen for
  * ay_stuck_time counts as failed, see ay_frozen()).  The reference is chosen by
  * monitor_reference: the virtual sensor, trusted only once its valid input
  * (yaw_rate_virtual_valid) has been true for virtual_valid_hold_time; the
@@ -269,6 +272,29 @@ static int jump_check(VsInstance *c, double h, double step, const double ref[3],
     return usable > 0 && confirmed;
 }
 
+/* The gain check over the step h: in quasi-steady cornering (ay activity below gain_activity_max)
+ * where ay / v (r_ay) and the virtual sensor (trusted: usable) agree within gain_agreement of each
+ * other and both exceed gain_reference_min, the sensor reading less than gain_ratio_min times
+ * either (all three through the lag gain_filter_time) is a gain fault: a sensor reading a share of
+ * the yaw rate errs by little in a transient and makes the stability control brake the inner rear
+ * wheel, which takes the kinematic reference away. */
+static int gain_check(VsInstance *c, double h, double r_ay, int usable)
+{
+    const double in[3] = {M.last_sensor, r_ay, M.last_virtual};
+    double s, a, w;
+    int k;
+    for (k = 0; k < 3; k++)
+        M.gain_filtered[k] = h > 0.0 ? vs_lag(M.gain_filtered[k], in[k], R(gain_filter_time), h) : in[k];
+    s = M.gain_filtered[0];
+    a = M.gain_filtered[1];
+    w = M.gain_filtered[2];
+    if (!usable || !(R(gain_ratio_min) > 0.0) || M.ay_activity >= R(gain_activity_max)) return 0;
+    if (!(fabs(a) > R(gain_reference_min) && fabs(w) > R(gain_reference_min) && a * w > 0.0
+          && fabs(a - w) < R(gain_agreement) * fabs(a)))
+        return 0;
+    return fmax(s / a, s / w) < R(gain_ratio_min);
+}
+
 /* Stage 2, the yaw-rate sensor monitor over the step h (h = 0 at initialisation).  braked: 1
  * while only the stability control brakes a rear wheel, 2 while the driver brakes or a rear wheel
  * is under anti-lock control (the rear wheels do not roll freely); with |ay| beyond
@@ -292,7 +318,7 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
     const int hard = braked >= 2 || fabs(ay) > R(kinematic_ay_max);
     const double jump_ref[3] = {M.last_virtual, r_kin, r_ay};
     double ref, residual, step, threshold_ay_alone;
-    int code = 0, kinematic_trusted, virtual_trusted, ay_alone, exceeded, jump = 0, k;
+    int code = 0, kinematic_trusted, virtual_trusted, ay_alone, exceeded, jump = 0, gain, k;
     int jump_trusted[3];
 
     /* which rear wheel the stability control brakes: a braked wheel turns slower, so the kinematic
@@ -321,6 +347,8 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
         M.ay_filtered = ay;
     }
     threshold_ay_alone = threshold + R(residual_threshold_ay_rate) * M.ay_activity;
+    gain = gain_check(c, h, r_ay, B(virtual_reference) && virtual_trusted && !ay_failed
+                                  && reference == MONITOR_REFERENCE_KINEMATIC_AND_LATERAL_ACCELERATION);
     R(yaw_rate_kinematic_corrected) = r_kin_c;
     /* roughness of the kinematic yaw rate: its steps beyond yaw_acceleration_max h, averaged */
     if (h > 0.0)
@@ -403,6 +431,7 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
         }
         if (exceeded) code |= ESP_FAULT_RESIDUAL;
         if (jump) code |= ESP_FAULT_JUMP;
+        if (gain) code |= ESP_FAULT_GAIN;
     } else {
         M.anchored = 0;
     }
@@ -650,6 +679,7 @@ fmi2Status model_initialize(VsInstance *c)
     M.jump_left = M.jump_size = 0.0;
     M.ay_previous = finite_or(R(ay_sensor), 0.0);
     M.ay_frozen_time = 0.0;
+    M.gain_filtered[0] = M.gain_filtered[1] = M.gain_filtered[2] = 0.0;
     for (k = 0; k < 3; k++) {
         M.jump_residual[k] = M.jump_residual_before[k] = 0.0;
         M.jump_usable[k] = 0;

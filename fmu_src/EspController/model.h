@@ -7,7 +7,7 @@
 #endif
 
 /* Bits of the fault_code output. */
-enum { ESP_FAULT_RANGE = 1, ESP_FAULT_STUCK = 2, ESP_FAULT_RESIDUAL = 4, ESP_FAULT_QUALIFIER = 8, ESP_FAULT_NOISE = 16, ESP_FAULT_JUMP = 32 };
+enum { ESP_FAULT_RANGE = 1, ESP_FAULT_STUCK = 2, ESP_FAULT_RESIDUAL = 4, ESP_FAULT_QUALIFIER = 8, ESP_FAULT_NOISE = 16, ESP_FAULT_JUMP = 32, ESP_FAULT_GAIN = 64 };
 
 typedef struct {
     /* yaw-moment controller */
@@ -48,6 +48,7 @@ typedef struct {
     int jump_usable[3];       /* the reference was trusted at the step and did not step itself */
     double ay_previous;       /* ay_sensor at the last update */
     double ay_frozen_time;    /* how long ay_sensor has not changed at all, s */
+    double gain_filtered[3];  /* gain check: the sensor, ay / v and the virtual sensor, lagged, rad/s */
     /* anti-lock braking: the share of each wheel's brake torque let through, in [0, 1] */
     double abs_gain[4];
     double abs_reference_speed; /* the speed the anti-lock braking takes the slips against, m/s */
