@@ -18,6 +18,7 @@ H = 0.002
 R_WHEEL, L, K_US, RATIO, TRACK = 0.3, 2.6, 0.0029, 15.0, 1.5
 KP, KI, DEAD_BAND = 10000.0, 20000.0, 0.035
 DEBOUNCE = 0.05
+JUMP_DEBOUNCE = 0.03
 G = 9.80665
 WHEELS = ("fl", "fr", "rl", "rr")
 INPUTS = ("steering_wheel_angle", "yaw_rate_sensor", "yaw_rate_virtual", "ay_sensor", "brake_demand",
@@ -181,14 +182,19 @@ def test_monitor_latches_limp_home_with_source_auto(fmu, fault):
     assert limp.any() and t_latch < t_fault + 0.6, "fault not detected in time"
     if fault == "range":   # an immediate condition: exactly the debounce time
         assert t_latch == pytest.approx(t_fault + DEBOUNCE, abs=2 * H)
-    if fault.startswith("offset"):  # the residual's lag first: 0.2 rad/s crosses 0.06 after 0.02 ln(0.2/0.14) s
-        assert t_latch == pytest.approx(t_fault + DEBOUNCE + 0.02 * math.log(0.2 / 0.14), abs=2 * H)
-        # the jump check (fault_code 32) sees the step too, once the lagged residual has moved by half of it
+    if fault.startswith("offset"):
+        # the residual's lag first: 0.2 rad/s crosses 0.06 after 0.02 ln(0.2/0.14) s; the jump check
+        # (fault_code 32) confirms the step once the lagged residual has moved by half of it, after
+        # 0.02 ln 2 s, and from then the counter rises to the debounce time within JUMP_DEBOUNCE
+        t_residual, t_jump = 0.02 * math.log(0.2 / 0.14), 0.02 * math.log(2.0)
         jump = (res["fault_code"] & 32) > 0
         if "without" in fault:
             assert not jump.any()
+            assert t_latch == pytest.approx(t_fault + DEBOUNCE + t_residual, abs=2 * H)
         else:
-            assert jump[t == t_latch][0] and t[np.argmax(jump)] == pytest.approx(t_fault + 0.02 * math.log(2.0), abs=2 * H)
+            assert t[np.argmax(jump)] == pytest.approx(t_fault + t_jump, abs=2 * H) and jump[t == t_latch][0]
+            rest = (DEBOUNCE - (t_jump - t_residual)) * JUMP_DEBOUNCE / DEBOUNCE
+            assert t_latch == pytest.approx(t_fault + t_jump + rest, abs=2 * H)
     assert limp[t >= t_latch].all()                           # latched, even once healthy again
     after = t > t_latch
     np.testing.assert_allclose(res["yaw_rate_used"][after], held(virtual, t[after]), atol=1e-9)

@@ -317,7 +317,7 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
     const int reference = I(monitor_reference);
     const int hard = braked >= 2 || fabs(ay) > R(kinematic_ay_max);
     const double jump_ref[3] = {M.last_virtual, r_kin, r_ay};
-    double ref, residual, step, threshold_ay_alone;
+    double ref, residual, step, threshold_ay_alone, rate;
     int code = 0, kinematic_trusted, virtual_trusted, ay_alone, exceeded, jump = 0, gain, k;
     int jump_trusted[3];
 
@@ -437,10 +437,14 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
     }
     if (B(monitor_reset)) code = 0;
 
-    M.debounce = vs_clamp(M.debounce + (code ? h : -h), 0.0, R(debounce_time));
+    /* up/down counter; while a jump (beyond any car's yaw acceleration) is confirmed it counts up
+     * faster, to debounce_time within jump_debounce_time */
+    rate = !code ? -1.0 : code & ESP_FAULT_JUMP ? fmax(R(debounce_time) / R(jump_debounce_time), 1.0) : 1.0;
+    M.debounce = vs_clamp(M.debounce + rate * h, 0.0, R(debounce_time));
     /* the sensor itself says its value is invalid: no debouncing, faulty at this sample */
     if (code & ESP_FAULT_QUALIFIER) M.debounce = R(debounce_time);
-    if (M.debounce >= R(debounce_time)) M.fault = 1;
+    /* reached within half a sample (the counter sums steps of h) */
+    if (M.debounce >= R(debounce_time) - 0.5 * h) M.fault = 1;
     else if (M.debounce <= 0.0) M.fault = 0;
     if (M.fault && I(yaw_rate_source) == YAW_RATE_SOURCE_AUTO) M.latched = 1;
 
