@@ -44,7 +44,7 @@ from pathlib import Path
 from typing import Literal
 
 from .build import packaged_driver
-from .enums import FaultType, MonitorReference, SkyhookMode, SteeringMode, YawRateSource
+from .enums import FaultType, SkyhookMode, SteeringMode, YawRateSource
 from .model_description import group_parameters
 from .scenarios.spec import Scenario
 from .system import System, Value
@@ -294,12 +294,12 @@ def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
     system.add(DRIVER, driver_fmu, **{**driver_params, **setup.driver})
     virtual = _virtual_connections(setup)
     # the monitor checks the sensor against the physical references, the wheel-speed kinematics and
-    # the lateral acceleration together, with or without a virtual sensor in the loop (the limp-home
-    # fallback): an observer errs outside its domain, and at large ay even while it is valid; where a
-    # virtual sensor feeds the ESP, the monitor also compares the sensor with it while it is valid
+    # the lateral acceleration together (the EspController's default monitor_reference), with or
+    # without a virtual sensor in the loop (the limp-home fallback): an observer errs outside its
+    # domain, and at large ay even while it is valid; where a virtual sensor feeds the ESP, the
+    # monitor also compares the sensor with it while it is valid
     fed_virtual = any(t == f"{ESP}.yaw_rate_virtual" for _, t in virtual)
-    esp = {"monitor_reference": int(MonitorReference.KINEMATIC_AND_LATERAL_ACCELERATION),
-           "virtual_reference": fed_virtual, **setup.esp}
+    esp = {"virtual_reference": fed_virtual, **setup.esp}
     system.add(ESP, fmu_dir / "EspController.fmu", enabled=bool(setup.esp_enabled),
                yaw_rate_source=int(setup.yaw_rate_source), **esp)
     if setup.with_skyhook:

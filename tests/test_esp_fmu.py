@@ -35,7 +35,9 @@ def run(fmu, stop=1.0, params=None, **signals):
     """Simulate with inputs given as constants or functions of the time array; return the result.
 
     fmpy sets the inputs at t, steps to t + H and records there: the output recorded at t comes
-    from the inputs at t - H (see ``held``)."""
+    from the inputs at t - H (see ``held``). The monitor compares the sensor with ``yaw_rate_virtual``
+    (monitor_reference 0) unless ``params`` say otherwise: these open-loop inputs carry no turn in the
+    wheel speeds or ay."""
     t = np.arange(0.0, stop + H / 2, H)
     speed = signals.pop("speed", 20.0)
     values = {f"wheel_speed_{w}": np.full_like(t, speed / R_WHEEL) for w in WHEELS}
@@ -49,7 +51,7 @@ def run(fmu, stop=1.0, params=None, **signals):
     for name, v in values.items():
         inputs[name] = v
     return simulate_fmu(fmu, start_time=0.0, stop_time=stop, step_size=H, output_interval=H,
-                        start_values=params or {}, input=inputs, validate=False)
+                        start_values={"monitor_reference": 0, **(params or {})}, input=inputs, validate=False)
 
 
 def held(sig, t):

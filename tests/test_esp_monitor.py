@@ -19,8 +19,8 @@ from vsensor.cosim.master import simulate
 from vsensor.cosim.scenarios import manoeuvres as m
 from vsensor.cosim.scenarios.spec import Scenario
 from vsensor.cosim.units import DEG, KMH
-from vsensor.cosim.vehicle import (ESP, Fault, FaultType, MonitorReference, VehicleSetup, YawRateSource,
-                                   plant_to_controllers, vehicle_system)
+from vsensor.cosim.enums import FaultType, MonitorReference, YawRateSource
+from vsensor.cosim.vehicle import ESP, Fault, VehicleSetup, plant_to_controllers, vehicle_system
 
 A = 22.7 * DEG                    # the plant's FMVSS 126 characteristic amplitude (test_closed_loop)
 LISTENERS = {"esp_kinematic": MonitorReference.KINEMATIC,
