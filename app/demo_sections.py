@@ -134,7 +134,8 @@ def limp_home_section(report: Report, fmus: Path, observers: dict[str, Path], A:
     ok = bool(rescued["passed_auto"].astype(bool).all()) if len(rescued) else None
     report.claim(Claim("Limp-home on the virtual sensor keeps the car stable where the faulty sensor does not",
                        "auto mode passes the sine with dwell wherever the sensor-only ESP fails",
-                       f"{int(rescued['passed_auto'].astype(bool).sum())} of {len(rescued)}", ok, "Limp-home"))
+                       f"{int(rescued['passed_auto'].astype(bool).sum())} of {len(rescued)} "
+                       f"(friction {', '.join(f'{m:g}' for m in sorted(set(auto['friction'])))})", ok, "Limp-home"))
 
 
 def _row(comp: pd.DataFrame, prefix: str, output: str | None = None) -> pd.Series | None:
