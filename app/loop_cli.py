@@ -52,10 +52,13 @@ def _no_ay_default(fmus: Path) -> Path:
 
 
 def _cmd_esp_compare(args: argparse.Namespace) -> int:
+    from vsensor.cli import UsageError
     from vsensor.cosim.virtual_esp import read_table, run_comparison, sine_with_dwell_agreement
+    if not 0.0 < args.friction <= 1.5:
+        raise UsageError(f"--friction must be in (0, 1.5] (got {args.friction:g})")
     out, fmus = _prepare(args)
     obs = _observers(args.observer_fmus or fmus, "--observer-fmus")
-    files = run_comparison(out, fmus, obs, _A(args, fmus, out))
+    files = run_comparison(out, fmus, obs, _A(args, fmus, out), friction=args.friction)
     agree = sine_with_dwell_agreement(read_table(files["swd"]))
     print(f"sine with dwell: sensor passes {int(agree['passed_sensor'].sum())}/{len(agree)}, virtual "
           f"{int(agree['passed_virtual'].sum())}/{len(agree)}; largest ratio difference "
@@ -69,12 +72,12 @@ def _cmd_esp_compare(args: argparse.Namespace) -> int:
 def _cmd_limp_home(args: argparse.Namespace) -> int:
     from vsensor.cli import UsageError
     from vsensor.cosim.limp_home import Campaign, limp_home, quick_campaign
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f"--workers must be >= 1 (got {args.workers})")
     out, fmus = _prepare(args)
     observers = {"ay": _observers(args.observer_fmus or fmus, "--observer-fmus"),
                  "no-ay": _observers(args.observer_fmus_no_ay or _no_ay_default(fmus), "--observer-fmus-no-ay")}
     A = _A(args, fmus, out)
-    if args.workers is not None and args.workers < 1:
-        raise UsageError(f"--workers must be >= 1 (got {args.workers})")
     _print(limp_home(out, fmus, observers, A, quick_campaign(A) if args.quick else Campaign(),
                      workers=args.workers, scheduler=args.scheduler))
     return 0
@@ -92,6 +95,8 @@ def add_commands(sub: argparse._SubParsersAction) -> None:
                         "OUT/fmus, reusing those whose sources are unchanged)")
     e = sub.add_parser("esp-compare", parents=[common], help="the ESP on the virtual yaw rate against the ESP on "
                        "the sensor: the sine-with-dwell series, step and reversal steer, lane change, split-mu")
+    e.add_argument("--friction", type=float, default=1.0, help="road friction of the sine-with-dwell series "
+                   "(default 1; the other manoeuvres keep their own)")
     e.set_defaults(func=_cmd_esp_compare)
     h = sub.add_parser("limp-home", parents=[common], help="the limp-home campaign: yaw-rate sensor faults "
                        "before and during the manoeuvres, the ESP in auto mode; false alarms on fault-free driving")

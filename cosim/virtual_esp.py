@@ -255,9 +255,12 @@ def read_table(path: Path) -> pd.DataFrame:
 
 
 def run_comparison(out: Path, fmu_dir: Path, observers: Observers, A: float | None = None,
-                   progress: bool = True) -> dict[str, Path]:
+                   progress: bool = True, friction: float = 1.0) -> dict[str, Path]:
     """The whole comparison into ``out``: swd.csv, swd_agreement.csv, swd.png, manoeuvres.csv and
-    manoeuvres.png (A found by slowly increasing steer with the sensor-based ESP when not given)."""
+    manoeuvres.png (A found by slowly increasing steer with the sensor-based ESP when not given, on
+    friction 1; ``friction``: the road of the sine-with-dwell series)."""
+    if not 0.0 < friction <= 1.5:
+        raise ValueError(f"friction {friction!r}: must lie in (0, 1.5]")
     from .run_scenario import characteristic_amplitude
     from .scenarios.catalog import RunOptions
     out = Path(out)
@@ -265,10 +268,11 @@ def run_comparison(out: Path, fmu_dir: Path, observers: Observers, A: float | No
     if A is None:
         A = characteristic_amplitude(VehicleSetup(), RunOptions(), fmu_dir, out / "work" / "sis")
     files: dict[str, Path] = {}
-    swd = sine_with_dwell_comparison(A, fmu_dir, observers, out / "work" / "swd", progress=progress)
+    swd = sine_with_dwell_comparison(A, fmu_dir, observers, out / "work" / "swd", friction=friction,
+                                     progress=progress)
     files["swd"] = write_table(swd, out / "swd.csv")
     files["swd_agreement"] = write_table(sine_with_dwell_agreement(swd), out / "swd_agreement.csv")
-    files["swd_plot"] = swd_plot(swd, out / "swd.png", f"Sine with dwell, mu = 1, A = {A * RAD_TO_DEG:.1f} deg: "
+    files["swd_plot"] = swd_plot(swd, out / "swd.png", f"Sine with dwell, mu = {friction:g}, A = {A * RAD_TO_DEG:.1f} deg: "
                                  "ESP on the yaw-rate sensor against the virtual sensor")
     table, logs = manoeuvre_comparison(standard_manoeuvres(A), fmu_dir, observers, out / "work" / "man",
                                        progress=progress)

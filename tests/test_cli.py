@@ -124,6 +124,8 @@ def test_export_ssp(fmu_dir, fmu_path, tmp_path):
     (["run", "straight", "--out", "X", "--seed", "-1"], "--seed must be >= 0 (got -1)"),
     (["run", "straight", "--out", "AFILE"], "--out AFILE is a file, not a folder"),
     (["demo", "--out", "AFILE"], "--out AFILE is a file, not a folder"),
+    (["esp-compare", "--out", "X", "--friction", "0"], "--friction must be in (0, 1.5] (got 0)"),
+    (["limp-home", "--out", "X", "--workers", "0"], "--workers must be >= 1 (got 0)"),
     (["build", "--out", "AFILE"], "--out AFILE is a file, not a folder"),
     (["export-ssp", "straight", "--out", "."], "--out . is a folder, not a .ssp file"),
     (["run", "straight", "--out", "X", "--fault", "esp.yaw_rate_sensor:melted"], "type 'melted'"),
