@@ -112,9 +112,13 @@ def default_candidates(kind: SensorKind) -> list[Candidate]:
     which axle the ESP or the ABS brakes, and so which axle's speed difference still tells the yaw
     rate) of two orders, on every 4th sample (20 ms: as good on the validation experiments as every
     2nd, at half the cost). On the campaign data the speed-only schedule (validation RMS 0.56 against
-    0.49 deg/s), the schedule on the unsigned slip (``lpv_candidates(slip=2)``: validation score 0.1268
-    against 0.1265 with ay, 0.187 against 0.172 without) and the recursive form did not beat them and
-    cost time to fit; they remain candidates to pass."""
+    0.49 deg/s) and the recursive form did not beat them and cost time to fit. The schedule on the
+    unsigned slip (``lpv_candidates(slip=2)``) is not in the default search although, on the campaign
+    collected with the current FMUs, it scores better on validation with ay (0.119 against 0.128;
+    without ay 0.176 against 0.176): with it, the ESP on the virtual yaw rate followed the sensor-based
+    ESP less closely in the FMVSS 126 series (peak yaw rate within 10 % in 25 of 44 runs against 34).
+    That is a choice made on closed-loop results, which are then no longer independent evidence; the
+    unsigned schedule, the speed-only one and the recursive form remain candidates to pass."""
     if kind.name == MODAL.name:
         physics = [Candidate("linear modal nu=2 ny=2", "linear", {"features": "modal", "nu": 2, "ny": 2},
                              lambda: LinearDVS(nu=2, ny=2, features="modal", stride=2))]
