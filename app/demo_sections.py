@@ -135,7 +135,8 @@ def limp_home_section(report: Report, fmus: Path, observers: dict[str, Path], A:
     report.claim(Claim("Limp-home on the virtual sensor keeps the car stable where the faulty sensor does not",
                        "auto mode passes the sine with dwell wherever the sensor-only ESP fails",
                        f"{int(rescued['passed_auto'].astype(bool).sum())} of {len(rescued)} "
-                       f"(friction {', '.join(f'{m:g}' for m in sorted(set(auto['friction'])))})", ok, "Limp-home"))
+                       + (f"(friction {', '.join(f'{m:g}' for m in sorted(set(auto['friction'])))})" if len(auto) else ""),
+                       ok, "Limp-home"))
 
 
 def _row(comp: pd.DataFrame, prefix: str, output: str | None = None) -> pd.Series | None:

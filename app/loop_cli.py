@@ -74,6 +74,8 @@ def _cmd_limp_home(args: argparse.Namespace) -> int:
     from vsensor.cosim.limp_home import Campaign, limp_home, quick_campaign
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers must be >= 1 (got {args.workers})")
+    if args.workers is not None and args.scheduler:
+        raise UsageError("--workers (a new local cluster) and --scheduler (an existing one) exclude each other")
     out, fmus = _prepare(args)
     observers = {"ay": _observers(args.observer_fmus or fmus, "--observer-fmus"),
                  "no-ay": _observers(args.observer_fmus_no_ay or _no_ay_default(fmus), "--observer-fmus-no-ay")}

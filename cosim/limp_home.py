@@ -378,8 +378,9 @@ def run_fault_free(drives: Sequence[Driving], fmu_dir: Path, observers: Mapping[
 def with_twins(runs: pd.DataFrame, free: pd.DataFrame) -> pd.DataFrame:
     """``runs`` with ``twin_alarm``: whether the fault-free run of the same manoeuvre, friction and
     observer (``"<manoeuvre> mu <friction>"`` in ``free``) raised the monitor's alarm at all; a
-    detection in a run whose twin alarms is not attributable to the fault."""
-    key = free.set_index(["manoeuvre", "observer"])["alarm_before_fault"].astype(bool)
+    detection in a run whose twin alarms is not attributable to the fault (a twin that stopped with
+    an error has no alarm to blame)."""
+    key = free.set_index(["manoeuvre", "observer"])["alarm_before_fault"].astype("boolean").fillna(False).astype(bool)
     names = runs["manoeuvre"] + " mu " + runs["friction"].map(lambda m: f"{m:g}")
     out = runs.copy()
     out["twin_alarm"] = [bool(key.get((n, o), False)) for n, o in zip(names, runs["observer"])]

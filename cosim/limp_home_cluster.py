@@ -6,8 +6,10 @@ Every worker gets the loop's FMUs and the observer FMUs once, through a WorkerPl
 workers that join or restart later), and writes them into its own folder: the workers need no
 shared file system. Each task is :func:`vsensor.cosim.limp_home.run_one` on one run; the rows come
 back in the order of the runs, whatever order the workers finish them in, so a campaign gives the
-same tables on a cluster as in one process. A run whose task fails (its worker died twice) is a
-row with ``passed`` False and the reason in ``error``, as a run that stops is in the plain loop."""
+same tables on a cluster as in one process. A run whose worker process died (more often than the
+scheduler's ``allowed-failures``: once more on the LocalCluster made here, an existing cluster keeps
+its own setting) is a row with ``passed`` False and the reason in ``error``, as a run that stops is in
+the plain loop; any other error in a task stops the campaign, as it does in the plain loop."""
 
 from __future__ import annotations
 
@@ -52,6 +54,7 @@ class LimpHomeWorker(WorkerPlugin):
         self.name = f"vsensor-limp-home-{digest_of(flat)}-{tag}"
         self.root: Path | None = None
         self.observers: dict[str, Observers] = {}
+        self.removed = False
         self._lock: threading.Lock | None = None
 
     def __getstate__(self) -> dict:
@@ -68,6 +71,7 @@ class LimpHomeWorker(WorkerPlugin):
 
     def teardown(self, worker) -> None:  # noqa: ANN001
         with self.lock:
+            self.removed = True
             self.close()
 
     def open(self, parent: Path | None = None) -> Path:
@@ -97,6 +101,8 @@ class LimpHomeWorker(WorkerPlugin):
     def run(self, spec: Any, scenario: Any, A: float, key: str) -> dict[str, object]:
         from .limp_home import run_one
         with self.lock:
+            if self.removed:
+                raise RuntimeError(f"{self.name} was removed from this worker: its campaign is over")
             fmus = self.open()
             assert self.root is not None
             work = self.root / "work" / key
@@ -113,37 +119,33 @@ def run_task(spec: Any, scenario: Any, A: float, key: str, plugin: str) -> dict[
 
 def _failed_row(spec: Any, exc: BaseException) -> dict[str, object]:
     from .limp_home import row_head
-    return {**row_head(spec), "passed": False, "error": f"the task failed: {type(exc).__name__}: {exc}"}
+    return {**row_head(spec), "passed": False,
+            "error": f"its worker process died while running it ({type(exc).__name__}: {exc})"}
 
 
-def run_on(client: Client, fmu_dir: Path, observers: Mapping[str, Observers], A: float,
-           progress: bool = True) -> RunJobs:
-    """A :data:`RunJobs` that runs each job as a task on ``client``'s cluster."""
+def run_on(client: Client, plugin: LimpHomeWorker, A: float, progress: bool = True) -> RunJobs:
+    """A :data:`RunJobs` that runs each job as a task on ``client``'s cluster, whose workers hold
+    ``plugin`` (registered by :func:`cluster_runner`)."""
     def run(jobs: Sequence[Job], label: str) -> list[dict[str, object]]:
         if not jobs:
             return []
         tag = uuid.uuid4().hex[:8]
-        plugin = LimpHomeWorker(bundle_fmus(fmu_dir), bundle_observers(observers), tag)
-        client.register_plugin(plugin, name=plugin.name)
         rows: list[dict[str, object] | None] = [None] * len(jobs)
-        try:
-            futures = {client.submit(run_task, spec, scenario, A, f"run{k}", plugin.name,
-                                     key=f"vsensor-limp-home-{k}-{tag}", pure=False): k
-                       for k, (spec, scenario) in enumerate(jobs)}
-            with tqdm(total=len(jobs), desc=label, unit="run", disable=not progress) as bar:
-                for future in as_completed(futures, loop=client.loop):
-                    k = futures[future]
-                    try:
-                        rows[k] = future.result()
-                    except Exception as exc:  # noqa: BLE001  (recorded in its row, the campaign goes on)
-                        rows[k] = _failed_row(jobs[k][0], exc)
-                    future.release()
-                    bar.update(1)
-        finally:
-            try:
-                client.unregister_worker_plugin(plugin.name)
-            except Exception:  # noqa: BLE001  (a cluster without the workers any more)
-                pass
+        futures = {client.submit(run_task, spec, scenario, A, f"{label}{k}", plugin.name,
+                                 key=f"vsensor-limp-home-{label}-{k}-{tag}", pure=False): k
+                   for k, (spec, scenario) in enumerate(jobs)}
+        with tqdm(total=len(jobs), desc=label, unit="run", disable=not progress) as bar:
+            for future in as_completed(futures, loop=client.loop):
+                k = futures[future]
+                try:
+                    rows[k] = future.result()
+                except Exception as exc:
+                    if type(exc).__name__ != "KilledWorker":       # a bug, not a run: stop, as the plain loop does
+                        client.cancel(list(futures))
+                        raise
+                    rows[k] = _failed_row(jobs[k][0], exc)
+                future.release()
+                bar.update(1)
         return [r for r in rows if r is not None]
     return run
 
@@ -152,6 +154,16 @@ def run_on(client: Client, fmu_dir: Path, observers: Mapping[str, Observers], A:
 def cluster_runner(fmu_dir: Path, observers: Mapping[str, Observers], A: float, *, scheduler: str | None = None,
                    workers: int | None = None, progress: bool = True) -> Iterator[RunJobs]:
     """A :data:`RunJobs` on the cluster at ``scheduler``, or on a LocalCluster of ``workers`` processes
-    (default: one per core) made for it and closed after."""
+    (default: one per core) made for it and closed after; the FMUs reach each worker once."""
+    if scheduler and workers is not None:
+        raise ValueError("cluster_runner: give scheduler (an existing cluster) or workers (a new one), not both")
+    plugin = LimpHomeWorker(bundle_fmus(fmu_dir), bundle_observers(observers), uuid.uuid4().hex[:8])
     with client_for(scheduler, workers) as client:
-        yield run_on(client, fmu_dir, observers, A, progress)
+        client.register_plugin(plugin, name=plugin.name)
+        try:
+            yield run_on(client, plugin, A, progress)
+        finally:
+            try:
+                client.unregister_worker_plugin(plugin.name)
+            except Exception:  # noqa: BLE001  (a cluster without the workers any more)
+                pass

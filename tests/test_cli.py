@@ -126,6 +126,7 @@ def test_export_ssp(fmu_dir, fmu_path, tmp_path):
     (["demo", "--out", "AFILE"], "--out AFILE is a file, not a folder"),
     (["esp-compare", "--out", "X", "--friction", "0"], "--friction must be in (0, 1.5] (got 0)"),
     (["limp-home", "--out", "X", "--workers", "0"], "--workers must be >= 1 (got 0)"),
+    (["limp-home", "--out", "X", "--workers", "2", "--scheduler", "tcp://h:1"], "exclude each other"),
     (["build", "--out", "AFILE"], "--out AFILE is a file, not a folder"),
     (["export-ssp", "straight", "--out", "."], "--out . is a folder, not a .ssp file"),
     (["run", "straight", "--out", "X", "--fault", "esp.yaw_rate_sensor:melted"], "type 'melted'"),

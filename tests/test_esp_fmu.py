@@ -476,3 +476,37 @@ def test_traction_control_reduces_torque_and_brakes_the_spinning_wheel(fmu, spin
               wheel_speed_fl=spin, wheel_speed_fr=spin)
     np.testing.assert_allclose(off["drive_torque"], 1500.0)
     assert (off["brake_torque_fl"] == 0).all()
+
+
+def test_split_friction_is_withdrawn_when_the_other_front_wheel_locks_soon_after(fmu):
+    """Both front wheels lock 20 ms apart (uniform low friction, not split): the split-friction
+    finding of the first release is withdrawn at the second, with the build-up delay; on true split
+    friction (one wheel alone) it stays."""
+    demand = lambda t: np.clip((t - 0.05) / 0.2, 0.0, 1.0) * 4000.0
+    fr = lambda t: np.where((t >= 0.10) & (t < 0.15), 14.0, 20.0) / R_WHEEL
+    fl = lambda t: np.where((t >= 0.12) & (t < 0.17), 14.0, 20.0) / R_WHEEL
+    res = run(fmu, stop=1.0, brake_demand=demand, wheel_speed_fr=fr, wheel_speed_fl=fl)
+    t = res["time"]
+    assert res["abs_split_friction"][(t > 0.1) & (t < 0.12)].any()        # found at the first release
+    assert not res["abs_split_friction"][t > 0.12 + 3 * H].any()          # and withdrawn at the second
+    assert not res["abs_gma_active"][t > 0.12 + 3 * H].any()
+    alone, _ = split_braking(fmu, stop=1.0)
+    assert alone["abs_split_friction"][alone["time"] > 0.2].all()
+
+
+def test_no_fault_from_a_healthy_sensor_at_a_coarse_step(fmu):
+    """At communication steps of 0.1 s and 0.2 s (beyond twice debounce_time) a healthy sensor that
+    agrees with the virtual one raises no fault: an empty debounce counter is never 'reached'."""
+    for step in (0.1, 0.2):
+        t = np.arange(0.0, 3.0 + step / 2, step)
+        values = {f"wheel_speed_{w}": np.full_like(t, 20.0 / R_WHEEL) for w in WHEELS}
+        values.update({n: np.zeros_like(t) for n in INPUTS})
+        values["yaw_rate_sensor_valid"] = np.ones_like(t)
+        inputs = np.zeros(t.size, dtype=[("time", float)] + [(n, bool if n in BOOLEAN_INPUTS else float)
+                                                              for n in values])
+        inputs["time"] = t
+        for name, v in values.items():
+            inputs[name] = v
+        res = simulate_fmu(fmu, start_time=0.0, stop_time=3.0, step_size=step, output_interval=step,
+                           start_values={"yaw_rate_source": 2}, input=inputs, validate=False)
+        assert not res["sensor_fault"].any() and not res["limp_home"].any(), f"step {step} s"

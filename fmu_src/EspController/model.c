@@ -126,16 +126,26 @@ static void yaw_moment_delay(VsInstance *c, double h, double v, const int rising
     const double share = 0.5 * R(brake_balance) * fmax(demand, 0.0);
     int k;
     if (demand <= R(braking_threshold)) M.abs_cycled[0] = M.abs_cycled[1] = M.split_friction = 0;
+    if (M.split_friction) M.split_age += h;
     if (!B(abs_enabled) || demand <= R(braking_threshold) || v <= R(abs_min_speed)) {
         M.gma_wheel = -1;
     } else if (M.gma_wheel >= 0) {
         M.gma_limit += R(abs_gma_rate) * h;
-        if (rising[M.gma_wheel] || M.gma_limit >= share) M.gma_wheel = -1;
+        if (rising[M.gma_wheel]) {
+            M.gma_wheel = -1;
+            if (M.split_age <= R(abs_split_confirm_time)) {   /* released as soon: not split after all */
+                M.split_friction = 0;
+                M.split_side = 0;
+            }
+        } else if (M.gma_limit >= share) {
+            M.gma_wheel = -1;
+        }
     } else if (fabs(finite_or(R(ay_sensor), 0.0)) <= R(abs_straight_ay_max)) {  /* not in a turn */
         for (k = 0; k < 2; k++)
             if (rising[k] && !rising[1 - k] && !M.abs_cycled[k] && !M.abs_cycled[1 - k]) {
                 M.split_friction = 1;
                 M.split_side = k == 1 ? 1 : -1;
+                M.split_age = 0.0;
                 if (B(abs_gma_enabled)) {
                     M.gma_wheel = 1 - k;
                     M.gma_limit = fmin(tq[1 - k], lock[k]);
@@ -443,8 +453,9 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
     M.debounce = vs_clamp(M.debounce + rate * h, 0.0, R(debounce_time));
     /* the sensor itself says its value is invalid: no debouncing, faulty at this sample */
     if (code & ESP_FAULT_QUALIFIER) M.debounce = R(debounce_time);
-    /* reached within half a sample (the counter sums steps of h) */
-    if (M.debounce >= R(debounce_time) - 0.5 * h) M.fault = 1;
+    /* reached within half a sample (the counter sums steps of h); an empty counter never is, however
+     * coarse the step */
+    if (M.debounce > 0.0 && M.debounce >= R(debounce_time) - 0.5 * fmin(h, R(debounce_time))) M.fault = 1;
     else if (M.debounce <= 0.0) M.fault = 0;
     if (M.fault && I(yaw_rate_source) == YAW_RATE_SOURCE_AUTO) M.latched = 1;
 
@@ -697,6 +708,7 @@ fmi2Status model_initialize(VsInstance *c)
     M.gma_limit = 0.0;
     M.split_friction = 0;
     M.split_side = 0;
+    M.split_age = 0.0;
     M.abs_reference_speed = 0.0;
     M.asr_integral = 0.0;
     M.asr_brake_integral[0] = M.asr_brake_integral[1] = 0.0;

@@ -57,6 +57,7 @@ typedef struct {
     int gma_wheel;            /* yaw-moment build-up delay: the front wheel whose driver torque is limited (0 fl, 1 fr), -1 none */
     double gma_limit;         /* its limit, rising at abs_gma_rate, N.m */
     int split_friction;       /* the yaw-moment build-up delay began since the driver began to brake */
+    double split_age;         /* time since split friction was found, s */
     int split_side;           /* then: +1 the left front wheel was the high-friction one (the car yaws left), -1 the right */
     /* traction control */
     double asr_integral;      /* integral of the drive slip beyond asr_slip_target, s */
