@@ -353,7 +353,11 @@ def _table(rows: list[dict[str, object]]) -> pd.DataFrame:
 def run_campaign(specs: Sequence[RunSpec], fmu_dir: Path, observers: Mapping[str, Observers], A: float,
                  work: Path, progress: bool = True, runner: RunJobs | None = None) -> pd.DataFrame:
     """Each spec (by ``runner``: default :func:`serial_runner`): one row per run."""
-    run = runner or serial_runner(fmu_dir, observers, A, work, progress)
+    return campaign_rows(runner or serial_runner(fmu_dir, observers, A, work, progress), specs)
+
+
+def campaign_rows(run: RunJobs, specs: Sequence[RunSpec]) -> pd.DataFrame:
+    """The campaign's manoeuvre runs of ``specs`` by ``run``: one row per run."""
     return _table(run([(s, None) for s in specs], "limp-home"))
 
 
@@ -369,7 +373,12 @@ def run_fault_free(drives: Sequence[Driving], fmu_dir: Path, observers: Mapping[
                    esp: Mapping[str, float] | None = None, runner: RunJobs | None = None) -> pd.DataFrame:
     """Each fault-free drive with the ESP in auto mode (``esp``: its parameters), for each observer:
     one row per run."""
-    run = runner or serial_runner(fmu_dir, observers, A, work, progress)
+    return fault_free_rows(runner or serial_runner(fmu_dir, observers, A, work, progress), drives, observer_names, esp)
+
+
+def fault_free_rows(run: RunJobs, drives: Sequence[Driving], observer_names: Sequence[str] = ("ay", "no-ay"),
+                    esp: Mapping[str, float] | None = None) -> pd.DataFrame:
+    """The fault-free drives (:func:`fault_free_jobs`) by ``run``: one row per run."""
     return _table(run(fault_free_jobs(drives, observer_names, esp), "fault-free"))
 
 
@@ -546,8 +555,8 @@ def limp_home(out: Path, fmu_dir: Path, observers: Mapping[str, Observers], A: f
 
 
 def _limp_home(out: Path, campaign: Campaign, drives: Sequence[Driving], run: RunJobs) -> dict[str, Path]:
-    free = _table(run(fault_free_jobs(drives, esp=campaign.esp), "fault-free"))
-    runs = with_twins(_table(run([(s, None) for s in campaign.specs()], "limp-home")), free)
+    free = fault_free_rows(run, drives, esp=campaign.esp)
+    runs = with_twins(campaign_rows(run, campaign.specs()), free)
     files = {"runs": write_table(runs, out / "runs.csv"), "fault_free": write_table(free, out / "fault_free.csv"),
              "by_fault_and_manoeuvre": write_table(by_fault_and_manoeuvre(runs), out / "by_fault_and_manoeuvre.csv"),
              "detection": write_table(detection_summary(runs), out / "detection.csv"),

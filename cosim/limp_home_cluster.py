@@ -14,19 +14,17 @@ the plain loop; any other error in a task stops the campaign, as it does in the 
 from __future__ import annotations
 
 import shutil
-import tempfile
-import threading
 import uuid
 from collections.abc import Callable, Mapping, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, Iterator
 
-from distributed import Client, WorkerPlugin, as_completed, get_worker
+from distributed import Client, as_completed, get_worker
 from tqdm import tqdm
 
 from .campaign.executor import client_for
-from .campaign.worker import bundle_fmus, digest_of
+from .campaign.worker import FmuFolderPlugin, bundle_fmus, digest_of
 from .vehicle import Observers
 
 #: one run: its RunSpec and the scenario of a fault-free drive (None: the campaign's manoeuvre)
@@ -44,45 +42,28 @@ def bundle_observers(observers: Mapping[str, Observers]) -> dict[str, dict[str, 
     return out
 
 
-class LimpHomeWorker(WorkerPlugin):
+class LimpHomeWorker(FmuFolderPlugin):
     """The FMUs of one limp-home campaign in one worker process."""
+
+    TRANSIENT = {"root": None, "observers": {}}
 
     def __init__(self, fmus: dict[str, bytes], observers: dict[str, dict[str, bytes]], tag: str) -> None:
         self.fmus = fmus
         self.observer_files = observers
         flat = {**fmus, **{f"{n}/{w}": b for n, files in observers.items() for w, b in files.items()}}
-        self.name = f"vsensor-limp-home-{digest_of(flat)}-{tag}"
-        self.root: Path | None = None
+        super().__init__(f"vsensor-limp-home-{digest_of(flat)}-{tag}")
         self.observers: dict[str, Observers] = {}
-        self.removed = False
-        self._lock: threading.Lock | None = None
-
-    def __getstate__(self) -> dict:
-        return {**self.__dict__, "_lock": None, "root": None, "observers": {}}
-
-    @property
-    def lock(self) -> threading.Lock:
-        if self._lock is None:
-            self._lock = threading.Lock()
-        return self._lock
 
     def setup(self, worker) -> None:  # noqa: ANN001  (a distributed.Worker)
         self.open(Path(worker.local_directory))
 
-    def teardown(self, worker) -> None:  # noqa: ANN001
-        with self.lock:
-            self.removed = True
-            self.close()
-
     def open(self, parent: Path | None = None) -> Path:
         """Write the FMUs (once) and return the folder of the loop's FMUs."""
         if self.root is None:
-            self.root = Path(tempfile.mkdtemp(prefix="vsensor-limp-home-", dir=parent))
-            (self.root / "fmus").mkdir()
-            for name, data in self.fmus.items():
-                (self.root / "fmus" / name).write_bytes(data)
+            root = self.make_root("vsensor-limp-home-", parent, self.fmus)
+            self.observers = {}
             for set_name, files in self.observer_files.items():
-                folder = self.root / "observers" / set_name
+                folder = root / "observers" / set_name
                 folder.mkdir(parents=True)
                 paths = {}
                 for what, data in files.items():
@@ -90,19 +71,17 @@ class LimpHomeWorker(WorkerPlugin):
                     p.write_bytes(data)
                     paths[what] = p
                 self.observers[set_name] = Observers(**paths)
+        assert self.root is not None
         return self.root / "fmus"
 
     def close(self) -> None:
-        if self.root is not None:
-            shutil.rmtree(self.root, ignore_errors=True)
-            self.root = None
-            self.observers = {}
+        super().close()
+        self.observers = {}
 
     def run(self, spec: Any, scenario: Any, A: float, key: str) -> dict[str, object]:
         from .limp_home import run_one
         with self.lock:
-            if self.removed:
-                raise RuntimeError(f"{self.name} was removed from this worker: its campaign is over")
+            self.check_open()
             fmus = self.open()
             assert self.root is not None
             work = self.root / "work" / key

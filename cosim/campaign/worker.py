@@ -53,63 +53,88 @@ def digest_of(files: dict[str, bytes]) -> str:
     return h.hexdigest()[:16]
 
 
-class CampaignWorker(WorkerPlugin):
-    """The FMUs and the Runner of one process."""
+class FmuFolderPlugin(WorkerPlugin):
+    """What every vsensor WorkerPlugin shares: a folder of its own per process (``root``, made by
+    :meth:`make_root`, removed by :meth:`close`), a lock held by a run and by the teardown (the plugin
+    may be removed while a task still runs), and a ``removed`` flag after which it runs nothing.
+    ``TRANSIENT``: the attributes that stay in their process (reset when the plugin is pickled)."""
 
-    def __init__(self, files: dict[str, bytes], tag: str = "") -> None:
-        self.files = files
-        self.digest = digest_of(files)
-        #: one name per campaign: campaigns sharing a cluster do not remove each other's plugin
-        self.name = plugin_name(self.digest + (f"-{tag}" if tag else ""))
+    TRANSIENT: dict[str, object] = {"root": None}
+
+    def __init__(self, name: str) -> None:
+        self.name = name
         self.root: Path | None = None
-        self.runner: Runner | None = None
-        self.label = f"{socket.gethostname()}:{os.getpid()}"
         self.removed = False
         self._lock: threading.Lock | None = None
 
     @property
     def lock(self) -> threading.Lock:
-        """Held by a run and by close (the plugin may be removed while a task still runs)."""
         if self._lock is None:
             self._lock = threading.Lock()
         return self._lock
 
     def __getstate__(self) -> dict:
-        return {**self.__dict__, "_lock": None, "runner": None, "root": None}
+        return {**self.__dict__, "_lock": None, **self.TRANSIENT}
+
+    def teardown(self, worker) -> None:  # noqa: ANN001  (a distributed.Worker)
+        with self.lock:
+            self.removed = True
+            self.close()
+
+    def check_open(self) -> None:
+        """Raise once the plugin has been removed from this worker (call with the lock held)."""
+        if self.removed:
+            raise RuntimeError(f"{self.name} was removed from this worker: its campaign is over")
+
+    def make_root(self, prefix: str, parent: Path | None, fmus: dict[str, bytes]) -> Path:
+        """A new ``root`` (under ``parent``) holding the FMU files ``fmus`` in ``root/fmus``."""
+        self.root = Path(tempfile.mkdtemp(prefix=prefix, dir=parent))
+        (self.root / "fmus").mkdir()
+        for name, data in fmus.items():
+            (self.root / "fmus" / name).write_bytes(data)
+        return self.root
+
+    def close(self) -> None:
+        if self.root is not None:
+            shutil.rmtree(self.root, ignore_errors=True)
+            self.root = None
+
+
+class CampaignWorker(FmuFolderPlugin):
+    """The FMUs and the Runner of one process."""
+
+    TRANSIENT = {"root": None, "runner": None}
+
+    def __init__(self, files: dict[str, bytes], tag: str = "") -> None:
+        self.files = files
+        self.digest = digest_of(files)
+        #: one name per campaign: campaigns sharing a cluster do not remove each other's plugin
+        super().__init__(plugin_name(self.digest + (f"-{tag}" if tag else "")))
+        self.runner: Runner | None = None
+        self.label = f"{socket.gethostname()}:{os.getpid()}"
 
     # -- WorkerPlugin ------------------------------------------------------------------------
     def setup(self, worker) -> None:  # noqa: ANN001  (a distributed.Worker)
         self.open(Path(worker.local_directory))
         self.label = f"{worker.address} pid {os.getpid()}"
 
-    def teardown(self, worker) -> None:  # noqa: ANN001
-        with self.lock:
-            self.removed = True
-            self.close()
-
     # -- in any process ----------------------------------------------------------------------
     def open(self, parent: Path | None = None) -> CampaignWorker:
         if self.runner is None:
-            self.root = Path(tempfile.mkdtemp(prefix="vsensor-campaign-", dir=parent))
-            (self.root / "fmus").mkdir()
-            for name, data in self.files.items():
-                (self.root / "fmus" / name).write_bytes(data)
-            self.runner = Runner(self.root / "extracted")
+            root = self.make_root("vsensor-campaign-", parent, self.files)
+            self.runner = Runner(root / "extracted")
         return self
 
     def close(self) -> None:
         if self.runner is not None:
             self.runner.close()
             self.runner = None
-        if self.root is not None:
-            shutil.rmtree(self.root, ignore_errors=True)
-            self.root = None
+        super().close()
 
     def run(self, spec: CampaignSpec, row: RunRow) -> Outcome:
         """Run one row; any failure is the outcome's reason, never an exception."""
         with self.lock:
-            if self.removed:
-                raise RuntimeError(f"{self.name} was removed from this worker: its campaign is over")
+            self.check_open()
             return self._run(spec, row)
 
     def _run(self, spec: CampaignSpec, row: RunRow) -> Outcome:

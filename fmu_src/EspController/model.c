@@ -91,6 +91,13 @@ static double finite_or(double v, double fallback)
 /* The ranges and the enumerations of the parameters are declared in the model
  * description and checked by the generated vs_check_parameters; here only the
  * relations between parameters. */
+/* Braking straight as the anti-lock braking sees it: |ay_sensor| within abs_straight_ay_max (not the
+ * unloaded inner wheel of a turn). */
+static int braking_straight(const VsInstance *c)
+{
+    return fabs(finite_or(R(ay_sensor), 0.0)) <= R(abs_straight_ay_max);
+}
+
 static fmi2Status check_parameters(VsInstance *c)
 {
     if (R(deactivation_threshold) > R(activation_threshold))
@@ -140,7 +147,7 @@ static void yaw_moment_delay(VsInstance *c, double h, double v, const int rising
         } else if (M.gma_limit >= share) {
             M.gma_wheel = -1;
         }
-    } else if (fabs(finite_or(R(ay_sensor), 0.0)) <= R(abs_straight_ay_max)) {  /* not in a turn */
+    } else if (braking_straight(c)) {
         for (k = 0; k < 2; k++)
             if (rising[k] && !rising[1 - k] && !M.abs_cycled[k] && !M.abs_cycled[1 - k]) {
                 M.split_friction = 1;
@@ -199,7 +206,7 @@ static int anti_lock(VsInstance *c, double h, double v, const double w[4], doubl
         any |= M.abs_active[k];
     }
     if (B(abs_enabled) && B(abs_rear_select_low) && tq[2] > 0.0 && tq[3] > 0.0
-        && (M.split_friction || fabs(finite_or(R(ay_sensor), 0.0)) <= R(abs_straight_ay_max)))
+        && (M.split_friction || braking_straight(c)))
         share[2] = share[3] = fmin(share[2], share[3]);
     yaw_moment_delay(c, h, vr, rising, lock, tq);
     for (k = 0; k < 4; k++) tq[k] *= share[k];
