@@ -36,8 +36,9 @@ def run(fmu, stop=1.0, params=None, **signals):
 
     fmpy sets the inputs at t, steps to t + H and records there: the output recorded at t comes
     from the inputs at t - H (see ``held``). The monitor compares the sensor with ``yaw_rate_virtual``
-    (monitor_reference 0) unless ``params`` say otherwise: these open-loop inputs carry no turn in the
-    wheel speeds or ay."""
+    (monitor_reference 0) and the controller keeps to the estimate while it brakes a front wheel
+    (front_braking_kinematic false) unless ``params`` say otherwise: these open-loop inputs carry no
+    turn in the wheel speeds or ay."""
     t = np.arange(0.0, stop + H / 2, H)
     speed = signals.pop("speed", 20.0)
     values = {f"wheel_speed_{w}": np.full_like(t, speed / R_WHEEL) for w in WHEELS}
@@ -51,7 +52,7 @@ def run(fmu, stop=1.0, params=None, **signals):
     for name, v in values.items():
         inputs[name] = v
     return simulate_fmu(fmu, start_time=0.0, stop_time=stop, step_size=H, output_interval=H,
-                        start_values={"monitor_reference": 0, **(params or {})}, input=inputs, validate=False)
+                        start_values={"monitor_reference": 0, "front_braking_kinematic": False, **(params or {})}, input=inputs, validate=False)
 
 
 def held(sig, t):
@@ -510,3 +511,57 @@ def test_no_fault_from_a_healthy_sensor_at_a_coarse_step(fmu):
         res = simulate_fmu(fmu, start_time=0.0, stop_time=3.0, step_size=step, output_interval=step,
                            start_values={"yaw_rate_source": 2}, input=inputs, validate=False)
         assert not res["sensor_fault"].any() and not res["limp_home"].any(), f"step {step} s"
+
+
+def _turn_with_rear_kinematic(fmu, r_virtual, r_kinematic, params, stop=0.3, v=20.0, swa=0.5):
+    """A left turn at v where the virtual sensor reads r_virtual, the rear wheels' speeds give the
+    kinematic yaw rate r_kinematic (track_rear 1.5 m) and ay_sensor is a small value with a ripple
+    (an ay that does not change at all counts as failed; a small one keeps the load-transfer
+    correction of the kinematic yaw rate small)."""
+    half = 0.5 * 1.5 * r_kinematic
+    ay = lambda t: 0.5 * (1.0 + 1e-3 * np.sin(200.0 * t))
+    return run(fmu, stop=stop, speed=v, steering_wheel_angle=swa, yaw_rate_virtual=r_virtual, ay_sensor=ay,
+               yaw_rate_sensor=r_virtual, wheel_speed_rl=(v - half) / R_WHEEL, wheel_speed_rr=(v + half) / R_WHEEL,
+               params={"track_rear": 1.5, "front_braking_kinematic": True, **params})
+
+
+def test_estimated_yaw_rate_gives_way_to_the_free_rear_wheels_while_a_front_wheel_is_braked(fmu):
+    """Oversteer on the virtual yaw rate: the controller brakes the outer front wheel. Once the rear
+    wheels have rolled freely for front_braking_kinematic_rear_free_time (0.1 s) it uses their
+    kinematic yaw rate (corrected for load transfer) instead of the estimate; not on the sensor, not
+    with the option off, and not while it brakes a rear wheel (understeer)."""
+    r_ref = r_ref_formula(20.0, 0.5)
+    res = _turn_with_rear_kinematic(fmu, 2.0 * r_ref, 1.8 * r_ref, {"yaw_rate_source": 1})
+    t = res["time"]
+    early, late = t < 0.1 - H / 2, t > 0.1 + 1.5 * H
+    kin = res["yaw_rate_kinematic_corrected"]
+    assert (res["brake_torque_fr"][t > 0.01] > 0.0).all()      # still oversteer on the kinematic yaw rate
+    assert (kin[late] > 1.5 * r_ref).all() and (kin[late] < 1.8 * r_ref).all()
+    np.testing.assert_allclose(res["yaw_rate_used"][early], 2.0 * r_ref, rtol=1e-9)
+    np.testing.assert_allclose(res["yaw_rate_used"][late], kin[late], rtol=1e-12)
+    assert res["front_braking_kinematic_active"][late].all() and not res["front_braking_kinematic_active"][early].any()
+    for params in ({"yaw_rate_source": 0}, {"yaw_rate_source": 1, "front_braking_kinematic": False}):
+        plain = _turn_with_rear_kinematic(fmu, 2.0 * r_ref, 1.8 * r_ref, params)
+        np.testing.assert_allclose(plain["yaw_rate_used"], 2.0 * r_ref, rtol=1e-9)
+        assert not plain["front_braking_kinematic_active"].any()
+    under = _turn_with_rear_kinematic(fmu, 0.3 * r_ref, 0.2 * r_ref, {"yaw_rate_source": 1})
+    assert (under["brake_torque_rl"][under["time"] > 0.01] > 0.0).all()
+    np.testing.assert_allclose(under["yaw_rate_used"], 0.3 * r_ref, rtol=1e-9)
+    assert not under["front_braking_kinematic_active"].any()
+
+
+def test_front_braking_kinematic_holds_after_the_front_brake_is_released(fmu):
+    """The rear wheels say the car yaws as the reference wants: once the controller uses them it
+    deactivates and releases the front brake, and keeps using them for
+    front_braking_kinematic_hold_time (here 0.05 s); then the estimate is back and it brakes again."""
+    r_ref = r_ref_formula(20.0, 0.5)
+    res = _turn_with_rear_kinematic(fmu, 2.0 * r_ref, r_ref, {"yaw_rate_source": 1, "front_braking_kinematic_hold_time": 0.05},
+                                    stop=0.4)
+    t, fr, active = res["time"], res["brake_torque_fr"], res["front_braking_kinematic_active"]
+    release = t[(t > 0.1) & (fr == 0.0)].min()
+    assert release < 0.1 + 3 * H
+    assert active[(t > 0.1 + 1.5 * H) & (t < release + 0.05 - 1.5 * H)].all()
+    back = (t > release + 0.05 - H / 2) & (t < release + 0.05 + 4.5 * H)
+    assert not active[back].all()
+    np.testing.assert_allclose(res["yaw_rate_used"][back & ~active], 2.0 * r_ref, rtol=1e-9)
+    assert (fr[t > release + 0.05 + 3 * H] > 0.0).any()

@@ -522,12 +522,35 @@ static double reference_yaw_rate(VsInstance *c, double h, double v)
     return M.r_ref;
 }
 
+/* Stage 4a, over the step h: whether the controller, on an estimated yaw rate, uses the rear
+ * wheels' corrected kinematic yaw rate (front_braking_kinematic): while the stability or traction
+ * control brakes a front wheel (at the last update) and for front_braking_kinematic_hold_time after,
+ * as long as the rear wheels have rolled freely (no driver braking, no brake torque or anti-lock
+ * control on a rear wheel) with |ay_sensor| within kinematic_ay_max for at least
+ * front_braking_kinematic_rear_free_time (a released rear wheel spins up again first).  The braked wheel turns slower than the
+ * car's motion says, which misleads an observer reading the wheel speeds towards the braked side:
+ * the controller would then brake on, into a spin the other way. */
+static int front_braking_kinematic(VsInstance *c, double h)
+{
+    const int front = R(brake_torque_fl) > 0.0 || R(brake_torque_fr) > 0.0;
+    int usable;
+    if (rear_wheels_braked(c) || fabs(finite_or(R(ay_sensor), 0.0)) > R(kinematic_ay_max)) M.rear_free_time = 0.0;
+    else M.rear_free_time += h;
+    usable = estimated_yaw_rate(c) && B(front_braking_kinematic)
+             && M.rear_free_time >= R(front_braking_kinematic_rear_free_time);
+    if (front && usable) M.front_braked_hold = R(front_braking_kinematic_hold_time);
+    else M.front_braked_hold = h > 0.0 ? fmax(M.front_braked_hold - h, 0.0) : 0.0;
+    B(front_braking_kinematic_active) = usable && (front || M.front_braked_hold > 0.0) ? fmi2True : fmi2False;
+    if (!usable) M.front_braked_hold = 0.0;
+    return B(front_braking_kinematic_active);
+}
+
 /* Stage 4: the yaw rate the controller uses; a new source restarts the controller.  An estimated
  * yaw rate while the driver brakes on split friction (abs_split_friction) is not trusted to read
  * low: towards the high-friction side, the controller uses the larger of it and the
  * lateral-acceleration yaw rate ay_reference_factor ay_sensor / v (which reads low, not high,
  * while the car begins to spin: ay / v = r + d(sideslip)/dt). */
-static double select_yaw_rate(VsInstance *c, double v)
+static double select_yaw_rate(VsInstance *c, double h, double v)
 {
     double r;
     switch (I(yaw_rate_source)) {
@@ -539,6 +562,7 @@ static double select_yaw_rate(VsInstance *c, double v)
         const double r_ay = R(ay_reference_factor) * finite_or(R(ay_sensor), 0.0) / (v > 1.0 ? v : 1.0);
         r = M.split_side * fmax(M.split_side * r, M.split_side * r_ay);
     }
+    if (front_braking_kinematic(c, h)) r = R(yaw_rate_kinematic_corrected);
     R(yaw_rate_used) = r;
     if (M.latched != M.last_limp_home) {
         M.active = 0;
@@ -656,7 +680,7 @@ static void update(VsInstance *c, double h)
     v = estimate_speed(c, w);
     monitor(c, h, v, R(yaw_rate_kinematic), rear_wheels_braked(c));
     r_ref = reference_yaw_rate(c, h, v);
-    r = select_yaw_rate(c, v);
+    r = select_yaw_rate(c, h, v);
     e = r_ref - r;
     mz = yaw_moment(c, h, v, e);
     allocate_brakes(c, mz, e * r < 0.0, tq);   /* oversteer: yaws more than, or against, the reference */
@@ -677,6 +701,8 @@ fmi2Status model_initialize(VsInstance *c)
     M.r_ref = 0.0;
     M.integral = 0.0;
     M.stability_braking = 0;
+    M.front_braked_hold = 0.0;
+    M.rear_free_time = 0.0;
     M.last_limp_home = 0;
     M.last_sensor = 0.0;
     M.last_virtual = 0.0;

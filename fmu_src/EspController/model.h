@@ -59,6 +59,8 @@ typedef struct {
     int split_friction;       /* the yaw-moment build-up delay began since the driver began to brake */
     double split_age;         /* time since split friction was found, s */
     int split_side;           /* then: +1 the left front wheel was the high-friction one (the car yaws left), -1 the right */
+    double rear_free_time;    /* front-braking kinematic: how long the rear wheels have rolled freely, s */
+    double front_braked_hold; /* front-braking kinematic: time left to use the rear kinematic yaw rate, s */
     /* traction control */
     double asr_integral;      /* integral of the drive slip beyond asr_slip_target, s */
     double asr_brake_integral[2]; /* per driven (front) wheel: integral of its slip beyond asr_brake_slip, s */
