@@ -558,10 +558,10 @@ def test_front_braking_kinematic_holds_after_the_front_brake_is_released(fmu):
     res = _turn_with_rear_kinematic(fmu, 2.0 * r_ref, r_ref, {"yaw_rate_source": 1, "front_braking_kinematic_hold_time": 0.05},
                                     stop=0.4)
     t, fr, active = res["time"], res["brake_torque_fr"], res["front_braking_kinematic_active"]
-    release = t[(t > 0.1) & (fr == 0.0)].min()
-    assert release < 0.1 + 3 * H
-    assert active[(t > 0.1 + 1.5 * H) & (t < release + 0.05 - 1.5 * H)].all()
-    back = (t > release + 0.05 - H / 2) & (t < release + 0.05 + 4.5 * H)
-    assert not active[back].all()
+    release = t[(t > 0.1 - H / 2) & (fr == 0.0)].min()
+    assert release < 0.1 + 1.5 * H
+    assert active[(t > 0.1 - H / 2) & (t < release + 0.05 - H / 2)].all()
+    back = (t > release + 0.05 - H / 2) & (t < release + 0.05 + 1.5 * H)
+    assert (~active[back]).sum() == 1              # one sample on the estimate, which brakes again
     np.testing.assert_allclose(res["yaw_rate_used"][back & ~active], 2.0 * r_ref, rtol=1e-9)
     assert (fr[t > release + 0.05 + 3 * H] > 0.0).any()

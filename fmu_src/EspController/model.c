@@ -523,24 +523,28 @@ static double reference_yaw_rate(VsInstance *c, double h, double v)
 }
 
 /* Stage 4a, over the step h: whether the controller, on an estimated yaw rate, uses the rear
- * wheels' corrected kinematic yaw rate (front_braking_kinematic): while the stability or traction
- * control brakes a front wheel (at the last update) and for front_braking_kinematic_hold_time after,
- * as long as the rear wheels have rolled freely (no driver braking, no brake torque or anti-lock
- * control on a rear wheel) with |ay_sensor| within kinematic_ay_max for at least
- * front_braking_kinematic_rear_free_time (a released rear wheel spins up again first).  The braked wheel turns slower than the
- * car's motion says, which misleads an observer reading the wheel speeds towards the braked side:
- * the controller would then brake on, into a spin the other way. */
+ * wheels' corrected kinematic yaw rate (front_braking_kinematic): while the stability control
+ * brakes a front wheel (oversteer) or the traction control brakes a spinning one, at the last
+ * update, and for front_braking_kinematic_hold_time after, as long as the rear wheels have rolled
+ * freely (brake_demand within braking_threshold, no brake torque or anti-lock control on a rear
+ * wheel) with |ay_sensor| within kinematic_ay_max for at least
+ * front_braking_kinematic_rear_free_time (a released rear wheel spins up again first).  A braked
+ * front wheel turns slower than the car's motion says (a spinning one faster), which misleads an
+ * observer reading the wheel speeds: towards the braked side, so the controller would brake on,
+ * into a spin the other way.  The switch keeps the controller's state (integral, activation). */
 static int front_braking_kinematic(VsInstance *c, double h)
 {
-    const int front = R(brake_torque_fl) > 0.0 || R(brake_torque_fr) > 0.0;
+    /* the controller's own front braking at the last update (none at initialisation) */
+    const int front = h > 0.0 && (M.stability_front || R(asr_brake_torque_fl) > 0.0 || R(asr_brake_torque_fr) > 0.0);
     int usable;
-    if (rear_wheels_braked(c) || fabs(finite_or(R(ay_sensor), 0.0)) > R(kinematic_ay_max)) M.rear_free_time = 0.0;
+    if (rear_wheels_braked(c) || !(fabs(R(ay_sensor)) <= R(kinematic_ay_max))) M.rear_free_time = 0.0;
     else M.rear_free_time += h;
+    /* timers summed from steps: within half a step counts as reached */
     usable = estimated_yaw_rate(c) && B(front_braking_kinematic)
-             && M.rear_free_time >= R(front_braking_kinematic_rear_free_time);
+             && M.rear_free_time >= R(front_braking_kinematic_rear_free_time) - 0.5 * h;
     if (front && usable) M.front_braked_hold = R(front_braking_kinematic_hold_time);
     else M.front_braked_hold = h > 0.0 ? fmax(M.front_braked_hold - h, 0.0) : 0.0;
-    B(front_braking_kinematic_active) = usable && (front || M.front_braked_hold > 0.0) ? fmi2True : fmi2False;
+    B(front_braking_kinematic_active) = usable && (front || M.front_braked_hold > 0.5 * h) ? fmi2True : fmi2False;
     if (!usable) M.front_braked_hold = 0.0;
     return B(front_braking_kinematic_active);
 }
@@ -611,6 +615,7 @@ static void allocate_brakes(VsInstance *c, double mz, int oversteer, double tq[4
     const double driver = finite_or(R(brake_demand), 0.0), demand = driver > 0.0 ? driver : 0.0;
     const double dt_stab = 2.0 * fabs(mz) / R(track) * R(rolling_radius);
     int k;
+    M.stability_front = 0;
     tq[0] = tq[1] = 0.5 * R(brake_balance) * demand;
     tq[2] = tq[3] = 0.5 * (1.0 - R(brake_balance)) * demand;
     if (M.gma_wheel >= 0) tq[M.gma_wheel] = fmin(tq[M.gma_wheel], M.gma_limit);   /* stage 7b */
@@ -624,6 +629,7 @@ static void allocate_brakes(VsInstance *c, double mz, int oversteer, double tq[4
             rest -= cut;
         }
         tq[oversteer ? (left ? 0 : 1) : (left ? 2 : 3)] += rest;
+        M.stability_front = oversteer && rest > 0.0;
     }
     M.stability_braking = dt_stab > 0.0;
     for (k = 0; k < 4; k++) tq[k] = vs_clamp(tq[k], 0.0, R(brake_torque_max));
@@ -703,6 +709,7 @@ fmi2Status model_initialize(VsInstance *c)
     M.stability_braking = 0;
     M.front_braked_hold = 0.0;
     M.rear_free_time = 0.0;
+    M.stability_front = 0;
     M.last_limp_home = 0;
     M.last_sensor = 0.0;
     M.last_virtual = 0.0;

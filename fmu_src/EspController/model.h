@@ -59,6 +59,7 @@ typedef struct {
     int split_friction;       /* the yaw-moment build-up delay began since the driver began to brake */
     double split_age;         /* time since split friction was found, s */
     int split_side;           /* then: +1 the left front wheel was the high-friction one (the car yaws left), -1 the right */
+    int stability_front;      /* the stability control braked a front wheel at the last update */
     double rear_free_time;    /* front-braking kinematic: how long the rear wheels have rolled freely, s */
     double front_braked_hold; /* front-braking kinematic: time left to use the rear kinematic yaw rate, s */
     /* traction control */
