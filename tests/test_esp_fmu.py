@@ -37,7 +37,7 @@ def run(fmu, stop=1.0, params=None, **signals):
     fmpy sets the inputs at t, steps to t + H and records there: the output recorded at t comes
     from the inputs at t - H (see ``held``). The monitor compares the sensor with ``yaw_rate_virtual``
     (monitor_reference 0) and the controller keeps to the estimate while it brakes a front wheel
-    (front_braking_kinematic false) unless ``params`` say otherwise: these open-loop inputs carry no
+    (braked_axle_kinematic false) unless ``params`` say otherwise: these open-loop inputs carry no
     turn in the wheel speeds or ay."""
     t = np.arange(0.0, stop + H / 2, H)
     speed = signals.pop("speed", 20.0)
@@ -52,7 +52,7 @@ def run(fmu, stop=1.0, params=None, **signals):
     for name, v in values.items():
         inputs[name] = v
     return simulate_fmu(fmu, start_time=0.0, stop_time=stop, step_size=H, output_interval=H,
-                        start_values={"monitor_reference": 0, "front_braking_kinematic": False, **(params or {})}, input=inputs, validate=False)
+                        start_values={"monitor_reference": 0, "braked_axle_kinematic": False, **(params or {})}, input=inputs, validate=False)
 
 
 def held(sig, t):
@@ -513,25 +513,30 @@ def test_no_fault_from_a_healthy_sensor_at_a_coarse_step(fmu):
         assert not res["sensor_fault"].any() and not res["limp_home"].any(), f"step {step} s"
 
 
-def _turn_with_rear_kinematic(fmu, r_virtual, r_kinematic, params, stop=0.3, v=20.0, swa=0.5):
+def _turn_with_kinematics(fmu, r_virtual, r_rear, params, stop=0.3, v=20.0, swa=0.5, r_front=None):
     """A left turn at v where the virtual sensor reads r_virtual, the rear wheels' speeds give the
-    kinematic yaw rate r_kinematic (track_rear 1.5 m) and ay_sensor is a small value with a ripple
-    (an ay that does not change at all counts as failed; a small one keeps the load-transfer
-    correction of the kinematic yaw rate small)."""
-    half = 0.5 * 1.5 * r_kinematic
+    kinematic yaw rate r_rear (track_rear 1.5 m) and the front wheels' r_front (track_front 1.5 m,
+    steered by swa / 15; default: both front wheels at v), and ay_sensor is a small value with a
+    ripple (an ay that does not change at all counts as failed; a small one keeps the load-transfer
+    correction of the rear kinematic yaw rate small)."""
+    half = 0.5 * 1.5 * r_rear
     ay = lambda t: 0.5 * (1.0 + 1e-3 * np.sin(200.0 * t))
+    front = {}
+    if r_front is not None:
+        half_f = 0.5 * 1.5 * r_front * math.cos(swa / RATIO)
+        front = {"wheel_speed_fl": (v - half_f) / R_WHEEL, "wheel_speed_fr": (v + half_f) / R_WHEEL}
     return run(fmu, stop=stop, speed=v, steering_wheel_angle=swa, yaw_rate_virtual=r_virtual, ay_sensor=ay,
                yaw_rate_sensor=r_virtual, wheel_speed_rl=(v - half) / R_WHEEL, wheel_speed_rr=(v + half) / R_WHEEL,
-               params={"track_rear": 1.5, "front_braking_kinematic": True, **params})
+               **front, params={"track_rear": 1.5, "track_front": 1.5, "braked_axle_kinematic": True, **params})
 
 
 def test_estimated_yaw_rate_gives_way_to_the_free_rear_wheels_while_a_front_wheel_is_braked(fmu):
     """Oversteer on the virtual yaw rate: the controller brakes the outer front wheel. Once the rear
-    wheels have rolled freely for front_braking_kinematic_rear_free_time (0.1 s) it uses their
-    kinematic yaw rate (corrected for load transfer) instead of the estimate; not on the sensor, not
-    with the option off, and not while it brakes a rear wheel (understeer)."""
+    wheels have rolled freely for braked_axle_kinematic_rear_free_time (0.1 s) it uses their
+    kinematic yaw rate (corrected for load transfer) instead of the estimate; not on the sensor, and
+    not with the option off."""
     r_ref = r_ref_formula(20.0, 0.5)
-    res = _turn_with_rear_kinematic(fmu, 2.0 * r_ref, 1.8 * r_ref, {"yaw_rate_source": 1})
+    res = _turn_with_kinematics(fmu, 2.0 * r_ref, 1.8 * r_ref, {"yaw_rate_source": 1})
     t = res["time"]
     early, late = t < 0.1 - H / 2, t > 0.1 + 1.5 * H
     kin = res["yaw_rate_kinematic_corrected"]
@@ -539,25 +544,47 @@ def test_estimated_yaw_rate_gives_way_to_the_free_rear_wheels_while_a_front_whee
     assert (kin[late] > 1.5 * r_ref).all() and (kin[late] < 1.8 * r_ref).all()
     np.testing.assert_allclose(res["yaw_rate_used"][early], 2.0 * r_ref, rtol=1e-9)
     np.testing.assert_allclose(res["yaw_rate_used"][late], kin[late], rtol=1e-12)
-    assert res["front_braking_kinematic_active"][late].all() and not res["front_braking_kinematic_active"][early].any()
-    for params in ({"yaw_rate_source": 0}, {"yaw_rate_source": 1, "front_braking_kinematic": False}):
-        plain = _turn_with_rear_kinematic(fmu, 2.0 * r_ref, 1.8 * r_ref, params)
+    assert res["braked_axle_kinematic_active"][late].all() and not res["braked_axle_kinematic_active"][early].any()
+    for params in ({"yaw_rate_source": 0}, {"yaw_rate_source": 1, "braked_axle_kinematic": False}):
+        plain = _turn_with_kinematics(fmu, 2.0 * r_ref, 1.8 * r_ref, params)
         np.testing.assert_allclose(plain["yaw_rate_used"], 2.0 * r_ref, rtol=1e-9)
-        assert not plain["front_braking_kinematic_active"].any()
-    under = _turn_with_rear_kinematic(fmu, 0.3 * r_ref, 0.2 * r_ref, {"yaw_rate_source": 1})
-    assert (under["brake_torque_rl"][under["time"] > 0.01] > 0.0).all()
-    np.testing.assert_allclose(under["yaw_rate_used"], 0.3 * r_ref, rtol=1e-9)
-    assert not under["front_braking_kinematic_active"].any()
+        assert not plain["braked_axle_kinematic_active"].any()
 
 
-def test_front_braking_kinematic_holds_after_the_front_brake_is_released(fmu):
+def test_estimated_yaw_rate_gives_way_to_the_free_front_wheels_while_a_rear_wheel_is_braked(fmu):
+    """Understeer on the virtual yaw rate: the controller brakes the inner rear wheel and, the front
+    wheels rolling freely (braked_axle_kinematic_front_free_time 0), uses their kinematic yaw rate
+    rolling_radius (w_fr - w_fl) / (track_front cos delta) from the next update on; not with the
+    option off, and not with the front wheels braked by the driver (brake_demand beyond
+    braking_threshold: all four wheels braked)."""
+    r_ref = r_ref_formula(20.0, 0.5)
+    res = _turn_with_kinematics(fmu, 0.3 * r_ref, 0.2 * r_ref, {"yaw_rate_source": 1}, r_front=0.4 * r_ref)
+    t = res["time"]
+    np.testing.assert_allclose(res["yaw_rate_kinematic_front"], 0.4 * r_ref, rtol=1e-9)
+    assert (res["brake_torque_rl"][t > 0.01] > 0.0).all()       # still understeer on the front kinematic
+    late = t > 1.5 * H
+    np.testing.assert_allclose(res["yaw_rate_used"][late], 0.4 * r_ref, rtol=1e-9)
+    assert res["braked_axle_kinematic_active"][late].all()
+    off = _turn_with_kinematics(fmu, 0.3 * r_ref, 0.2 * r_ref, {"yaw_rate_source": 1, "braked_axle_kinematic": False},
+                                r_front=0.4 * r_ref)
+    np.testing.assert_allclose(off["yaw_rate_used"], 0.3 * r_ref, rtol=1e-9)
+    driver = _turn_with_kinematics(fmu, 0.3 * r_ref, 0.2 * r_ref, {"yaw_rate_source": 1}, r_front=0.4 * r_ref,
+                                   stop=0.1)
+    braking = run(fmu, stop=0.1, speed=20.0, steering_wheel_angle=0.5, yaw_rate_virtual=0.3 * r_ref,
+                  yaw_rate_sensor=0.3 * r_ref, brake_demand=500.0, ay_sensor=lambda t: 0.5 + 1e-3 * np.sin(200.0 * t),
+                  params={"yaw_rate_source": 1, "braked_axle_kinematic": True})
+    assert driver["braked_axle_kinematic_active"][1:].any() and not braking["braked_axle_kinematic_active"].any()
+    np.testing.assert_allclose(braking["yaw_rate_used"], 0.3 * r_ref, rtol=1e-9)
+
+
+def test_braked_axle_kinematic_holds_after_the_front_brake_is_released(fmu):
     """The rear wheels say the car yaws as the reference wants: once the controller uses them it
     deactivates and releases the front brake, and keeps using them for
-    front_braking_kinematic_hold_time (here 0.05 s); then the estimate is back and it brakes again."""
+    braked_axle_kinematic_hold_time (here 0.05 s); then the estimate is back and it brakes again."""
     r_ref = r_ref_formula(20.0, 0.5)
-    res = _turn_with_rear_kinematic(fmu, 2.0 * r_ref, r_ref, {"yaw_rate_source": 1, "front_braking_kinematic_hold_time": 0.05},
-                                    stop=0.4)
-    t, fr, active = res["time"], res["brake_torque_fr"], res["front_braking_kinematic_active"]
+    res = _turn_with_kinematics(fmu, 2.0 * r_ref, r_ref, {"yaw_rate_source": 1, "braked_axle_kinematic_hold_time": 0.05},
+                                stop=0.4)
+    t, fr, active = res["time"], res["brake_torque_fr"], res["braked_axle_kinematic_active"]
     release = t[(t > 0.1 - H / 2) & (fr == 0.0)].min()
     assert release < 0.1 + 1.5 * H
     assert active[(t > 0.1 - H / 2) & (t < release + 0.05 - H / 2)].all()

@@ -90,7 +90,7 @@ def test_virtual_esp_sine_with_dwell_matches_the_sensor_esp(loop_fmus, observers
 def test_virtual_esp_on_low_friction_uses_the_free_rear_wheels_while_braking_a_front_wheel(loop_fmus, observers,
                                                                                           tmp_path):
     """Sine with dwell at 6.5 A on friction 0.5, ESP on the virtual yaw rate: with
-    front_braking_kinematic (the default) the car is stable by FMVSS 126 (both yaw-rate ratios, no
+    braked_axle_kinematic (the default) the car is stable by FMVSS 126 (both yaw-rate ratios, no
     spin), and while the controller brakes a front wheel the yaw rate it uses is closer to the truth
     than the observer's estimate is. (This test's small observer makes the controller brake early,
     so the run falls short of the responsiveness criterion; the shipped observer's series is in the
@@ -102,14 +102,14 @@ def test_virtual_esp_on_low_friction_uses_the_free_rear_wheels_while_braking_a_f
     sc = manoeuvres.sine_with_dwell(A, 6.5, friction=0.5)
     results = {}
     for flag in (True, False):
-        setup = dataclasses.replace(setup_for("virtual", observers), esp={"front_braking_kinematic": flag})
+        setup = dataclasses.replace(setup_for("virtual", observers), esp={"braked_axle_kinematic": flag})
         df = simulate(vehicle_system(sc, loop_fmus, tmp_path / str(flag), setup), progress=False)
         results[flag] = (df, fmvss126.sine_with_dwell_result(plant_log(df), **dict(sc.metadata)))
         r = results[flag][1]
-        print(f"mu 0.5, 6.5 A, front_braking_kinematic {flag}: ratios {r.ratio_1000:.3f} / {r.ratio_1750:.3f}, "
+        print(f"mu 0.5, 6.5 A, braked_axle_kinematic {flag}: ratios {r.ratio_1000:.3f} / {r.ratio_1750:.3f}, "
               f"max sideslip {np.degrees(r.max_sideslip):.1f} deg, spin {r.spin}, passed {r.passed}")
     df, r = results[True]
-    on = df["esp.front_braking_kinematic_active"].to_numpy(bool)
+    on = df["esp.braked_axle_kinematic_active"].to_numpy(bool)
     truth = df["plant.yaw_rate"].to_numpy()
     used = np.abs(df["esp.yaw_rate_used"].to_numpy() - truth)[on]
     est = np.abs(df[f"{YAW_OBSERVER}.yaw_rate_virtual"].to_numpy() - truth)[on]
@@ -117,7 +117,7 @@ def test_virtual_esp_on_low_friction_uses_the_free_rear_wheels_while_braking_a_f
           f"estimate {np.mean(est) / DEG:.2f} deg/s")
     assert r.yaw_1000_ok and r.yaw_1750_ok and not r.spin
     assert on.any() and np.mean(used) < 0.5 * np.mean(est)
-    assert not results[False][0]["esp.front_braking_kinematic_active"].to_numpy(bool).any()
+    assert not results[False][0]["esp.braked_axle_kinematic_active"].to_numpy(bool).any()
 
 
 def test_comparison_table_has_both_sources(loop_fmus, observers, tmp_path):

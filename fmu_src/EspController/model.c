@@ -21,7 +21,10 @@
  * against it), the rear one when it understeers.  Brake force 2 |M_z| / track,
  * torque = force * rolling_radius, added to the driver's demand split by
  * brake_balance, each wheel limited to brake_torque_max; while the driver brakes, the moment
- * is first taken by releasing the wheels of the other side.
+ * is first taken by releasing the wheels of the other side.  On an estimated yaw rate
+ * (yaw_rate_source virtual, or after limp-home) r is, while the controller brakes a wheel of one
+ * axle and the other axle's wheels roll freely, that axle's kinematic yaw rate
+ * (braked_axle_kinematic; see braked_axle_kinematic()).
  *
  * Sensor monitor, conditions on yaw_rate_sensor (fault_code bits):
  *   1 not finite, or |r| >= sensor_range;
@@ -522,31 +525,67 @@ static double reference_yaw_rate(VsInstance *c, double h, double v)
     return M.r_ref;
 }
 
-/* Stage 4a, over the step h: whether the controller, on an estimated yaw rate, uses the rear
- * wheels' corrected kinematic yaw rate (front_braking_kinematic): while the stability control
- * brakes a front wheel (oversteer) or the traction control brakes a spinning one, at the last
- * update, and for front_braking_kinematic_hold_time after, as long as the rear wheels have rolled
- * freely (brake_demand within braking_threshold, no brake torque or anti-lock control on a rear
- * wheel) with |ay_sensor| within kinematic_ay_max for at least
- * front_braking_kinematic_rear_free_time (a released rear wheel spins up again first).  A braked
- * front wheel turns slower than the car's motion says (a spinning one faster), which misleads an
- * observer reading the wheel speeds: towards the braked side, so the controller would brake on,
- * into a spin the other way.  The switch keeps the controller's state (integral, activation). */
-static int front_braking_kinematic(VsInstance *c, double h)
+/* Whether an axle's wheels roll freely and have done so for need [s], advancing its timer *t by h:
+ * not while braked, nor while |ay_sensor| is beyond kinematic_ay_max or not finite (an inner wheel
+ * may lift); each of these restarts the timer.  Timers summed from steps: within half a step counts
+ * as reached. */
+static int axle_free(VsInstance *c, double h, int braked, double *t, double need)
 {
-    /* the controller's own front braking at the last update (none at initialisation) */
-    const int front = h > 0.0 && (M.stability_front || R(asr_brake_torque_fl) > 0.0 || R(asr_brake_torque_fr) > 0.0);
-    int usable;
-    if (rear_wheels_braked(c) || !(fabs(R(ay_sensor)) <= R(kinematic_ay_max))) M.rear_free_time = 0.0;
-    else M.rear_free_time += h;
-    /* timers summed from steps: within half a step counts as reached */
-    usable = estimated_yaw_rate(c) && B(front_braking_kinematic)
-             && M.rear_free_time >= R(front_braking_kinematic_rear_free_time) - 0.5 * h;
-    if (front && usable) M.front_braked_hold = R(front_braking_kinematic_hold_time);
-    else M.front_braked_hold = h > 0.0 ? fmax(M.front_braked_hold - h, 0.0) : 0.0;
-    B(front_braking_kinematic_active) = usable && (front || M.front_braked_hold > 0.5 * h) ? fmi2True : fmi2False;
-    if (!usable) M.front_braked_hold = 0.0;
-    return B(front_braking_kinematic_active);
+    if (braked || !(fabs(R(ay_sensor)) <= R(kinematic_ay_max))) {
+        *t = 0.0;
+        return 0;
+    }
+    *t += h;
+    return *t >= need - 0.5 * h;
+}
+
+/* The front wheels' kinematic yaw rate, rolling_radius (w_fr - w_fl) / (track_front cos delta):
+ * both front wheels steer by delta, so the difference of their speeds along their headings is
+ * r track_front cos delta, whatever the sideslip. */
+static double front_kinematic(const VsInstance *c)
+{
+    const double delta = finite_or(R(steering_wheel_angle), 0.0) / R(steering_ratio);
+    return R(rolling_radius) * (finite_or(R(wheel_speed_fr), 0.0) - finite_or(R(wheel_speed_fl), 0.0))
+           / (R(track_front) * cos(delta));
+}
+
+/* Stage 4a, over the step h: the braked-axle kinematic yaw rate (braked_axle_kinematic).  On an
+ * estimated yaw rate, while the controller brakes one axle's wheel (at the last update: stability
+ * braking on oversteer or traction-control braking at the front, stability braking on understeer
+ * at the rear) and for braked_axle_kinematic_hold_time after, as long as the other axle's wheels
+ * roll freely, the rear ones for braked_axle_kinematic_rear_free_time already (a rear wheel released
+ * from stability braking on low friction spins up again first; the front ones from their last
+ * update on: braked_axle_kinematic_front_free_time 0 by default),
+ * the controller uses that axle's kinematic yaw rate: the rear one corrected for load transfer
+ * (yaw_rate_kinematic_corrected), the front one as it is (yaw_rate_kinematic_front).  A braked
+ * wheel turns slower than the car moves (a spinning one faster) and misleads an observer reading
+ * the wheel speeds: on low friction the controller then braked on, into a spin the other way.
+ * Free: no driver braking beyond braking_threshold and no anti-lock control on the axle, no brake
+ * torque on it; at the front also no traction control.  Returns 1 (rear kinematic), 2 (front
+ * kinematic) or 0 (the estimate); the switch keeps the controller's state (integral, activation). */
+static int braked_axle_kinematic(VsInstance *c, double h)
+{
+    const int on = h > 0.0 && estimated_yaw_rate(c) && B(braked_axle_kinematic);
+    const int driver = finite_or(R(brake_demand), 0.0) > R(braking_threshold);
+    const int front_braked = h > 0.0 && (M.stability_front || R(asr_brake_torque_fl) > 0.0 || R(asr_brake_torque_fr) > 0.0);
+    const int rear_braked = h > 0.0 && M.stability_rear;
+    const int rear_free = axle_free(c, h, rear_wheels_braked(c) != 0, &M.rear_free_time,
+                                    R(braked_axle_kinematic_rear_free_time));
+    const int front_free = axle_free(c, h, driver || M.abs_active[0] || M.abs_active[1] || B(asr_active)
+                                     || R(brake_torque_fl) > 0.0 || R(brake_torque_fr) > 0.0, &M.front_free_time,
+                                     R(braked_axle_kinematic_front_free_time));
+    int k;
+    R(yaw_rate_kinematic_front) = front_kinematic(c);
+    /* hold[0]: the front braked (rear kinematic), hold[1]: the rear braked (front kinematic) */
+    const int braked[2] = {front_braked, rear_braked}, usable[2] = {on && rear_free, on && front_free};
+    for (k = 0; k < 2; k++) {
+        if (braked[k] && usable[k]) M.braked_axle_hold[k] = R(braked_axle_kinematic_hold_time);
+        else M.braked_axle_hold[k] = usable[k] && h > 0.0 ? fmax(M.braked_axle_hold[k] - h, 0.0) : 0.0;
+    }
+    k = usable[0] && (braked[0] || M.braked_axle_hold[0] > 0.5 * h) ? 1
+        : usable[1] && (braked[1] || M.braked_axle_hold[1] > 0.5 * h) ? 2 : 0;
+    B(braked_axle_kinematic_active) = k ? fmi2True : fmi2False;
+    return k;
 }
 
 /* Stage 4: the yaw rate the controller uses; a new source restarts the controller.  An estimated
@@ -566,7 +605,11 @@ static double select_yaw_rate(VsInstance *c, double h, double v)
         const double r_ay = R(ay_reference_factor) * finite_or(R(ay_sensor), 0.0) / (v > 1.0 ? v : 1.0);
         r = M.split_side * fmax(M.split_side * r, M.split_side * r_ay);
     }
-    if (front_braking_kinematic(c, h)) r = R(yaw_rate_kinematic_corrected);
+    switch (braked_axle_kinematic(c, h)) {
+    case 1: r = R(yaw_rate_kinematic_corrected); break;
+    case 2: r = R(yaw_rate_kinematic_front); break;
+    default: break;
+    }
     R(yaw_rate_used) = r;
     if (M.latched != M.last_limp_home) {
         M.active = 0;
@@ -616,6 +659,7 @@ static void allocate_brakes(VsInstance *c, double mz, int oversteer, double tq[4
     const double dt_stab = 2.0 * fabs(mz) / R(track) * R(rolling_radius);
     int k;
     M.stability_front = 0;
+    M.stability_rear = 0;
     tq[0] = tq[1] = 0.5 * R(brake_balance) * demand;
     tq[2] = tq[3] = 0.5 * (1.0 - R(brake_balance)) * demand;
     if (M.gma_wheel >= 0) tq[M.gma_wheel] = fmin(tq[M.gma_wheel], M.gma_limit);   /* stage 7b */
@@ -630,6 +674,7 @@ static void allocate_brakes(VsInstance *c, double mz, int oversteer, double tq[4
         }
         tq[oversteer ? (left ? 0 : 1) : (left ? 2 : 3)] += rest;
         M.stability_front = oversteer && rest > 0.0;
+        M.stability_rear = !oversteer && rest > 0.0;
     }
     M.stability_braking = dt_stab > 0.0;
     for (k = 0; k < 4; k++) tq[k] = vs_clamp(tq[k], 0.0, R(brake_torque_max));
@@ -707,9 +752,10 @@ fmi2Status model_initialize(VsInstance *c)
     M.r_ref = 0.0;
     M.integral = 0.0;
     M.stability_braking = 0;
-    M.front_braked_hold = 0.0;
-    M.rear_free_time = 0.0;
+    M.braked_axle_hold[0] = M.braked_axle_hold[1] = 0.0;
+    M.rear_free_time = M.front_free_time = 0.0;
     M.stability_front = 0;
+    M.stability_rear = 0;
     M.last_limp_home = 0;
     M.last_sensor = 0.0;
     M.last_virtual = 0.0;

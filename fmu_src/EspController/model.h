@@ -60,8 +60,10 @@ typedef struct {
     double split_age;         /* time since split friction was found, s */
     int split_side;           /* then: +1 the left front wheel was the high-friction one (the car yaws left), -1 the right */
     int stability_front;      /* the stability control braked a front wheel at the last update */
-    double rear_free_time;    /* front-braking kinematic: how long the rear wheels have rolled freely, s */
-    double front_braked_hold; /* front-braking kinematic: time left to use the rear kinematic yaw rate, s */
+    int stability_rear;       /* the stability control braked a rear wheel at the last update */
+    double rear_free_time;    /* braked-axle kinematic: how long the rear wheels have rolled freely, s */
+    double front_free_time;   /* ... and the front wheels, s */
+    double braked_axle_hold[2]; /* time left to use the rear (0) or front (1) kinematic yaw rate, s */
     /* traction control */
     double asr_integral;      /* integral of the drive slip beyond asr_slip_target, s */
     double asr_brake_integral[2]; /* per driven (front) wheel: integral of its slip beyond asr_brake_slip, s */
