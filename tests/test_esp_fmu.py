@@ -36,7 +36,7 @@ def run(fmu, stop=1.0, params=None, **signals):
 
     fmpy sets the inputs at t, steps to t + H and records there: the output recorded at t comes
     from the inputs at t - H (see ``held``). The monitor compares the sensor with ``yaw_rate_virtual``
-    (monitor_reference 0) and the controller keeps to the estimate while it brakes a front wheel
+    (monitor_reference 0) and the controller keeps to the estimate while it brakes a wheel
     (braked_axle_kinematic false) unless ``params`` say otherwise: these open-loop inputs carry no
     turn in the wheel speeds or ay."""
     t = np.arange(0.0, stop + H / 2, H)
@@ -515,7 +515,7 @@ def test_no_fault_from_a_healthy_sensor_at_a_coarse_step(fmu):
 
 def _turn_with_kinematics(fmu, r_virtual, r_rear, params, stop=0.3, v=20.0, swa=0.5, r_front=None):
     """A left turn at v where the virtual sensor reads r_virtual, the rear wheels' speeds give the
-    kinematic yaw rate r_rear (track_rear 1.5 m) and the front wheels' r_front (track_front 1.5 m,
+    kinematic yaw rate r_rear (track_rear 1.5 m) and the front wheels' r_front (track_front 1.55 m,
     steered by swa / 15; default: both front wheels at v), and ay_sensor is a small value with a
     ripple (an ay that does not change at all counts as failed; a small one keeps the load-transfer
     correction of the rear kinematic yaw rate small)."""
@@ -523,11 +523,11 @@ def _turn_with_kinematics(fmu, r_virtual, r_rear, params, stop=0.3, v=20.0, swa=
     ay = lambda t: 0.5 * (1.0 + 1e-3 * np.sin(200.0 * t))
     front = {}
     if r_front is not None:
-        half_f = 0.5 * 1.5 * r_front * math.cos(swa / RATIO)
+        half_f = 0.5 * 1.55 * r_front * math.cos(swa / RATIO)
         front = {"wheel_speed_fl": (v - half_f) / R_WHEEL, "wheel_speed_fr": (v + half_f) / R_WHEEL}
     return run(fmu, stop=stop, speed=v, steering_wheel_angle=swa, yaw_rate_virtual=r_virtual, ay_sensor=ay,
                yaw_rate_sensor=r_virtual, wheel_speed_rl=(v - half) / R_WHEEL, wheel_speed_rr=(v + half) / R_WHEEL,
-               **front, params={"track_rear": 1.5, "track_front": 1.5, "braked_axle_kinematic": True, **params})
+               **front, params={"track_rear": 1.5, "track_front": 1.55, "braked_axle_kinematic": True, **params})
 
 
 def test_estimated_yaw_rate_gives_way_to_the_free_rear_wheels_while_a_front_wheel_is_braked(fmu):
@@ -555,8 +555,8 @@ def test_estimated_yaw_rate_gives_way_to_the_free_front_wheels_while_a_rear_whee
     """Understeer on the virtual yaw rate: the controller brakes the inner rear wheel and, the front
     wheels rolling freely (braked_axle_kinematic_front_free_time 0), uses their kinematic yaw rate
     rolling_radius (w_fr - w_fl) / (track_front cos delta) from the next update on; not with the
-    option off, and not with the front wheels braked by the driver (brake_demand beyond
-    braking_threshold: all four wheels braked)."""
+    option off, and not while the driver brakes (brake_demand beyond braking_threshold), though
+    the controller then brakes the inner rear wheel harder than the driver's share."""
     r_ref = r_ref_formula(20.0, 0.5)
     res = _turn_with_kinematics(fmu, 0.3 * r_ref, 0.2 * r_ref, {"yaw_rate_source": 1}, r_front=0.4 * r_ref)
     t = res["time"]
@@ -568,12 +568,12 @@ def test_estimated_yaw_rate_gives_way_to_the_free_front_wheels_while_a_rear_whee
     off = _turn_with_kinematics(fmu, 0.3 * r_ref, 0.2 * r_ref, {"yaw_rate_source": 1, "braked_axle_kinematic": False},
                                 r_front=0.4 * r_ref)
     np.testing.assert_allclose(off["yaw_rate_used"], 0.3 * r_ref, rtol=1e-9)
-    driver = _turn_with_kinematics(fmu, 0.3 * r_ref, 0.2 * r_ref, {"yaw_rate_source": 1}, r_front=0.4 * r_ref,
-                                   stop=0.1)
     braking = run(fmu, stop=0.1, speed=20.0, steering_wheel_angle=0.5, yaw_rate_virtual=0.3 * r_ref,
                   yaw_rate_sensor=0.3 * r_ref, brake_demand=500.0, ay_sensor=lambda t: 0.5 + 1e-3 * np.sin(200.0 * t),
                   params={"yaw_rate_source": 1, "braked_axle_kinematic": True})
-    assert driver["braked_axle_kinematic_active"][1:].any() and not braking["braked_axle_kinematic_active"].any()
+    t_b = braking["time"]
+    assert (braking["brake_torque_rl"][t_b > 0.01] > braking["brake_torque_rr"][t_b > 0.01]).all()  # stability braking
+    assert not braking["braked_axle_kinematic_active"].any()
     np.testing.assert_allclose(braking["yaw_rate_used"], 0.3 * r_ref, rtol=1e-9)
 
 

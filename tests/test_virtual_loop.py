@@ -87,14 +87,14 @@ def test_virtual_esp_sine_with_dwell_matches_the_sensor_esp(loop_fmus, observers
     assert abs(low["peak_ratio"] - 1.0) <= 0.10
 
 
-def test_virtual_esp_on_low_friction_uses_the_free_rear_wheels_while_braking_a_front_wheel(loop_fmus, observers,
-                                                                                          tmp_path):
+def test_virtual_esp_on_low_friction_uses_the_free_axle_while_braking_a_wheel(loop_fmus, observers, tmp_path):
     """Sine with dwell at 6.5 A on friction 0.5, ESP on the virtual yaw rate: with
     braked_axle_kinematic (the default) the car is stable by FMVSS 126 (both yaw-rate ratios, no
-    spin), and while the controller brakes a front wheel the yaw rate it uses is closer to the truth
-    than the observer's estimate is. (This test's small observer makes the controller brake early,
-    so the run falls short of the responsiveness criterion; the shipped observer's series is in the
-    closing figures of esp-compare --friction 0.5.)"""
+    spin), and while the controller brakes a wheel of one axle the yaw rate it uses (the other
+    axle's kinematic one) is closer to the truth than the observer's estimate is. (This test's small
+    observer makes the controller brake early, so the run falls short of the responsiveness
+    criterion; the shipped observer's series is in the closing figures of esp-compare --friction
+    0.5.)"""
     import dataclasses
     from vsensor.cosim.metrics import fmvss126
     from vsensor.cosim.metrics.views import plant_log

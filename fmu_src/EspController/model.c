@@ -561,7 +561,11 @@ static double front_kinematic(const VsInstance *c)
  * wheel turns slower than the car moves (a spinning one faster) and misleads an observer reading
  * the wheel speeds: on low friction the controller then braked on, into a spin the other way.
  * Free: no driver braking beyond braking_threshold and no anti-lock control on the axle, no brake
- * torque on it; at the front also no traction control.  Returns 1 (rear kinematic), 2 (front
+ * torque on it, at the front also no traction control, and |ay_sensor| within kinematic_ay_max.
+ * Both holds are never set at once (a braked axle is not free).  The front kinematic yaw rate is
+ * used uncorrected: with the rear's load-transfer correction it read about 4 deg/s low in the
+ * plant's sliding turns on friction 0.5; a drive torque below the traction control's slip target
+ * still counts as free (the driven front wheels' drive slips then differ a little).  Returns 1 (rear kinematic), 2 (front
  * kinematic) or 0 (the estimate); the switch keeps the controller's state (integral, activation). */
 static int braked_axle_kinematic(VsInstance *c, double h)
 {
@@ -580,7 +584,7 @@ static int braked_axle_kinematic(VsInstance *c, double h)
     const int braked[2] = {front_braked, rear_braked}, usable[2] = {on && rear_free, on && front_free};
     for (k = 0; k < 2; k++) {
         if (braked[k] && usable[k]) M.braked_axle_hold[k] = R(braked_axle_kinematic_hold_time);
-        else M.braked_axle_hold[k] = usable[k] && h > 0.0 ? fmax(M.braked_axle_hold[k] - h, 0.0) : 0.0;
+        else M.braked_axle_hold[k] = usable[k] ? fmax(M.braked_axle_hold[k] - h, 0.0) : 0.0;
     }
     k = usable[0] && (braked[0] || M.braked_axle_hold[0] > 0.5 * h) ? 1
         : usable[1] && (braked[1] || M.braked_axle_hold[1] > 0.5 * h) ? 2 : 0;
