@@ -555,8 +555,9 @@ def test_estimated_yaw_rate_gives_way_to_the_free_front_wheels_while_a_rear_whee
     """Understeer on the virtual yaw rate: the controller brakes the inner rear wheel and, the front
     wheels rolling freely (braked_axle_kinematic_front_free_time 0), uses their kinematic yaw rate
     rolling_radius (w_fr - w_fl) / (track_front cos delta) from the next update on; not with the
-    option off, and not while the driver brakes (brake_demand beyond braking_threshold), though
-    the controller then brakes the inner rear wheel harder than the driver's share."""
+    option off, not while a front wheel still slips, and not while the driver brakes (brake_demand
+    beyond braking_threshold), though the controller then brakes the inner rear wheel harder than
+    the driver's share."""
     r_ref = r_ref_formula(20.0, 0.5)
     res = _turn_with_kinematics(fmu, 0.3 * r_ref, 0.2 * r_ref, {"yaw_rate_source": 1}, r_front=0.4 * r_ref)
     t = res["time"]
@@ -568,6 +569,13 @@ def test_estimated_yaw_rate_gives_way_to_the_free_front_wheels_while_a_rear_whee
     off = _turn_with_kinematics(fmu, 0.3 * r_ref, 0.2 * r_ref, {"yaw_rate_source": 1, "braked_axle_kinematic": False},
                                 r_front=0.4 * r_ref)
     np.testing.assert_allclose(off["yaw_rate_used"], 0.3 * r_ref, rtol=1e-9)
+    # a front wheel still slipping (10 % below the vehicle speed: released, not yet spun up) is not free
+    slow = run(fmu, stop=0.1, speed=20.0, steering_wheel_angle=0.5, yaw_rate_virtual=0.3 * r_ref,
+               yaw_rate_sensor=0.3 * r_ref, wheel_speed_fl=0.9 * 20.0 / R_WHEEL,
+               ay_sensor=lambda t: 0.5 + 1e-3 * np.sin(200.0 * t), params={"yaw_rate_source": 1, "braked_axle_kinematic": True})
+    assert (slow["brake_torque_rl"][slow["time"] > 0.01] > 0.0).all()
+    assert not slow["braked_axle_kinematic_active"].any()
+    np.testing.assert_allclose(slow["yaw_rate_used"], 0.3 * r_ref, rtol=1e-9)
     braking = run(fmu, stop=0.1, speed=20.0, steering_wheel_angle=0.5, yaw_rate_virtual=0.3 * r_ref,
                   yaw_rate_sensor=0.3 * r_ref, brake_demand=500.0, ay_sensor=lambda t: 0.5 + 1e-3 * np.sin(200.0 * t),
                   params={"yaw_rate_source": 1, "braked_axle_kinematic": True})

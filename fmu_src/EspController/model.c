@@ -539,6 +539,15 @@ static int axle_free(VsInstance *c, double h, int braked, double *t, double need
     return *t >= need - 0.5 * h;
 }
 
+/* Whether a wheel turning at w still slips under braking: (v - w rolling_radius) / v beyond
+ * abs_slip_apply (the anti-lock braking's re-apply threshold), v = vehicle_speed; a released wheel
+ * that has not yet spun up again, or a non-finite speed. */
+static int wheel_slipping(const VsInstance *c, double w)
+{
+    const double v = R(vehicle_speed);
+    return !isfinite(w) || (v > 1.0 && (v - w * R(rolling_radius)) / v > R(abs_slip_apply));
+}
+
 /* The front wheels' kinematic yaw rate, rolling_radius (w_fr - w_fl) / (track_front cos delta):
  * both front wheels steer by delta, so the difference of their speeds along their headings is
  * r track_front cos delta, whatever the sideslip. */
@@ -561,7 +570,9 @@ static double front_kinematic(const VsInstance *c)
  * wheel turns slower than the car moves (a spinning one faster) and misleads an observer reading
  * the wheel speeds: on low friction the controller then braked on, into a spin the other way.
  * Free: no driver braking beyond braking_threshold and no anti-lock control on the axle, no brake
- * torque on it, at the front also no traction control, and |ay_sensor| within kinematic_ay_max.
+ * torque on it, at the front also no traction control and neither wheel still slipping (beyond
+ * abs_slip_apply against vehicle_speed: a released wheel that has not spun up again), and
+ * |ay_sensor| within kinematic_ay_max.
  * Both holds are never set at once (a braked axle is not free).  The front kinematic yaw rate is
  * used uncorrected: with the rear's load-transfer correction it read about 4 deg/s low in the
  * plant's sliding turns on friction 0.5; a drive torque below the traction control's slip target
@@ -576,7 +587,9 @@ static int braked_axle_kinematic(VsInstance *c, double h)
     const int rear_free = axle_free(c, h, rear_wheels_braked(c) != 0, &M.rear_free_time,
                                     R(braked_axle_kinematic_rear_free_time));
     const int front_free = axle_free(c, h, driver || M.abs_active[0] || M.abs_active[1] || B(asr_active)
-                                     || R(brake_torque_fl) > 0.0 || R(brake_torque_fr) > 0.0, &M.front_free_time,
+                                     || R(brake_torque_fl) > 0.0 || R(brake_torque_fr) > 0.0
+                                     || wheel_slipping(c, R(wheel_speed_fl)) || wheel_slipping(c, R(wheel_speed_fr)),
+                                     &M.front_free_time,
                                      R(braked_axle_kinematic_front_free_time));
     int k;
     R(yaw_rate_kinematic_front) = front_kinematic(c);
