@@ -38,7 +38,7 @@ from tqdm import tqdm  # noqa: E402
 from vsensor.identify.excitation import rough_turn, turn_with_longitudinal  # noqa: E402
 
 from .enums import FaultType, YawRateSource  # noqa: E402
-from .master import FMUError, simulate  # noqa: E402
+from .master import FMUError, RunTimeout, simulate  # noqa: E402
 from .metrics import fmvss126, iso3888  # noqa: E402
 from .metrics.views import plant_log  # noqa: E402
 from .scenarios import manoeuvres  # noqa: E402
@@ -311,9 +311,15 @@ def row_head(spec: RunSpec) -> dict[str, object]:
             "fault_size": spec.fault.size if spec.fault else float("nan"), "error": ""}
 
 
+#: wall-clock seconds one run may take (checked between groups of steps; a run of the campaign takes
+#: well under a second): past it the run is a row with ``passed`` False and the reason in ``error``
+RUN_TIMEOUT = 120.0
+
+
 def run_one(spec: RunSpec, fmu_dir: Path, observers: Mapping[str, Observers], A: float, work: Path,
-            scenario: Scenario | None = None) -> dict[str, object]:
-    """Run ``spec`` (a manoeuvre of :func:`manoeuvre_cases`, or the given ``scenario``)."""
+            scenario: Scenario | None = None, timeout: float | None = RUN_TIMEOUT) -> dict[str, object]:
+    """Run ``spec`` (a manoeuvre of :func:`manoeuvre_cases`, or the given ``scenario``); a run that
+    stops with an FMU error or passes ``timeout`` [s] of wall-clock time is a failed row that says so."""
     case = next((c for c in manoeuvre_cases() if c.name == spec.manoeuvre), None)
     if scenario is None:
         if case is None:
@@ -324,9 +330,12 @@ def run_one(spec: RunSpec, fmu_dir: Path, observers: Mapping[str, Observers], A:
         start = case.during_at(spec.friction) if spec.timing == "during" and case else BEFORE
     row = row_head(spec)
     try:
-        df = simulate(vehicle_system(scenario, fmu_dir, work, _setup(spec, observers, start)), progress=False)
+        df = simulate(vehicle_system(scenario, fmu_dir, work, _setup(spec, observers, start)), progress=False,
+                      timeout=timeout)
     except FMUError as exc:          # a run that stops is a result too: say so in its row
         return {**row, "passed": False, "error": str(exc)}
+    except RunTimeout as exc:
+        return {**row, "passed": False, "error": f"timeout: {exc}"}
     return {**row, **evaluate(df, scenario, start)}
 
 

@@ -9,7 +9,9 @@ back in the order of the runs, whatever order the workers finish them in, so a c
 same tables on a cluster as in one process. A run whose worker process died (more often than the
 scheduler's ``allowed-failures``: once more on the LocalCluster made here, an existing cluster keeps
 its own setting) is a row with ``passed`` False and the reason in ``error``, as a run that stops is in
-the plain loop; any other error in a task stops the campaign, as it does in the plain loop."""
+the plain loop; one stuck inside an FMU call past the runs' timeout (``limp_home.RUN_TIMEOUT``) is
+ended by a watchdog and says so. Any other error in a task stops the campaign, as it does in the
+plain loop."""
 
 from __future__ import annotations
 
@@ -24,7 +26,7 @@ from distributed import Client, as_completed, get_worker
 from tqdm import tqdm
 
 from .campaign.executor import client_for
-from .campaign.worker import FmuFolderPlugin, bundle_fmus, digest_of
+from .campaign.worker import HANG_GRACE, FmuFolderPlugin, bundle_fmus, digest_of, watchdog
 from .vehicle import Observers
 
 #: one run: its RunSpec and the scenario of a fault-free drive (None: the campaign's manoeuvre)
@@ -79,27 +81,36 @@ class LimpHomeWorker(FmuFolderPlugin):
         self.observers = {}
 
     def run(self, spec: Any, scenario: Any, A: float, key: str) -> dict[str, object]:
-        from .limp_home import run_one
+        from .limp_home import RUN_TIMEOUT, run_one
         with self.lock:
             self.check_open()
             fmus = self.open()
             assert self.root is not None
             work = self.root / "work" / key
             try:
-                return run_one(spec, fmus, self.observers, A, work, scenario)
+                return run_one(spec, fmus, self.observers, A, work, scenario, timeout=RUN_TIMEOUT)
             finally:
                 shutil.rmtree(work, ignore_errors=True)
 
 
+#: the event a worker logs before its watchdog ends it (a run stuck inside an FMU call)
+HANG_EVENT = "vsensor-limp-home-hang"
+
+
 def run_task(spec: Any, scenario: Any, A: float, key: str, plugin: str) -> dict[str, object]:
-    """The Dask task of one limp-home run, on the worker's :class:`LimpHomeWorker`."""
-    return get_worker().plugins[plugin].run(spec, scenario, A, key)
+    """The Dask task of one limp-home run, on the worker's :class:`LimpHomeWorker`. A run still going
+    :data:`HANG_GRACE` s past its timeout is stuck inside an FMU call, where the timeout cannot stop
+    it: the watchdog ends the worker process (its nanny starts a fresh one)."""
+    from .limp_home import RUN_TIMEOUT
+    with watchdog(RUN_TIMEOUT + HANG_GRACE, key, HANG_EVENT):
+        return get_worker().plugins[plugin].run(spec, scenario, A, key)
 
 
-def _failed_row(spec: Any, exc: BaseException) -> dict[str, object]:
-    from .limp_home import row_head
-    return {**row_head(spec), "passed": False,
-            "error": f"its worker process died while running it ({type(exc).__name__}: {exc})"}
+def _failed_row(spec: Any, exc: BaseException, hung: bool = False) -> dict[str, object]:
+    from .limp_home import RUN_TIMEOUT, row_head
+    reason = (f"it hung past the timeout of {RUN_TIMEOUT:g} s inside an FMU call: its worker process was ended"
+              if hung else f"its worker process died while running it ({type(exc).__name__}: {exc})")
+    return {**row_head(spec), "passed": False, "error": reason}
 
 
 def run_on(client: Client, plugin: LimpHomeWorker, A: float, progress: bool = True) -> RunJobs:
@@ -110,7 +121,7 @@ def run_on(client: Client, plugin: LimpHomeWorker, A: float, progress: bool = Tr
             return []
         tag = uuid.uuid4().hex[:8]
         rows: list[dict[str, object] | None] = [None] * len(jobs)
-        futures = {client.submit(run_task, spec, scenario, A, f"{label}{k}", plugin.name,
+        futures = {client.submit(run_task, spec, scenario, A, f"{label}{k}-{tag}", plugin.name,
                                  key=f"vsensor-limp-home-{label}-{k}-{tag}", pure=False): k
                    for k, (spec, scenario) in enumerate(jobs)}
         with tqdm(total=len(jobs), desc=label, unit="run", disable=not progress) as bar:
@@ -122,7 +133,8 @@ def run_on(client: Client, plugin: LimpHomeWorker, A: float, progress: bool = Tr
                     if type(exc).__name__ != "KilledWorker":       # a bug, not a run: stop, as the plain loop does
                         client.cancel(list(futures))
                         raise
-                    rows[k] = _failed_row(jobs[k][0], exc)
+                    hung = any(e.get("run_id") == f"{label}{k}-{tag}" for _, e in client.get_events(HANG_EVENT))
+                    rows[k] = _failed_row(jobs[k][0], exc, hung)
                 future.release()
                 bar.update(1)
         return [r for r in rows if r is not None]

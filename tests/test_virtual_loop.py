@@ -190,6 +190,13 @@ def test_offset_of_10_deg_s_is_detected_within_100_ms_with_the_observer_in_the_l
     assert (faulty["detection_latency"] <= 0.100 + 1e-9).all()
 
 
+def test_a_limp_home_run_past_its_timeout_is_a_failed_row_that_says_so(loop_fmus, observers, tmp_path):
+    spec = lh.RunSpec("sine with dwell", 1.0)
+    row = lh.run_one(spec, loop_fmus, {"ay": observers}, A, tmp_path, timeout=1e-6)
+    assert row["passed"] is False and str(row["error"]).startswith("timeout: ") and "time budget" in str(row["error"])
+    assert lh.run_one(spec, loop_fmus, {"ay": observers}, A, tmp_path / "again")["error"] == ""
+
+
 def test_limp_home_runs_on_a_dask_cluster_give_the_rows_of_the_plain_loop(loop_fmus, observers, tmp_path):
     """The same runs as tasks on a LocalCluster of two worker processes (the FMUs shipped to the
     workers, no shared folder needed) give the same rows, in the same order, as the plain loop."""

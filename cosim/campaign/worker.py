@@ -178,11 +178,12 @@ def _traces(df, spec: CampaignSpec):  # noqa: ANN001, ANN202  (DataFrame in, Dat
 
 
 @contextmanager
-def _watchdog(seconds: float, run_id: str) -> Iterator[None]:
-    """End this worker process if the run is still going after `seconds` (stuck in C)."""
+def watchdog(seconds: float, run_id: str, event: str = HANG_EVENT) -> Iterator[None]:
+    """End this worker process if the run is still going after `seconds` (stuck in C), after
+    logging `event` with the run's id to the scheduler."""
     def fire() -> None:
         try:
-            get_worker().log_event(HANG_EVENT, {"run_id": run_id, "after_s": seconds})
+            get_worker().log_event(event, {"run_id": run_id, "after_s": seconds})
             time.sleep(1.0)                     # let the event reach the scheduler
         finally:
             os._exit(70)
@@ -198,5 +199,5 @@ def _watchdog(seconds: float, run_id: str) -> Iterator[None]:
 def run_task(spec: CampaignSpec, row: RunRow, plugin: str) -> Outcome:
     """The Dask task of one run, on the worker's CampaignWorker plugin."""
     worker = get_worker().plugins[plugin]
-    with _watchdog(spec.timeout + HANG_GRACE, row.run_id):
+    with watchdog(spec.timeout + HANG_GRACE, row.run_id):
         return worker.run(spec, row)
