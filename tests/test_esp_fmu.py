@@ -367,23 +367,32 @@ def test_split_friction_state_is_saved_restored_and_serialised(load_fmu):
         f.freeInstance()
 
 
+def live(ay):
+    """A lateral acceleration ay with a small ripple, as a working sensor reads it (one that does not
+    change at all for ay_stuck_time counts as failed)."""
+    return lambda t: ay + 1e-3 * np.sin(200.0 * t)
+
+
 @pytest.mark.parametrize("case", ["both front wheels", "in a turn"])
 def test_no_yaw_moment_build_up_delay_on_even_friction_or_in_a_turn(fmu, case):
     """Both front wheels locking together (even friction), or the inner one in a turn (|ay_sensor|
     beyond abs_straight_ay_max): no split friction, nothing holds the left wheel back."""
     both = case == "both front wheels"
-    res, demand = split_braking(fmu, stop=0.5, **({"slipping": ("fl", "fr")} if both else {"ay_sensor": 3.0}))
+    res, demand = split_braking(fmu, stop=0.5, **({"slipping": ("fl", "fr")} if both else {"ay_sensor": live(3.0)}))
     assert not res["abs_split_friction"].any() and not res["abs_gma_active"].any()
     expected = res["brake_torque_fr"] if both else FRONT * held(demand, res["time"])
     np.testing.assert_allclose(res["brake_torque_fl"], expected)
 
 
-@pytest.mark.parametrize("ay, select_low", [(0.0, True), (3.0, False)])
-def test_rear_select_low_while_braking_straight(fmu, ay, select_low):
+@pytest.mark.parametrize("ay, r, select_low", [(live(0.0), 0.0, True), (live(3.0), 0.0, False),
+                                             (0.0, 0.15, False), (3.0, 0.0, True)])
+def test_rear_select_low_while_braking_straight(fmu, ay, r, select_low):
     """Driver braking 2000 N.m, the rear-left wheel slips from 0.1 s to 0.3 s: braking straight the
-    rear right is let through at the rear left's share (select-low); in a turn it keeps its own."""
+    rear right is let through at the rear left's share (select-low); in a turn it keeps its own. A
+    failed ay (constant: stuck at 0 in a turn of 0.15 rad/s at 20 m/s, 3 m/s2; or at 3 m/s2 while
+    going straight) does not decide: v times the yaw rate does."""
     slipping = lambda t: np.where((t >= 0.1) & (t < 0.3), 14.0 / R_WHEEL, 20.0 / R_WHEEL)
-    res = run(fmu, stop=0.5, brake_demand=2000.0, ay_sensor=ay, wheel_speed_rl=slipping)
+    res = run(fmu, stop=0.5, brake_demand=2000.0, ay_sensor=ay, wheel_speed_rl=slipping, yaw_rate_sensor=r)
     t, full = res["time"], REAR * 2000.0
     released = (t > 0.15) & (t < 0.3)
     assert res["brake_torque_rl"][released].max() < 0.5 * full
@@ -392,7 +401,7 @@ def test_rear_select_low_while_braking_straight(fmu, ay, select_low):
     else:
         np.testing.assert_allclose(res["brake_torque_rr"], full)
     off = run(fmu, stop=0.5, params={"abs_rear_select_low": False}, brake_demand=2000.0, ay_sensor=ay,
-              wheel_speed_rl=slipping)
+              wheel_speed_rl=slipping, yaw_rate_sensor=r)
     np.testing.assert_allclose(off["brake_torque_rr"], full)
 
 

@@ -94,11 +94,15 @@ static double finite_or(double v, double fallback)
 /* The ranges and the enumerations of the parameters are declared in the model
  * description and checked by the generated vs_check_parameters; here only the
  * relations between parameters. */
-/* Braking straight as the anti-lock braking sees it: |ay_sensor| within abs_straight_ay_max (not the
- * unloaded inner wheel of a turn). */
+/* Braking straight as the anti-lock braking sees it: |ay| within abs_straight_ay_max (not the
+ * unloaded inner wheel of a turn), ay the lateral acceleration sensor or, while the monitor finds it
+ * failed (not changing for ay_stuck_time), v times the yaw rate the controller uses: a failed ay
+ * that reads 0 would make every turn look straight. */
 static int braking_straight(const VsInstance *c)
 {
-    return fabs(finite_or(R(ay_sensor), 0.0)) <= R(abs_straight_ay_max);
+    const int failed = R(ay_stuck_time) > 0.0 && M.ay_frozen_time >= R(ay_stuck_time) - 1e-9;
+    const double ay = failed ? R(vehicle_speed) * finite_or(R(yaw_rate_used), 0.0) : finite_or(R(ay_sensor), 0.0);
+    return fabs(ay) <= R(abs_straight_ay_max);
 }
 
 static fmi2Status check_parameters(VsInstance *c)
