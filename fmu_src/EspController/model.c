@@ -566,11 +566,11 @@ static double front_kinematic(const VsInstance *c)
  * estimated yaw rate, while the controller brakes one axle's wheel (at the last update: stability
  * braking on oversteer or traction-control braking at the front, stability braking on understeer
  * at the rear) and for braked_axle_kinematic_hold_time after, as long as the other axle's wheels
- * roll freely, the rear ones for braked_axle_kinematic_rear_free_time already (a rear wheel released
+ * roll freely (the rear ones for braked_axle_kinematic_rear_free_time already: a rear wheel released
  * from stability braking on low friction spins up again first; the front ones from their last
- * update on: braked_axle_kinematic_front_free_time 0 by default),
- * the controller uses that axle's kinematic yaw rate: the rear one corrected for load transfer
- * (yaw_rate_kinematic_corrected), the front one as it is (yaw_rate_kinematic_front).  A braked
+ * update on, braked_axle_kinematic_front_free_time 0 by default), the controller uses that axle's
+ * kinematic yaw rate: the rear one corrected for load transfer (yaw_rate_kinematic_corrected), the
+ * front one as it is (yaw_rate_kinematic_front).  A braked
  * wheel turns slower than the car moves (a spinning one faster) and misleads an observer reading
  * the wheel speeds: on low friction the controller then braked on, into a spin the other way.
  * Free: no driver braking beyond braking_threshold and no anti-lock control on the axle, no brake
@@ -580,8 +580,9 @@ static double front_kinematic(const VsInstance *c)
  * Both holds are never set at once (a braked axle is not free).  The front kinematic yaw rate is
  * used uncorrected: with the rear's load-transfer correction it read about 4 deg/s low in the
  * plant's sliding turns on friction 0.5; a drive torque below the traction control's slip target
- * still counts as free (the driven front wheels' drive slips then differ a little).  Returns 1 (rear kinematic), 2 (front
- * kinematic) or 0 (the estimate); the switch keeps the controller's state (integral, activation). */
+ * still counts as free (the driven front wheels' drive slips then differ a little).  Returns 1
+ * (rear kinematic), 2 (front kinematic) or 0 (the estimate); the switch keeps the controller's
+ * state (integral, activation). */
 static int braked_axle_kinematic(VsInstance *c, double h)
 {
     const int on = h > 0.0 && estimated_yaw_rate(c) && B(braked_axle_kinematic);
