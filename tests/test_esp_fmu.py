@@ -295,11 +295,18 @@ FRONT, REAR = 0.5 * 0.65, 0.5 * 0.35       # each wheel's share of the driver's 
 GMA_RATE = 1000.0                           # abs_gma_rate, N.m/s
 
 
+def live(ay):
+    """A lateral acceleration ay with a small ripple, as a working sensor reads it (one that does not
+    change at all for ay_stuck_time counts as failed)."""
+    return lambda t: ay + 1e-3 * np.sin(200.0 * t)
+
+
 def split_braking(fmu, stop=1.0, params=None, slipping=("fr",), **signals):
     """The driver's demand ramps from 0 at 0.05 s to 4000 N.m at 0.25 s at 20 m/s; the wheels in
     ``slipping`` show 30 % slip from 0.1 s to 0.15 s (a low-friction wheel locking), then roll."""
     demand = lambda t: np.clip((t - 0.05) / 0.2, 0.0, 1.0) * 4000.0
     slip = lambda t: np.where((t >= 0.1) & (t < 0.15), 14.0, 20.0) / R_WHEEL
+    signals.setdefault("ay_sensor", live(0.0))   # a working ay sensor, braking straight
     return run(fmu, stop=stop, params=params, brake_demand=demand,
                **{f"wheel_speed_{w}": slip for w in slipping}, **signals), demand
 
@@ -367,12 +374,6 @@ def test_split_friction_state_is_saved_restored_and_serialised(load_fmu):
         f.freeInstance()
 
 
-def live(ay):
-    """A lateral acceleration ay with a small ripple, as a working sensor reads it (one that does not
-    change at all for ay_stuck_time counts as failed)."""
-    return lambda t: ay + 1e-3 * np.sin(200.0 * t)
-
-
 @pytest.mark.parametrize("case", ["both front wheels", "in a turn"])
 def test_no_yaw_moment_build_up_delay_on_even_friction_or_in_a_turn(fmu, case):
     """Both front wheels locking together (even friction), or the inner one in a turn (|ay_sensor|
@@ -387,21 +388,24 @@ def test_no_yaw_moment_build_up_delay_on_even_friction_or_in_a_turn(fmu, case):
 @pytest.mark.parametrize("ay, r, select_low", [(live(0.0), 0.0, True), (live(3.0), 0.0, False),
                                              (0.0, 0.15, False), (3.0, 0.0, True)])
 def test_rear_select_low_while_braking_straight(fmu, ay, r, select_low):
-    """Driver braking 2000 N.m, the rear-left wheel slips from 0.1 s to 0.3 s: braking straight the
+    """Driver braking 2000 N.m, the rear-left wheel slips from 0.3 s to 0.5 s: braking straight the
     rear right is let through at the rear left's share (select-low); in a turn it keeps its own. A
-    failed ay (constant: stuck at 0 in a turn of 0.15 rad/s at 20 m/s, 3 m/s2; or at 3 m/s2 while
-    going straight) does not decide: v times the yaw rate does."""
-    slipping = lambda t: np.where((t >= 0.1) & (t < 0.3), 14.0 / R_WHEEL, 20.0 / R_WHEEL)
-    res = run(fmu, stop=0.5, brake_demand=2000.0, ay_sensor=ay, wheel_speed_rl=slipping, yaw_rate_sensor=r)
+    failed ay (constant for ay_stuck_time, 0.1 s: stuck at 0 in a turn of 0.15 rad/s at 20 m/s,
+    3 m/s2, steered for it; or at 3 m/s2 while going straight) does not decide: v times the yaw
+    rate does."""
+    slipping = lambda t: np.where((t >= 0.3) & (t < 0.5), 14.0 / R_WHEEL, 20.0 / R_WHEEL)
+    swa = 0.15 * (L + K_US * 20.0 ** 2) * RATIO / 20.0          # the reference yaw rate is r: no ESP
+    res = run(fmu, stop=0.7, brake_demand=2000.0, ay_sensor=ay, wheel_speed_rl=slipping, yaw_rate_sensor=r,
+              steering_wheel_angle=swa if r else 0.0)
     t, full = res["time"], REAR * 2000.0
-    released = (t > 0.15) & (t < 0.3)
+    released = (t > 0.35) & (t < 0.5)
     assert res["brake_torque_rl"][released].max() < 0.5 * full
     if select_low:
         np.testing.assert_allclose(res["brake_torque_rr"], res["brake_torque_rl"])
     else:
         np.testing.assert_allclose(res["brake_torque_rr"], full)
-    off = run(fmu, stop=0.5, params={"abs_rear_select_low": False}, brake_demand=2000.0, ay_sensor=ay,
-              wheel_speed_rl=slipping, yaw_rate_sensor=r)
+    off = run(fmu, stop=0.7, params={"abs_rear_select_low": False}, brake_demand=2000.0, ay_sensor=ay,
+              wheel_speed_rl=slipping, yaw_rate_sensor=r, steering_wheel_angle=swa if r else 0.0)
     np.testing.assert_allclose(off["brake_torque_rr"], full)
 
 

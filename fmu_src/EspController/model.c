@@ -97,7 +97,9 @@ static double finite_or(double v, double fallback)
 /* Braking straight as the anti-lock braking sees it: |ay| within abs_straight_ay_max (not the
  * unloaded inner wheel of a turn), ay the lateral acceleration sensor or, while the monitor finds it
  * failed (not changing for ay_stuck_time), v times the yaw rate the controller uses: a failed ay
- * that reads 0 would make every turn look straight. */
+ * that reads 0 would make every turn look straight.  Within the first ay_stuck_time of a failure
+ * the stuck reading still decides, and a split friction found then stays found until the driver
+ * releases the brake. */
 static int braking_straight(const VsInstance *c)
 {
     const int failed = R(ay_stuck_time) > 0.0 && M.ay_frozen_time >= R(ay_stuck_time) - 1e-9;
@@ -125,7 +127,7 @@ static int estimated_yaw_rate(const VsInstance *c)
 
 /* Stage 7b, the yaw-moment build-up delay (GMA) over the step h: at the first anti-lock release of
  * a front wheel since the driver began to brake, while the other front wheel rolls and the car
- * brakes straight (|ay_sensor| within abs_straight_ay_max: split friction, not the unloaded inner wheel of a turn: the released
+ * brakes straight (braking_straight(): split friction, not the unloaded inner wheel of a turn: the released
  * wheel is on the low-friction side), the other wheel's share of the
  * driver's demand is limited (in allocate_brakes) to the torque the released wheel carried when it
  * began to slip, rising from there at abs_gma_rate: the yaw moment of the unequal brake forces
@@ -176,8 +178,8 @@ static void yaw_moment_delay(VsInstance *c, double h, double v, const int rising
  * exceeds abs_slip_release has its brake torque let through at a falling
  * share (abs_release_rate per s) until the slip is below abs_slip_apply, when
  * the share rises again (abs_apply_rate per s).  With abs_rear_select_low the
- * rear wheels, while both are braked and the car brakes straight (|ay_sensor|
- * within abs_straight_ay_max, or split friction found), are let through at the
+ * rear wheels, while both are braked and the car brakes straight
+ * (braking_straight(), or split friction found), are let through at the
  * lower of their two shares (select-low: on split friction the rear brakes do not
  * yaw the car, and neither rear wheel loses its side force; in a turn the inner
  * rear wheel, unloaded, would hold back the outer one).  Applied to tq[] in place, then the
