@@ -374,6 +374,55 @@ def test_split_friction_state_is_saved_restored_and_serialised(load_fmu):
         f.freeInstance()
 
 
+def test_braked_axle_kinematic_state_is_saved_restored_and_serialised(load_fmu):
+    """The braked-axle state (the axles' free times and holds, the controller's own braking) in an
+    FMU state: saved during a hold on the rear kinematic yaw rate (the oversteer case of
+    test_braked_axle_kinematic_holds_after_the_front_brake_is_released), the run from there is
+    reproduced exactly, also by a fresh instance from the serialised state."""
+    ld = load_fmu("EspController")
+    r_ref = r_ref_formula(20.0, 0.5)
+    half = 0.5 * 1.5 * r_ref
+    names = ["brake_torque_fr", "brake_torque_rl", "yaw_rate_used", "yaw_moment_demand", "yaw_rate_kinematic_front"]
+    flags = ["braked_axle_kinematic_active", "esp_active"]
+
+    def step(fmu, k):
+        t = k * H
+        fmu.setReal([ld.vr["steering_wheel_angle"], ld.vr["ay_sensor"], ld.vr["yaw_rate_virtual"], ld.vr["yaw_rate_sensor"]],
+                    [0.5, 0.5 + 1e-3 * math.sin(200.0 * t), 2.0 * r_ref, 2.0 * r_ref])
+        fmu.setReal([ld.vr[f"wheel_speed_{c}"] for c in WHEELS],
+                    [20.0 / R_WHEEL, 20.0 / R_WHEEL, (20.0 - half) / R_WHEEL, (20.0 + half) / R_WHEEL])
+        fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
+        return tuple(fmu.getReal([ld.vr[n] for n in names])) + tuple(fmu.getBoolean([ld.vr[n] for n in flags]))
+
+    fmu, _ = ld.slave()
+    fmu.setInteger([ld.vr["yaw_rate_source"]], [1])
+    fmu.setReal([ld.vr["track_rear"], ld.vr["braked_axle_kinematic_hold_time"]], [1.5, 0.05])
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    fr, active = names.index("brake_torque_fr"), len(names)
+    k = 0
+    while True:                       # on to a step in the hold after the front brake
+        out = step(fmu, k)
+        k += 1
+        if k > 50 and out[active] and out[fr] == 0.0:
+            break
+        assert k < 200, "no hold on the rear kinematic yaw rate"
+    state = fmu.getFMUstate()
+    blob = fmu.serializeFMUstate(state)
+    reference = [step(fmu, j) for j in range(k, k + 90)]
+    assert any(not r[active] for r in reference) and any(r[active] for r in reference)
+    fmu.setFMUstate(state)
+    assert [step(fmu, j) for j in range(k, k + 90)] == reference
+    other, _ = ld.slave("other")
+    restored = other.deSerializeFMUstate(blob)
+    other.setFMUstate(restored)
+    assert [step(other, j) for j in range(k, k + 90)] == reference
+    for f, st in ((fmu, state), (other, restored)):
+        f.freeFMUstate(st)
+        f.freeInstance()
+
+
 @pytest.mark.parametrize("case", ["both front wheels", "in a turn"])
 def test_no_yaw_moment_build_up_delay_on_even_friction_or_in_a_turn(fmu, case):
     """Both front wheels locking together (even friction), or the inner one in a turn (|ay_sensor|
