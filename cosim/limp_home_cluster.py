@@ -26,7 +26,7 @@ from distributed import Client, as_completed, get_worker
 from tqdm import tqdm
 
 from .campaign.executor import client_for
-from .campaign.worker import HANG_GRACE, FmuFolderPlugin, bundle_fmus, digest_of, watchdog
+from .campaign.worker import HANG_GRACE, FmuFolderPlugin, bundle_fmus, digest_of, hung, watchdog
 from .vehicle import Observers
 
 #: one run: its RunSpec and the scenario of a fault-free drive (None: the campaign's manoeuvre)
@@ -81,14 +81,14 @@ class LimpHomeWorker(FmuFolderPlugin):
         self.observers = {}
 
     def run(self, spec: Any, scenario: Any, A: float, key: str) -> dict[str, object]:
-        from .limp_home import RUN_TIMEOUT, run_one
+        from .limp_home import run_one
         with self.lock:
             self.check_open()
             fmus = self.open()
             assert self.root is not None
             work = self.root / "work" / key
             try:
-                return run_one(spec, fmus, self.observers, A, work, scenario, timeout=RUN_TIMEOUT)
+                return run_one(spec, fmus, self.observers, A, work, scenario)
             finally:
                 shutil.rmtree(work, ignore_errors=True)
 
@@ -121,7 +121,8 @@ def run_on(client: Client, plugin: LimpHomeWorker, A: float, progress: bool = Tr
             return []
         tag = uuid.uuid4().hex[:8]
         rows: list[dict[str, object] | None] = [None] * len(jobs)
-        futures = {client.submit(run_task, spec, scenario, A, f"{label}{k}-{tag}", plugin.name,
+        run_ids = [f"{label}{k}-{tag}" for k in range(len(jobs))]
+        futures = {client.submit(run_task, spec, scenario, A, run_ids[k], plugin.name,
                                  key=f"vsensor-limp-home-{label}-{k}-{tag}", pure=False): k
                    for k, (spec, scenario) in enumerate(jobs)}
         with tqdm(total=len(jobs), desc=label, unit="run", disable=not progress) as bar:
@@ -133,8 +134,7 @@ def run_on(client: Client, plugin: LimpHomeWorker, A: float, progress: bool = Tr
                     if type(exc).__name__ != "KilledWorker":       # a bug, not a run: stop, as the plain loop does
                         client.cancel(list(futures))
                         raise
-                    hung = any(e.get("run_id") == f"{label}{k}-{tag}" for _, e in client.get_events(HANG_EVENT))
-                    rows[k] = _failed_row(jobs[k][0], exc, hung)
+                    rows[k] = _failed_row(jobs[k][0], exc, hung(client, run_ids[k], HANG_EVENT))
                 future.release()
                 bar.update(1)
         return [r for r in rows if r is not None]

@@ -388,7 +388,7 @@ def test_braked_axle_kinematic_state_is_saved_restored_and_serialised(load_fmu):
     def step(fmu, k):
         t = k * H
         fmu.setReal([ld.vr["steering_wheel_angle"], ld.vr["ay_sensor"], ld.vr["yaw_rate_virtual"], ld.vr["yaw_rate_sensor"]],
-                    [0.5, 0.5 + 1e-3 * math.sin(200.0 * t), 2.0 * r_ref, 2.0 * r_ref])
+                    [0.5, float(live(0.5)(t)), 2.0 * r_ref, 2.0 * r_ref])
         fmu.setReal([ld.vr[f"wheel_speed_{c}"] for c in WHEELS],
                     [20.0 / R_WHEEL, 20.0 / R_WHEEL, (20.0 - half) / R_WHEEL, (20.0 + half) / R_WHEEL])
         fmu.doStep(currentCommunicationPoint=t, communicationStepSize=H)
@@ -582,12 +582,11 @@ def _turn_with_kinematics(fmu, r_virtual, r_rear, params, stop=0.3, v=20.0, swa=
     ripple (an ay that does not change at all counts as failed; a small one keeps the load-transfer
     correction of the rear kinematic yaw rate small)."""
     half = 0.5 * 1.5 * r_rear
-    ay = lambda t: 0.5 * (1.0 + 1e-3 * np.sin(200.0 * t))
     front = {}
     if r_front is not None:
         half_f = 0.5 * 1.55 * r_front * math.cos(swa / RATIO)
         front = {"wheel_speed_fl": (v - half_f) / R_WHEEL, "wheel_speed_fr": (v + half_f) / R_WHEEL}
-    return run(fmu, stop=stop, speed=v, steering_wheel_angle=swa, yaw_rate_virtual=r_virtual, ay_sensor=ay,
+    return run(fmu, stop=stop, speed=v, steering_wheel_angle=swa, yaw_rate_virtual=r_virtual, ay_sensor=live(0.5),
                yaw_rate_sensor=r_virtual, wheel_speed_rl=(v - half) / R_WHEEL, wheel_speed_rr=(v + half) / R_WHEEL,
                **front, params={"track_rear": 1.5, "track_front": 1.55, "braked_axle_kinematic": True, **params})
 
@@ -634,12 +633,12 @@ def test_estimated_yaw_rate_gives_way_to_the_free_front_wheels_while_a_rear_whee
     # a front wheel still slipping (10 % below the vehicle speed: released, not yet spun up) is not free
     slow = run(fmu, stop=0.1, speed=20.0, steering_wheel_angle=0.5, yaw_rate_virtual=0.3 * r_ref,
                yaw_rate_sensor=0.3 * r_ref, wheel_speed_fl=0.9 * 20.0 / R_WHEEL,
-               ay_sensor=lambda t: 0.5 + 1e-3 * np.sin(200.0 * t), params={"yaw_rate_source": 1, "braked_axle_kinematic": True})
+               ay_sensor=live(0.5), params={"yaw_rate_source": 1, "braked_axle_kinematic": True})
     assert (slow["brake_torque_rl"][slow["time"] > 0.01] > 0.0).all()
     assert not slow["braked_axle_kinematic_active"].any()
     np.testing.assert_allclose(slow["yaw_rate_used"], 0.3 * r_ref, rtol=1e-9)
     braking = run(fmu, stop=0.1, speed=20.0, steering_wheel_angle=0.5, yaw_rate_virtual=0.3 * r_ref,
-                  yaw_rate_sensor=0.3 * r_ref, brake_demand=500.0, ay_sensor=lambda t: 0.5 + 1e-3 * np.sin(200.0 * t),
+                  yaw_rate_sensor=0.3 * r_ref, brake_demand=500.0, ay_sensor=live(0.5),
                   params={"yaw_rate_source": 1, "braked_axle_kinematic": True})
     t_b = braking["time"]
     assert (braking["brake_torque_rl"][t_b > 0.01] > braking["brake_torque_rr"][t_b > 0.01]).all()  # stability braking

@@ -29,7 +29,7 @@ from tqdm import tqdm
 from .design import RunRow, design
 from .spec import CampaignSpec
 from .store import Outcome, Store
-from .worker import HANG_EVENT, CampaignWorker, bundle_fmus, run_task
+from .worker import CampaignWorker, bundle_fmus, hung, run_task
 
 #: Scheduler settings of the local cluster: a task whose worker dies is tried once more; a
 #: worker holds only the task it runs (so a death blames that one run).
@@ -73,9 +73,8 @@ def _failure(row: RunRow, exc: BaseException, client: Client, timeout: float) ->
     """The outcome of a run whose task did not return (its worker died, or the task errored)."""
     name = type(exc).__name__
     if name == "KilledWorker":
-        hung = [e for _, e in client.get_events(HANG_EVENT) if e.get("run_id") == row.run_id]
         reason = (f"hung past the timeout of {timeout:g} s inside an FMU call: its worker process was ended"
-                  if hung else "its worker process died while running it, twice (a crash in an FMU, or the "
+                  if hung(client, row.run_id) else "its worker process died while running it, twice (a crash in an FMU, or the "
                   "process was killed)")
     else:
         reason = f"the task failed: {name}: {exc}"

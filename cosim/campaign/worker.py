@@ -17,7 +17,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from collections.abc import Iterator
 
-from distributed import WorkerPlugin, get_worker
+from distributed import Client, WorkerPlugin, get_worker
 
 from ..master import FMUError, RunTimeout
 from ..runner import Runner
@@ -194,6 +194,12 @@ def watchdog(seconds: float, run_id: str, event: str = HANG_EVENT) -> Iterator[N
         yield
     finally:
         timer.cancel()
+
+
+def hung(client: Client, run_id: str, event: str = HANG_EVENT) -> bool:
+    """Whether a worker's :func:`watchdog` logged ``event`` for the run ``run_id`` before it ended
+    its process."""
+    return any(e.get("run_id") == run_id for _, e in client.get_events(event))
 
 
 def run_task(spec: CampaignSpec, row: RunRow, plugin: str) -> Outcome:

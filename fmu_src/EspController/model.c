@@ -94,6 +94,19 @@ static double finite_or(double v, double fallback)
 /* The ranges and the enumerations of the parameters are declared in the model
  * description and checked by the generated vs_check_parameters; here only the
  * relations between parameters. */
+/* Whether the driver brakes: brake_demand beyond braking_threshold. */
+static int driver_brakes(const VsInstance *c)
+{
+    return finite_or(R(brake_demand), 0.0) > R(braking_threshold);
+}
+
+/* Whether ay_sensor counts as failed: it has not changed at all for ay_stuck_time (M.ay_frozen_time,
+ * kept by ay_frozen(); 0: no such check). */
+static int ay_failed(const VsInstance *c)
+{
+    return R(ay_stuck_time) > 0.0 && M.ay_frozen_time >= R(ay_stuck_time) - 1e-9;
+}
+
 /* Braking straight as the anti-lock braking sees it: |ay| within abs_straight_ay_max (not the
  * unloaded inner wheel of a turn), ay the lateral acceleration sensor or, while the monitor finds it
  * failed (not changing for ay_stuck_time), v times the yaw rate the controller uses: a failed ay
@@ -102,8 +115,7 @@ static double finite_or(double v, double fallback)
  * releases the brake. */
 static int braking_straight(const VsInstance *c)
 {
-    const int failed = R(ay_stuck_time) > 0.0 && M.ay_frozen_time >= R(ay_stuck_time) - 1e-9;
-    const double ay = failed ? R(vehicle_speed) * finite_or(R(yaw_rate_used), 0.0) : finite_or(R(ay_sensor), 0.0);
+    const double ay = ay_failed(c) ? R(vehicle_speed) * finite_or(R(yaw_rate_used), 0.0) : finite_or(R(ay_sensor), 0.0);
     return fabs(ay) <= R(abs_straight_ay_max);
 }
 
@@ -125,6 +137,13 @@ static int estimated_yaw_rate(const VsInstance *c)
     return I(yaw_rate_source) == YAW_RATE_SOURCE_VIRTUAL || M.latched;
 }
 
+/* Whether the measures on an estimated yaw rate under braking on split friction apply
+ * (split_friction_virtual: see select_yaw_rate() and yaw_moment()). */
+static int split_friction_measures(const VsInstance *c)
+{
+    return M.split_friction && estimated_yaw_rate(c) && B(split_friction_virtual);
+}
+
 /* Stage 7b, the yaw-moment build-up delay (GMA) over the step h: at the first anti-lock release of
  * a front wheel since the driver began to brake, while the other front wheel rolls and the car
  * brakes straight (braking_straight(): split friction, not the unloaded inner wheel of a turn: the released
@@ -141,9 +160,9 @@ static void yaw_moment_delay(VsInstance *c, double h, double v, const int rising
     const double demand = finite_or(R(brake_demand), 0.0);
     const double share = 0.5 * R(brake_balance) * fmax(demand, 0.0);
     int k;
-    if (demand <= R(braking_threshold)) M.abs_cycled[0] = M.abs_cycled[1] = M.split_friction = 0;
+    if (!driver_brakes(c)) M.abs_cycled[0] = M.abs_cycled[1] = M.split_friction = 0;
     if (M.split_friction) M.split_age += h;
-    if (!B(abs_enabled) || demand <= R(braking_threshold) || v <= R(abs_min_speed)) {
+    if (!B(abs_enabled) || !driver_brakes(c) || v <= R(abs_min_speed)) {
         M.gma_wheel = -1;
     } else if (M.gma_wheel >= 0) {
         M.gma_limit += R(abs_gma_rate) * h;
@@ -190,7 +209,7 @@ static int anti_lock(VsInstance *c, double h, double v, const double w[4], doubl
     int k, any = 0, rising[4];
     double lock[4], share[4], vr;
     /* the reference speed: vehicle_speed, rate-limited while the driver brakes */
-    if (h > 0.0 && finite_or(R(brake_demand), 0.0) > R(braking_threshold))
+    if (h > 0.0 && driver_brakes(c))
         M.abs_reference_speed = vs_clamp(v, M.abs_reference_speed - R(abs_reference_deceleration_max) * h,
                                          M.abs_reference_speed + R(abs_reference_acceleration_max) * h);
     else
@@ -251,7 +270,7 @@ static int ay_frozen(VsInstance *c, double h)
     const double ay = finite_or(R(ay_sensor), 0.0);
     M.ay_frozen_time = h > 0.0 && ay == M.ay_previous ? M.ay_frozen_time + h : 0.0;
     M.ay_previous = ay;
-    return R(ay_stuck_time) > 0.0 && M.ay_frozen_time >= R(ay_stuck_time) - 1e-9;
+    return ay_failed(c);
 }
 
 /* The jump check over the step h: a step of the sensor from one sample to the next beyond
@@ -500,7 +519,7 @@ static void read_inputs(VsInstance *c, double w[4])
 static double estimate_speed(VsInstance *c, const double w[4])
 {
     const double radius = R(rolling_radius);
-    const int braking = finite_or(R(brake_demand), 0.0) > R(braking_threshold) || M.stability_braking;
+    const int braking = driver_brakes(c) || M.stability_braking;
     /* under drive torque a driven (front) wheel may spin: only the rear wheels count */
     const int driving = finite_or(R(drive_torque_request), 0.0) > 0.0;
     const double rear_max = fmax(w[2], w[3]);
@@ -515,7 +534,7 @@ static double estimate_speed(VsInstance *c, const double w[4])
  * wheel was under anti-lock control; 1 a rear wheel was braked by the stability control; 0 free. */
 static int rear_wheels_braked(const VsInstance *c)
 {
-    if (finite_or(R(brake_demand), 0.0) > R(braking_threshold) || M.abs_active[2] || M.abs_active[3]) return 2;
+    if (driver_brakes(c) || M.abs_active[2] || M.abs_active[3]) return 2;
     return R(brake_torque_rl) > 0.0 || R(brake_torque_rr) > 0.0;
 }
 
@@ -588,12 +607,11 @@ static double front_kinematic(const VsInstance *c)
 static int braked_axle_kinematic(VsInstance *c, double h)
 {
     const int on = h > 0.0 && estimated_yaw_rate(c) && B(braked_axle_kinematic);
-    const int driver = finite_or(R(brake_demand), 0.0) > R(braking_threshold);
-    const int front_braked = h > 0.0 && (M.stability_front || R(asr_brake_torque_fl) > 0.0 || R(asr_brake_torque_fr) > 0.0);
-    const int rear_braked = h > 0.0 && M.stability_rear;
+    const int front_braked = M.stability_front || R(asr_brake_torque_fl) > 0.0 || R(asr_brake_torque_fr) > 0.0;
+    const int rear_braked = M.stability_rear;
     const int rear_free = axle_free(c, h, rear_wheels_braked(c) != 0, &M.rear_free_time,
                                     R(braked_axle_kinematic_rear_free_time));
-    const int front_free = axle_free(c, h, driver || M.abs_active[0] || M.abs_active[1] || B(asr_active)
+    const int front_free = axle_free(c, h, driver_brakes(c) || M.abs_active[0] || M.abs_active[1] || B(asr_active)
                                      || R(brake_torque_fl) > 0.0 || R(brake_torque_fr) > 0.0
                                      || wheel_slipping(c, R(wheel_speed_fl)) || wheel_slipping(c, R(wheel_speed_fr)),
                                      &M.front_free_time,
@@ -625,7 +643,7 @@ static double select_yaw_rate(VsInstance *c, double h, double v)
     case YAW_RATE_SOURCE_AUTO: r = M.latched ? M.last_virtual : M.last_sensor; break;
     default: r = M.last_sensor; break;
     }
-    if (M.split_friction && estimated_yaw_rate(c) && B(split_friction_virtual)) {
+    if (split_friction_measures(c)) {
         const double r_ay = R(ay_reference_factor) * finite_or(R(ay_sensor), 0.0) / (v > 1.0 ? v : 1.0);
         r = M.split_side * fmax(M.split_side * r, M.split_side * r_ay);
     }
@@ -659,8 +677,7 @@ static double yaw_moment(VsInstance *c, double h, double v, double e)
         double integ = M.integral + edb * h, mmax = R(yaw_moment_max);
         /* an estimated yaw rate under anti-lock braking on split friction: the gains times
          * split_friction_virtual_gain (the estimate may read the yaw low there) */
-        const double gain = M.split_friction && estimated_yaw_rate(c) && B(split_friction_virtual)
-                            ? R(split_friction_virtual_gain) : 1.0;
+        const double gain = split_friction_measures(c) ? R(split_friction_virtual_gain) : 1.0;
         const double kp = gain * R(yaw_kp), ki = gain * R(yaw_ki);
         double u = kp * edb + ki * integ;
         if (!((u > mmax && edb > 0.0) || (u < -mmax && edb < 0.0))) M.integral = integ;
