@@ -16,6 +16,17 @@ What makes it generalise (``ModalBandDVS.fit``):
   has no low-frequency offset or drift (the fit leaves those free, a closed loop does not). Without
   an output filter the columns and targets are high-passed at ``MODAL_HIGHPASS`` (zero-phase, as
   ``vsensor evaluate`` scores) and the observer runs the plain causal features;
+- ``fit_band`` (one for every output, or one per output) says where each output is fitted:
+  "output" (the default, above), "scored" (columns and targets zero-phase high-passed as evaluate
+  scores, the output filter then applied to the estimate only) or "target" (the columns through
+  the output filter, the targets as scored). On the default campaign's held-out test roads and
+  bumps (mean fit as scored, heave / roll / pitch), "output" gives 66.9 / 43.0 / 65.1 %, "scored"
+  for all three 75.1 / 54.6 / 79.5 %, heave alone "scored" 75.1 / 44.1 / 65.1 %, no output
+  filter at all 84.4 / 56.3 / 83.1 % (the causal high-pass's phase lead costs the rest). In closed
+  loop (``benchmarks/ride_study.py``) the "scored" fit lets 0.05 to 0.2 Hz errors reach the skyhook:
+  with all three, pitch rate and Wk comfort are up to 18 % and 17 % worse than the accelerometer
+  skyhook on class B and C roads; with heave alone, comfort on class C is 4 to 6 % worse (0.99
+  with "output"), so "output" stays the default;
 - each experiment (and output) is weighted by the inverse of its reference's energy, so the short
   bumps count as much as the long roads (the fit maximises the mean fit, not the pooled one); an
   output that hardly moves in an experiment (roll over a symmetric bump) is left out of its weight;
@@ -58,6 +69,12 @@ SETTLE = 0.5
 QUIET = 0.05
 """An output is left out of an experiment's weight when its RMS is below this fraction of the median
 RMS of that output over the training experiments (roll over a symmetric bump)."""
+FIT_BANDS = ("output", "scored", "target")
+"""Where the fit is made: through the output filter ("output"), or in the band ``vsensor evaluate``
+scores (zero-phase high-pass at ``MODAL_HIGHPASS``, "scored"), the output filter then applied only to
+the estimates."""
+FIT_BAND = "output"
+"""The default fit band (one for every output, or one per output)."""
 CORNERS = ("fl", "fr", "rl", "rr")
 ODD = (False, True, False)
 """Per output (heave, roll, pitch): whether it is odd under the left-right mirror."""
@@ -104,58 +121,85 @@ class ModalBandDVS(LinearDVS):
 
     def __init__(self, taus: Sequence[float] = TAUS, alphas: Sequence[float] = ALPHAS, lags: int = 0,
                  derivative_time: float = DERIVATIVE_TIME, symmetric: bool = True,
-                 output_filter: OutputFilter | None = OutputFilter()) -> None:
+                 output_filter: OutputFilter | None = OutputFilter(),
+                 fit_band: str | Sequence[str] = FIT_BAND) -> None:
         super().__init__(nu=lags, ny=lags, features="modal-band", alphas=alphas)
+        bands = (fit_band,) if isinstance(fit_band, str) else tuple(fit_band)
+        bad = [b for b in bands if b not in FIT_BANDS]
+        if bad or not bands:
+            raise ValueError(f"ModalBandDVS: fit_band = {fit_band!r}: each one of {', '.join(FIT_BANDS)}")
+        self.fit_band = fit_band
         self.taus = tuple(taus)
         self.lags = lags
         self.derivative_time = derivative_time
         self.symmetric = symmetric
         self.output_filter = output_filter
 
-    def _band(self, x: np.ndarray, sample_time: float) -> np.ndarray:
-        """Every column through the output filter (causal), or without one as evaluate scores."""
-        if self.output_filter is not None:
+    def _bands(self, nz: int) -> tuple[str, ...]:
+        """The fit band of each of the ``nz`` outputs."""
+        bands = (self.fit_band,) if isinstance(self.fit_band, str) else tuple(self.fit_band)
+        if len(bands) == 1:
+            return bands * nz
+        if len(bands) != nz:
+            raise ValueError(f"ModalBandDVS: fit_band has {len(bands)} entries for {nz} outputs")
+        return bands
+
+    def _columns(self, x: np.ndarray, sample_time: float, band: str) -> np.ndarray:
+        """The regressor columns as the fit sees them: through the output filter (causal, as the
+        observer's estimate is made) unless ``band`` is "scored" or there is none."""
+        if self.output_filter is not None and band != "scored":
             return self.output_filter.apply(x, sample_time)
         return _band(x, sample_time)
 
-    def _parts(self, front: Frontend, data: Dataset, kind: SensorKind) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    def _targets(self, z: np.ndarray, sample_time: float, band: str) -> np.ndarray:
+        """The targets as the fit sees them: through the output filter (``band`` "output"), or as
+        ``vsensor evaluate`` scores them."""
+        if self.output_filter is not None and band == "output":
+            return self.output_filter.apply(z, sample_time)
+        return _band(z, sample_time)
+
+    def _parts(self, front: Frontend, data: Dataset, kind: SensorKind,
+               band: str) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
         """Per experiment: raw regressor, band-passed regressor and targets (after the settling time)."""
         out = []
         for e in data:
             k = int(round(SETTLE / e.sample_time))
             w = front.raw(e)
-            out.append((w[k:], self._band(w, e.sample_time)[k:], self._band(target(e, kind), e.sample_time)[k:]))
+            out.append((w[k:], self._columns(w, e.sample_time, band)[k:],
+                        self._targets(target(e, kind), e.sample_time, band)[k:]))
         return out
 
     def fit(self, dataset: Dataset, kind: SensorKind) -> ModalBandDVS:
         train, val = fit_split(dataset)
         feats = band_features(kind, self.taus, train.sample_time, self.derivative_time)
         front = Frontend.for_kind(kind, feats, self.lags, self.lags)
-        tr = self._parts(front, train, kind)
-        va = self._parts(front, val, kind) if val else []
-        raw = np.vstack([w for w, _, _ in tr])
-        mean = raw.mean(axis=0)
-        band = np.vstack([wb for _, wb, _ in tr])
-        scale = band.std(axis=0)
         nz = len(kind.z)
+        bands = self._bands(nz)
+        parts = {b: (self._parts(front, train, kind, b), self._parts(front, val, kind, b) if val else [])
+                 for b in dict.fromkeys(bands)}
+        tr0 = parts[bands[0]][0]
+        raw = np.vstack([w for w, _, _ in tr0])
+        mean = raw.mean(axis=0)
+        scale = np.vstack([wb for _, wb, _ in tr0]).std(axis=0)
         ties = [mirror_map(front.width, ODD[j] if j < len(ODD) else False) if self.symmetric else np.eye(front.width)
                 for j in range(nz)]
         if self.symmetric:     # mirrored columns share a scale: tied standardised coefficients stay tied
             scale = np.abs(ties[0]) @ (np.abs(ties[0]).T @ scale) / 2.0
         self.frontend_ = front = front.with_normalisation(mean, scale)
         sc = front.scale
-        rms = np.array([[np.sqrt(np.mean(zb[:, j] ** 2)) for j in range(nz)] for _, _, zb in tr])
-        floor = QUIET * np.median(rms, axis=0)
         p = front.width
-        grams = [(wb / sc).T @ (wb / sc) for _, wb, _ in tr]
+        grams = {b: [(wb / sc).T @ (wb / sc) for _, wb, _ in tr] for b, (tr, _) in parts.items()}
         coef = np.zeros((nz, p))
         alpha = np.zeros(nz)
         self.validation_fit_ = np.full(nz, np.nan)
         for j in range(nz):
+            tr, va = parts[bands[j]]
+            rms = np.array([np.sqrt(np.mean(zb[:, j] ** 2)) for _, _, zb in tr])
+            floor = QUIET * np.median(rms)
             A = np.zeros((p, p))
             b = np.zeros(p)
-            for (_, wb, zb), r, g in zip(tr, rms[:, j], grams):
-                if r < floor[j]:
+            for (_, wb, zb), r, g in zip(tr, rms, grams[bands[j]]):
+                if r < floor:
                     continue
                 wgt = 1.0 / (r * r * len(zb))
                 A += wgt * g
@@ -167,7 +211,7 @@ class ModalBandDVS(LinearDVS):
             best = (-np.inf, None, self.alphas[0])
             for a in self.alphas:
                 theta = tie @ np.linalg.solve(A + a * np.eye(len(b)), b)
-                score = _mean_fit(theta, sc, va, j, floor[j]) if va else 0.0
+                score = _mean_fit(theta, sc, va, j, floor) if va else 0.0
                 if score > best[0] or best[1] is None:
                     best = (score, theta, a)
                 if not va:

@@ -112,6 +112,24 @@ def test_fit_in_the_skyhooks_band_stays_above_its_floor(fitted, campaign):
         assert mean[output] >= floor, (output, mean[output])
 
 
+def test_a_heave_fit_in_the_scored_band_scores_higher_and_leaves_the_other_outputs_to_theirs(fitted, campaign,
+                                                                                          test_fits):
+    """fit_band per output: heave fitted in the band evaluate scores (zero-phase) scores higher there
+    than the default fit through the output filter; roll and pitch, fitted as before, stay close."""
+    mixed = ModalBandDVS(fit_band=("scored", "output", "output")).fit(campaign.split("train", "validation"), MODAL)
+    table = score_table({"mixed": mixed.predict}, campaign.split("test"), MODAL)
+    fits = table[table["reference"] == "truth"].pivot(index="experiment", columns="output", values="fit").mean()
+    base = test_fits.mean()
+    print("mean test fit, heave in the scored band", fits.round(1).to_dict(), "default", base.round(1).to_dict())
+    assert fits["heave_velocity_virtual"] > base["heave_velocity_virtual"] + 4.0
+    for output in ("roll_rate_virtual", "pitch_rate_virtual"):
+        assert abs(fits[output] - base[output]) < 3.0, output
+    with pytest.raises(ValueError, match="fit_band"):
+        ModalBandDVS(fit_band="zero-phase")
+    with pytest.raises(ValueError, match="2 entries for 3 outputs"):
+        ModalBandDVS(fit_band=("scored", "output")).fit(campaign.split("train", "validation"), MODAL)
+
+
 def test_a_malformed_output_filter_is_refused_naming_the_field(fitted, campaign):
     from vsensor.identify.spec import SpecError
     inputs, outputs = ports_of(MODAL)
