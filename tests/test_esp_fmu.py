@@ -661,3 +661,24 @@ def test_braked_axle_kinematic_holds_after_the_front_brake_is_released(fmu):
     assert (~active[back]).sum() == 1              # one sample on the estimate, which brakes again
     np.testing.assert_allclose(res["yaw_rate_used"][back & ~active], 2.0 * r_ref, rtol=1e-9)
     assert (fr[t > release + 0.05 + 3 * H] > 0.0).any()
+
+
+def test_braked_axle_kinematic_holds_after_the_rear_brake_is_released(fmu):
+    """Understeer on the virtual yaw rate, the front wheels saying the car yaws as the reference
+    wants: once the controller uses their kinematic yaw rate it deactivates and releases the inner
+    rear brake, keeps using them for braked_axle_kinematic_hold_time (here 0.05 s), then the
+    estimate is back and it brakes the inner rear wheel again."""
+    r_ref = r_ref_formula(20.0, 0.5)
+    res = _turn_with_kinematics(fmu, 0.3 * r_ref, 0.2 * r_ref, {"yaw_rate_source": 1, "braked_axle_kinematic_hold_time": 0.05},
+                                stop=0.4, r_front=r_ref)
+    t, rl, active = res["time"], res["brake_torque_rl"], res["braked_axle_kinematic_active"]
+    assert rl[0] > 0.0 and res["esp_active"][0]     # the estimate: understeer, the inner rear wheel braked
+    release = t[(t > 0.0) & (rl == 0.0)].min()
+    assert release < 1.5 * H
+    np.testing.assert_allclose(res["yaw_rate_used"][(t > release - H / 2) & (t < release + 0.05 - H / 2)], r_ref, rtol=1e-9)
+    assert active[(t > release - H / 2) & (t < release + 0.05 - H / 2)].all()
+    back = (t > release + 0.05 - H / 2) & (t < release + 0.05 + 1.5 * H)
+    assert (~active[back]).sum() == 1               # one sample on the estimate, which brakes again
+    np.testing.assert_allclose(res["yaw_rate_used"][back & ~active], 0.3 * r_ref, rtol=1e-9)
+    assert (rl[t > release + 0.05 + 3 * H] > 0.0).any()
+    assert not (res["brake_torque_fl"] > 0.0).any() and not (res["brake_torque_fr"] > 0.0).any()
