@@ -23,6 +23,7 @@ from . import corrections as corr
 from .dataset import Dataset, Experiment
 from .linear import LinearDVS
 from .lpv import SIGNED_SLIP, LpvDVS
+from .mirror import with_mirrored_training
 from .modal import TAUS, ModalBandDVS
 from .recursive import RecursiveDVS
 from .regressors import target
@@ -280,10 +281,11 @@ def training_description(dataset: Dataset, kind: SensorKind) -> dict[str, Any]:
 
 def identify(kind: SensorKind, dataset: Dataset, candidates: Sequence[Candidate] | None = None,
              corrections: Sequence[corr.WheelRadiusCorrection] | None = None, margin: float = 0.1,
-             progress: bool = True) -> ObserverSpec:
+             progress: bool = True, mirror: bool = True) -> ObserverSpec:
     """Fit every candidate (default :func:`default_candidates`; pass any registered estimator's
     factory as a :class:`Candidate`), select the least validation error (mean over outputs of the
-    RMS error divided by the validation RMS of z), and return its spec."""
+    RMS error divided by the validation RMS of z), and return its spec. ``mirror``: the training
+    experiments of a yaw-rate sensor are fitted together with their mirrors (:mod:`.mirror`)."""
     data = for_sensor(dataset, kind).split("train", "validation")
     if not len(data.split("train")) or not len(data.split("validation")):
         raise ValueError(f"identify {kind.name}: needs train and validation experiments")
@@ -294,6 +296,8 @@ def identify(kind: SensorKind, dataset: Dataset, candidates: Sequence[Candidate]
     data = corrected_dataset(data, base)
     offset, n_still = reference_offset(dataset, kind)
     data = zeroed_dataset(data, kind, offset)
+    if mirror:
+        data = with_mirrored_training(data, kind)
     zval = np.vstack([target(e, kind) for e in data.split("validation")])
     zscale = np.sqrt(np.mean((zval - zval.mean(axis=0)) ** 2, axis=0))
     zscale = np.where(zscale > 0, zscale, 1.0)
