@@ -3,7 +3,9 @@ training data) scored on a dataset's test experiments, with the tables and the f
 
 from __future__ import annotations
 
+import multiprocessing as mp
 from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -49,10 +51,34 @@ def two_step_estimators(kind: SensorKind) -> dict[str, object]:
             "perfect-model EKF (exact)": SingleTrackEKF("exact")}
 
 
-def two_step_predictors(kind: SensorKind, dataset: Dataset) -> dict[str, Predictor]:
-    """The two-step baselines fitted on the dataset's training (and validation, for tuning) split."""
+#: worker processes that fit the two-step baselines side by side (each fit is single-threaded Python)
+FIT_WORKERS = 2
+_FIT_DATA: tuple[Dataset, SensorKind] | None = None
+
+
+def _fit_one(est: object) -> object:
+    """Fit one baseline on the data the pool's processes inherited (:data:`_FIT_DATA`)."""
+    assert _FIT_DATA is not None
+    return est.fit(*_FIT_DATA)  # type: ignore[attr-defined]
+
+
+def two_step_predictors(kind: SensorKind, dataset: Dataset, workers: int = FIT_WORKERS) -> dict[str, Predictor]:
+    """The two-step baselines fitted on the dataset's training (and validation, for tuning) split,
+    in up to ``workers`` processes forked with the data (none is copied to them; only the fitted
+    filters come back), the slowest first; ``workers`` 1 fits them here one after another."""
+    global _FIT_DATA
     data = for_sensor(dataset, kind)
-    return {label: est.fit(data, kind).predict for label, est in two_step_estimators(kind).items()}
+    ests = two_step_estimators(kind)
+    if workers <= 1 or len(ests) < 2 or "fork" not in mp.get_all_start_methods():
+        return {label: est.fit(data, kind).predict for label, est in ests.items()}  # type: ignore[attr-defined]
+    order = sorted(ests, key=lambda label: "EKF" not in label)       # the extended filters take longest
+    _FIT_DATA = (data, kind)
+    try:
+        with ProcessPoolExecutor(min(workers, len(ests)), mp_context=mp.get_context("fork")) as pool:
+            fitted = dict(zip(order, pool.map(_fit_one, [ests[label] for label in order])))
+    finally:
+        _FIT_DATA = None
+    return {label: fitted[label].predict for label in ests}  # type: ignore[attr-defined]
 
 
 def evaluate_specs(paths: Sequence[Path], dataset: Dataset, out: Path, two_step: bool = False,

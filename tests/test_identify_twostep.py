@@ -203,3 +203,15 @@ def test_ride_filter_on_synthetic_ride_model() -> None:
     fits_lin = [fit_percent(highpass(est_lin[200:, j], H), highpass(truth[200:, j], H)) for j in OUTPUT_STATES]
     print(f"  without the map's departure from c_eq: {np.round(fits_lin, 1)}")
     assert np.mean(fits_lin) < np.mean(fits)
+
+
+def test_the_baselines_fitted_in_worker_processes_are_the_ones_fitted_here(plant_data: Dataset) -> None:
+    """``two_step_predictors`` forks its fits into worker processes: the filters that come back
+    estimate exactly what the same filters fitted in this process do."""
+    from vsensor.identify.report import two_step_predictors
+    here = two_step_predictors(YAW_RATE, plant_data, workers=1)
+    pooled = two_step_predictors(YAW_RATE, plant_data, workers=2)
+    assert list(pooled) == list(here) and len(here) == 4
+    e = plant_data["rs_c"]
+    for label in here:
+        np.testing.assert_array_equal(np.asarray(pooled[label](e)), np.asarray(here[label](e)), err_msg=label)
