@@ -11,11 +11,19 @@ that are odd under the mirror (steering, lateral acceleration, yaw rate, sidesli
 the left and right wheels' signals (wheel speeds and the other per-corner columns); the rest
 (speeds, longitudinal and vertical motion) is even and stays. A column the mirror is not defined
 for (the three body accelerometers fl, fr, rl have no rear-right partner) is left out of the
-mirrored experiment. The build tolerances of the experiment (wheel radii, payload offset) mirror
-with it, so the campaign's variation is kept and not averaged away.
+mirrored experiment. The experiment's per-wheel parameters (the wheel radii of its build
+tolerances) swap sides with it, so the campaign's variation is kept and not averaged away.
+
+A sensor's own offset is not part of the car's symmetry: an odd signal is mirrored about its
+``centres`` value (x' = 2 c - x), so that the mirrored experiment carries the same offset as the
+measured one. ``identify`` centres the lateral accelerometer on its reading at rest
+(:func:`standstill_means`), where it reads 0 on a level road, so its bias stays a bias instead of
+flipping sign; the steering wheel has no such reading (at rest it is where the driver left it).
 """
 
 from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 import pandas as pd
@@ -52,26 +60,53 @@ def mirror_column(name: str) -> tuple[str, float] | None:
     return None
 
 
-def mirrored(experiment: Experiment) -> Experiment:
-    """``experiment`` driven in the mirror (see the module docstring); its name ends in ``SUFFIX``."""
+def _mirrored_key(name: str) -> str:
+    """A per-wheel parameter's name on the other side (``rolling_radius_fl`` -> ``rolling_radius_fr``)."""
+    stem, _, corner = name.rpartition("_")
+    return f"{stem}_{SWAP[corner]}" if stem and corner in SWAP else name
+
+
+def mirrored(experiment: Experiment, centres: Mapping[str, float] | None = None) -> Experiment:
+    """``experiment`` driven in the mirror (see the module docstring), odd columns about their
+    ``centres`` (default 0); its name ends in ``SUFFIX``."""
     df = experiment.data
+    centres = centres or {}
     cols: dict[str, np.ndarray] = {}
     for name in df.columns:
         m = mirror_column(name)
         if m is not None and m[0] in df.columns:
-            cols[name] = df[m[0]].to_numpy(float) * m[1]
+            x = df[m[0]].to_numpy(float)
+            cols[name] = 2.0 * centres.get(name, 0.0) - x if m[1] < 0 else x
     out = pd.DataFrame(cols, index=df.index)
     units = {c: experiment.units[c] for c in out.columns}
+    parameters = {_mirrored_key(k): v for k, v in experiment.parameters.items()}
     return Experiment(experiment.name + SUFFIX, out, experiment.split, experiment.sample_time, units,
-                      {**experiment.scenario, "mirrored": True}, experiment.parameters, experiment.seed,
+                      {**experiment.scenario, "mirrored": True}, parameters, experiment.seed,
                       experiment.tags + ("mirrored",))
 
 
-def with_mirrored_training(dataset: Dataset, kind: SensorKind) -> Dataset:
-    """``dataset`` with each training experiment's mirror added to the training split (yaw-rate
-    sensors; the modal sensor ties its left and right coefficients instead, see :mod:`.modal`).
-    Validation experiments stay as they were measured."""
+def standstill_means(dataset: Dataset, columns: Sequence[str], standstill: float) -> dict[str, float]:
+    """The mean of each of ``columns`` over the training samples where the car stands still (every
+    wheel speed below ``standstill`` [rad/s]): a sensor's offset; 0 where no sample stands still."""
+    wheels = [f"wheel_speed_{c}" for c in SWAP]
+    sums = dict.fromkeys(columns, 0.0)
+    counts = dict.fromkeys(columns, 0)
+    for e in dataset.split("train"):
+        if not set(wheels) <= set(e.data.columns):
+            continue
+        still = np.all(np.abs(e.data[wheels].to_numpy(float)) < standstill, axis=1)
+        for c in columns:
+            if c in e.data.columns and still.any():
+                sums[c] += float(e.data[c].to_numpy(float)[still].sum())
+                counts[c] += int(still.sum())
+    return {c: sums[c] / counts[c] if counts[c] else 0.0 for c in columns}
+
+
+def with_mirrored_training(dataset: Dataset, kind: SensorKind, centres: Mapping[str, float] | None = None) -> Dataset:
+    """``dataset`` with each training experiment's mirror (odd columns about ``centres``) added to the
+    training split (yaw-rate sensors; the modal sensor ties its left and right coefficients instead,
+    see :mod:`.modal`). Validation experiments stay as they were measured."""
     if kind.name == MODAL.name:
         return dataset
-    extra = tuple(mirrored(e) for e in dataset.split("train"))
+    extra = tuple(mirrored(e, centres) for e in dataset.split("train"))
     return Dataset(tuple(dataset) + extra)

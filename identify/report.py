@@ -4,12 +4,14 @@ training data) scored on a dataset's test experiments, with the tables and the f
 from __future__ import annotations
 
 import multiprocessing as mp
+import sys
 from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from threadpoolctl import threadpool_limits
 
 from .dataset import Dataset, Experiment
 from .evaluate import Predictor, score_table, write_tables
@@ -54,30 +56,42 @@ def two_step_estimators(kind: SensorKind) -> dict[str, object]:
 #: worker processes that fit the two-step baselines side by side (each fit is single-threaded Python)
 FIT_WORKERS = 2
 _FIT_DATA: tuple[Dataset, SensorKind] | None = None
+"""The data a fitting worker process was started with (:func:`_fit_worker_start`)."""
+
+
+def _fit_worker_start(data: Dataset, kind: SensorKind) -> None:
+    """Start a fitting worker: keep the data it inherited through fork, one BLAS thread."""
+    global _FIT_DATA
+    _FIT_DATA = (data, kind)
+    threadpool_limits(1, "blas")
 
 
 def _fit_one(est: object) -> object:
-    """Fit one baseline on the data the pool's processes inherited (:data:`_FIT_DATA`)."""
-    assert _FIT_DATA is not None
+    """Fit one baseline on the worker's data."""
+    if _FIT_DATA is None:
+        raise RuntimeError("two-step fit: the worker process was not started with its data")
     return est.fit(*_FIT_DATA)  # type: ignore[attr-defined]
 
 
 def two_step_predictors(kind: SensorKind, dataset: Dataset, workers: int = FIT_WORKERS) -> dict[str, Predictor]:
     """The two-step baselines fitted on the dataset's training (and validation, for tuning) split,
-    in up to ``workers`` processes forked with the data (none is copied to them; only the fitted
-    filters come back), the slowest first; ``workers`` 1 fits them here one after another."""
-    global _FIT_DATA
+    on Linux in up to ``workers`` processes forked with the data (the initializer's arguments are
+    inherited, not copied through a pipe; only the fitted filters come back), the slowest first;
+    ``workers`` 1, or elsewhere, fits them here one after another. A fit that fails cancels the
+    fits not started yet."""
     data = for_sensor(dataset, kind)
     ests = two_step_estimators(kind)
-    if workers <= 1 or len(ests) < 2 or "fork" not in mp.get_all_start_methods():
+    if workers <= 1 or len(ests) < 2 or not sys.platform.startswith("linux"):
         return {label: est.fit(data, kind).predict for label, est in ests.items()}  # type: ignore[attr-defined]
     order = sorted(ests, key=lambda label: "EKF" not in label)       # the extended filters take longest
-    _FIT_DATA = (data, kind)
+    pool = ProcessPoolExecutor(min(workers, len(ests)), mp_context=mp.get_context("fork"),
+                               initializer=_fit_worker_start, initargs=(data, kind))
     try:
-        with ProcessPoolExecutor(min(workers, len(ests)), mp_context=mp.get_context("fork")) as pool:
-            fitted = dict(zip(order, pool.map(_fit_one, [ests[label] for label in order])))
-    finally:
-        _FIT_DATA = None
+        fitted = dict(zip(order, pool.map(_fit_one, [ests[label] for label in order])))
+    except BaseException:
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
     return {label: fitted[label].predict for label in ests}  # type: ignore[attr-defined]
 
 

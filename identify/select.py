@@ -23,7 +23,7 @@ from . import corrections as corr
 from .dataset import Dataset, Experiment
 from .linear import LinearDVS
 from .lpv import SIGNED_SLIP, LpvDVS
-from .mirror import with_mirrored_training
+from .mirror import mirror_column, standstill_means, with_mirrored_training
 from .modal import TAUS, ModalBandDVS
 from .recursive import RecursiveDVS
 from .regressors import target
@@ -296,8 +296,14 @@ def identify(kind: SensorKind, dataset: Dataset, candidates: Sequence[Candidate]
     data = corrected_dataset(data, base)
     offset, n_still = reference_offset(dataset, kind)
     data = zeroed_dataset(data, kind, offset)
-    if mirror:
-        data = with_mirrored_training(data, kind)
+    measured = data
+    centres: dict[str, float] = {}
+    if mirror and kind.name != MODAL.name:
+        # the measured outputs y (the lateral accelerometer) read 0 at rest on a level road, so their
+        # reading at standstill is the sensor's offset; a steering wheel at rest is where the driver left it
+        odd = [p.column for p in kind.y if mirror_column(p.column) == (p.column, -1.0)]
+        centres = standstill_means(data, odd, STANDSTILL)
+        data = with_mirrored_training(data, kind, centres)
     zval = np.vstack([target(e, kind) for e in data.split("validation")])
     zscale = np.sqrt(np.mean((zval - zval.mean(axis=0)) ** 2, axis=0))
     zscale = np.where(zscale > 0, zscale, 1.0)
@@ -327,7 +333,12 @@ def identify(kind: SensorKind, dataset: Dataset, candidates: Sequence[Candidate]
     selection = {"criterion": "mean over outputs of validation RMS(z - zhat) / RMS(z - mean z), "
                               f"first {SETTLE} s of each experiment left out",
                  "selected": best.candidate.label, "candidates": table(scored, kind)}
-    training = {**training_description(data, kind),
+    training = {**training_description(measured, kind),
+                "mirrored": {"experiments": len(data) - len(measured), "centres": centres,
+                             "description": "each training experiment also fitted in its left-right mirror "
+                                            "(identify/mirror.py), odd inputs mirrored about their mean at "
+                                            "standstill (centres); the experiments above are as measured"}
+                if len(data) > len(measured) else None,
                 "reference_offset": {"value": [float(v) for v in offset], "samples": n_still,
                                      "description": "mean of z at standstill in the training experiments "
                                                     "(every wheel speed below "

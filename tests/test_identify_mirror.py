@@ -68,6 +68,13 @@ def test_the_mirror_negates_the_odd_signals_swaps_the_sides_and_leaves_out_what_
     assert "body_accel_rl" not in m.data.columns          # no rear-right partner
     twice = mirrored(m)
     pd.testing.assert_frame_equal(twice.data, e.data.drop(columns=["body_accel_rl"]))
+    # an odd signal mirrored about its offset keeps the offset; per-wheel parameters swap sides
+    e2 = Experiment("p", e.data, "train", H, e.units, {}, {"rolling_radius_fl": 0.31, "rolling_radius_fr": 0.30,
+                                                           "mass": 1500.0})
+    m2 = mirrored(e2, {"ay_sensor": 0.02})
+    np.testing.assert_allclose(m2.column("ay_sensor"), 0.04 - e.column("ay_sensor"))
+    np.testing.assert_array_equal(m2.column("yaw_rate"), -e.column("yaw_rate"))
+    assert dict(m2.parameters) == {"rolling_radius_fr": 0.31, "rolling_radius_fl": 0.30, "mass": 1500.0}
 
 
 def test_only_the_training_experiments_of_a_yaw_rate_sensor_get_mirrors(campaign):
@@ -90,7 +97,9 @@ def test_an_observer_fitted_with_the_mirrors_reads_a_mirrored_manoeuvre_as_the_m
     with_mirror = select.identify(YAW_RATE, campaign, **kw)
     without = select.identify(YAW_RATE, campaign, mirror=False, **kw)
     names = [row["name"] for row in with_mirror.training["experiments"]]
-    assert "e0" + SUFFIX in names and "e0" + SUFFIX not in [row["name"] for row in without.training["experiments"]]
+    assert names == [row["name"] for row in without.training["experiments"]] and "e0" + SUFFIX not in names
+    assert with_mirror.training["mirrored"]["experiments"] == 2 and without.training["mirrored"] is None
+    assert set(with_mirror.training["mirrored"]["centres"]) == {"ay_sensor"}
     val = campaign["e2"]
     print("antisymmetry with the mirrors", _antisymmetry(with_mirror, val), "without", _antisymmetry(without, val))
     assert _antisymmetry(with_mirror, val) < 1e-6
