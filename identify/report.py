@@ -83,7 +83,8 @@ def two_step_predictors(kind: SensorKind, dataset: Dataset, workers: int = FIT_W
     ests = two_step_estimators(kind)
     if workers <= 1 or len(ests) < 2 or not sys.platform.startswith("linux"):
         return {label: est.fit(data, kind).predict for label, est in ests.items()}  # type: ignore[attr-defined]
-    order = sorted(ests, key=lambda label: "EKF" not in label)       # the extended filters take longest
+    # the extended filters first (they take longest), then the exact-model KF (longer than the identified one)
+    order = sorted(ests, key=lambda label: ("EKF" not in label, "exact" not in label))
     pool = ProcessPoolExecutor(min(workers, len(ests)), mp_context=mp.get_context("fork"),
                                initializer=_fit_worker_start, initargs=(data, kind))
     try:
