@@ -149,6 +149,17 @@ class Dataset:
 
 # ---- files ------------------------------------------------------------------------------------------
 
+WHEEL_SPEEDS = ("wheel_speed_fl", "wheel_speed_fr", "wheel_speed_rl", "wheel_speed_rr")
+
+
+def standstill_mask(experiment: Experiment, standstill: float) -> np.ndarray | None:
+    """The samples of ``experiment`` where the car stands still (every wheel speed below
+    ``standstill`` [rad/s]); None when it lacks a wheel-speed column."""
+    if not set(WHEEL_SPEEDS) <= set(experiment.data.columns):
+        return None
+    return np.all(np.abs(experiment.data[list(WHEEL_SPEEDS)].to_numpy(float)) < standstill, axis=1)
+
+
 def _write_atomic(path: Path, text: str) -> None:
     tmp = path.with_suffix(path.suffix + ".tmp")
     tmp.write_text(text)

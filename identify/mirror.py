@@ -28,7 +28,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 import pandas as pd
 
-from .dataset import Dataset, Experiment
+from .dataset import Dataset, Experiment, standstill_mask
 from .signals import MODAL, SensorKind
 
 SUFFIX = "~mirrored"
@@ -54,14 +54,15 @@ def mirror_column(name: str) -> tuple[str, float] | None:
         return name, -1.0
     if name in EVEN:
         return name, 1.0
-    stem, _, corner = name.rpartition("_")
-    if stem in CORNER_STEMS and corner in SWAP:
-        return f"{stem}_{SWAP[corner]}", 1.0
+    other = _other_side(name)
+    if name.rpartition("_")[0] in CORNER_STEMS and other != name:
+        return other, 1.0
     return None
 
 
-def _mirrored_key(name: str) -> str:
-    """A per-wheel parameter's name on the other side (``rolling_radius_fl`` -> ``rolling_radius_fr``)."""
+def _other_side(name: str) -> str:
+    """A per-corner name on the other side (``rolling_radius_fl`` -> ``rolling_radius_fr``); any other
+    name as it is."""
     stem, _, corner = name.rpartition("_")
     return f"{stem}_{SWAP[corner]}" if stem and corner in SWAP else name
 
@@ -79,7 +80,7 @@ def mirrored(experiment: Experiment, centres: Mapping[str, float] | None = None)
             cols[name] = 2.0 * centres.get(name, 0.0) - x if m[1] < 0 else x
     out = pd.DataFrame(cols, index=df.index)
     units = {c: experiment.units[c] for c in out.columns}
-    parameters = {_mirrored_key(k): v for k, v in experiment.parameters.items()}
+    parameters = {_other_side(k): v for k, v in experiment.parameters.items()}
     return Experiment(experiment.name + SUFFIX, out, experiment.split, experiment.sample_time, units,
                       {**experiment.scenario, "mirrored": True}, parameters, experiment.seed,
                       experiment.tags + ("mirrored",))
@@ -88,13 +89,12 @@ def mirrored(experiment: Experiment, centres: Mapping[str, float] | None = None)
 def standstill_means(dataset: Dataset, columns: Sequence[str], standstill: float) -> dict[str, float]:
     """The mean of each of ``columns`` over the training samples where the car stands still (every
     wheel speed below ``standstill`` [rad/s]): a sensor's offset; 0 where no sample stands still."""
-    wheels = [f"wheel_speed_{c}" for c in SWAP]
     sums = dict.fromkeys(columns, 0.0)
     counts = dict.fromkeys(columns, 0)
     for e in dataset.split("train"):
-        if not set(wheels) <= set(e.data.columns):
+        still = standstill_mask(e, standstill)
+        if still is None:
             continue
-        still = np.all(np.abs(e.data[wheels].to_numpy(float)) < standstill, axis=1)
         for c in columns:
             if c in e.data.columns and still.any():
                 sums[c] += float(e.data[c].to_numpy(float)[still].sum())

@@ -7,16 +7,15 @@ from __future__ import annotations
 
 import hashlib
 import json
-import multiprocessing as mp
-import sys
 from collections.abc import Collection
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import as_completed
 from dataclasses import dataclass
 from pathlib import Path
 
 import pandas as pd
 from tqdm import tqdm
 
+from . import forked
 from .collect import collect
 from .dataset import INDEX, Dataset
 from .design import default_design
@@ -57,29 +56,18 @@ def collect_stage(out: Path, fmu_dir: Path, quick: bool = False, log=print) -> D
     return result.dataset
 
 
-#: worker processes that identify the sensors side by side (each identification is single-threaded)
-IDENTIFY_WORKERS = 2
-_ID_DATA: Dataset | None = None
-
-
-def _identify_worker_start(dataset: Dataset) -> None:
-    """Start an identifying worker with the dataset it inherited through fork."""
-    global _ID_DATA
-    _ID_DATA = dataset
-
-
 def _identify_json(name: str) -> str:
-    """The spec of sensor ``name`` identified in a worker, as JSON."""
-    if _ID_DATA is None:
-        raise RuntimeError("identify: the worker process was not started with its data")
+    """The spec of sensor ``name`` identified on the data its worker was forked with, as JSON."""
+    (dataset,) = forked.data()
     kind = next(k for k in SENSORS if k.name == name)
-    return identify(kind, _ID_DATA, progress=False).to_json()
+    return identify(kind, dataset, progress=False).to_json()
 
 
-def identify_stage(out: Path, dataset: Dataset, log=print, workers: int = IDENTIFY_WORKERS) -> dict[str, Path]:  # noqa: ANN001
+def identify_stage(out: Path, dataset: Dataset, log=print, workers: int = forked.WORKERS) -> dict[str, Path]:  # noqa: ANN001
     """Identify every sensor of :data:`SENSORS` into OUT/specs (a spec is reused while the dataset it
-    was identified from is unchanged); on Linux in up to ``workers`` processes forked with the data
-    (in the order of :data:`SENSORS`, the longest first), with a progress bar over the sensors."""
+    was identified from is unchanged), in up to ``workers`` processes forked with the data
+    (:mod:`.forked`; in the order of :data:`SENSORS`, the longest first), with a progress bar over
+    the sensors."""
     digest = _data_digest(out / "data")
     spec_dir = out / "specs"
     spec_dir.mkdir(parents=True, exist_ok=True)
@@ -100,9 +88,9 @@ def identify_stage(out: Path, dataset: Dataset, log=print, workers: int = IDENTI
             + candidate_table(spec).drop(columns=["error"]).to_string())
         log(f"identify {kind.name}: selected {spec.selection.get('selected')} -> {paths[kind.name]}")
 
-    if workers > 1 and len(todo) > 1 and sys.platform.startswith("linux"):
-        with ProcessPoolExecutor(min(workers, len(todo)), mp_context=mp.get_context("fork"),
-                                 initializer=_identify_worker_start, initargs=(dataset,)) as pool:
+    pool = forked.pool(workers, len(todo), dataset)
+    if pool is not None:
+        with pool:
             futures = {pool.submit(_identify_json, kind.name): kind for kind in todo}
             for f in tqdm(as_completed(futures), total=len(futures), desc="identify", unit="sensor"):
                 store(futures[f], f.result())

@@ -3,16 +3,13 @@ training data) scored on a dataset's test experiments, with the tables and the f
 
 from __future__ import annotations
 
-import multiprocessing as mp
-import sys
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from threadpoolctl import threadpool_limits
 
+from . import forked
 from .dataset import Dataset, Experiment
 from .evaluate import Predictor, score_table, write_tables
 from .plots import estimate_plot
@@ -53,40 +50,22 @@ def two_step_estimators(kind: SensorKind) -> dict[str, object]:
             "perfect-model EKF (exact)": SingleTrackEKF("exact")}
 
 
-#: worker processes that fit the two-step baselines side by side (each fit is single-threaded Python)
-FIT_WORKERS = 2
-_FIT_DATA: tuple[Dataset, SensorKind] | None = None
-"""The data a fitting worker process was started with (:func:`_fit_worker_start`)."""
-
-
-def _fit_worker_start(data: Dataset, kind: SensorKind) -> None:
-    """Start a fitting worker: keep the data it inherited through fork, one BLAS thread."""
-    global _FIT_DATA
-    _FIT_DATA = (data, kind)
-    threadpool_limits(1, "blas")
-
-
 def _fit_one(est: object) -> object:
-    """Fit one baseline on the worker's data."""
-    if _FIT_DATA is None:
-        raise RuntimeError("two-step fit: the worker process was not started with its data")
-    return est.fit(*_FIT_DATA)  # type: ignore[attr-defined]
+    """Fit one baseline on the data its worker was forked with (:mod:`.forked`)."""
+    return est.fit(*forked.data())  # type: ignore[attr-defined]
 
 
-def two_step_predictors(kind: SensorKind, dataset: Dataset, workers: int = FIT_WORKERS) -> dict[str, Predictor]:
-    """The two-step baselines fitted on the dataset's training (and validation, for tuning) split,
-    on Linux in up to ``workers`` processes forked with the data (the initializer's arguments are
-    inherited, not copied through a pipe; only the fitted filters come back), the slowest first;
-    ``workers`` 1, or elsewhere, fits them here one after another. A fit that fails cancels the
-    fits not started yet."""
+def two_step_predictors(kind: SensorKind, dataset: Dataset, workers: int = forked.WORKERS) -> dict[str, Predictor]:
+    """The two-step baselines fitted on the dataset's training (and validation, for tuning) split, in
+    up to ``workers`` processes forked with the data (:mod:`.forked`), the slowest first, or here one
+    after another where :func:`.forked.pool` says so. A fit that fails cancels the fits not started yet."""
     data = for_sensor(dataset, kind)
     ests = two_step_estimators(kind)
-    if workers <= 1 or len(ests) < 2 or not sys.platform.startswith("linux"):
+    pool = forked.pool(workers, len(ests), data, kind)
+    if pool is None:
         return {label: est.fit(data, kind).predict for label, est in ests.items()}  # type: ignore[attr-defined]
     # the extended filters first (they take longest), then the exact-model KF (longer than the identified one)
     order = sorted(ests, key=lambda label: ("EKF" not in label, "exact" not in label))
-    pool = ProcessPoolExecutor(min(workers, len(ests)), mp_context=mp.get_context("fork"),
-                               initializer=_fit_worker_start, initargs=(data, kind))
     try:
         fitted = dict(zip(order, pool.map(_fit_one, [ests[label] for label in order])))
     except BaseException:

@@ -20,7 +20,7 @@ from tqdm import tqdm
 from vsensor.cosim.units import RAD_TO_DEG
 
 from . import corrections as corr
-from .dataset import Dataset, Experiment
+from .dataset import Dataset, Experiment, standstill_mask
 from .linear import LinearDVS
 from .lpv import SIGNED_SLIP, LpvDVS
 from .mirror import mirror_column, standstill_means, with_mirrored_training
@@ -167,13 +167,11 @@ def reference_offset(dataset: Dataset, kind: SensorKind) -> tuple[np.ndarray, in
     nz = len(kind.z)
     if not kind.zero_at_standstill:
         return np.zeros(nz), 0
-    wheels = [f"wheel_speed_{c}" for c in ("fl", "fr", "rl", "rr")]
     zs = []
     for e in dataset.split("train"):
-        cols = set(e.data.columns)
-        if not set(wheels) <= cols or not {p.column for p in kind.z} <= cols:
+        still = standstill_mask(e, STANDSTILL)
+        if still is None or not {p.column for p in kind.z} <= set(e.data.columns):
             continue
-        still = np.all(np.abs(e.data[wheels].to_numpy(float)) < STANDSTILL, axis=1)
         zs.append(target(e, kind)[still])
     z = np.vstack(zs) if zs else np.zeros((0, nz))
     return (z.mean(axis=0) if len(z) else np.zeros(nz)), len(z)
@@ -298,7 +296,7 @@ def identify(kind: SensorKind, dataset: Dataset, candidates: Sequence[Candidate]
     data = zeroed_dataset(data, kind, offset)
     measured = data
     centres: dict[str, float] = {}
-    if mirror and kind.name != MODAL.name:
+    if mirror:
         # the measured outputs y (the lateral accelerometer) read 0 at rest on a level road, so their
         # reading at standstill is the sensor's offset; a steering wheel at rest is where the driver left it
         odd = [p.column for p in kind.y if mirror_column(p.column) == (p.column, -1.0)]
@@ -336,8 +334,9 @@ def identify(kind: SensorKind, dataset: Dataset, candidates: Sequence[Candidate]
     training = {**training_description(measured, kind),
                 "mirrored": {"experiments": len(data) - len(measured), "centres": centres,
                              "description": "each training experiment also fitted in its left-right mirror "
-                                            "(identify/mirror.py), odd inputs mirrored about their mean at "
-                                            "standstill (centres); the experiments above are as measured"}
+                                            "(identify/mirror.py), the odd inputs in centres mirrored about "
+                                            "their mean at standstill, the others about 0; the experiments "
+                                            "above are as measured"}
                 if len(data) > len(measured) else None,
                 "reference_offset": {"value": [float(v) for v in offset], "samples": n_still,
                                      "description": "mean of z at standstill in the training experiments "
