@@ -3,8 +3,11 @@ training data) scored on a dataset's test experiments, with the tables and the f
 
 from __future__ import annotations
 
+import os
 from collections.abc import Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -50,20 +53,48 @@ def two_step_estimators(kind: SensorKind) -> dict[str, object]:
             "perfect-model EKF (exact)": SingleTrackEKF("exact")}
 
 
-def _fit_one(est: object) -> object:
-    """Fit one baseline on the data its worker was forked with (:mod:`.forked`)."""
-    return est.fit(*forked.data())  # type: ignore[attr-defined]
+@dataclass
+class FittedBaseline:
+    """A fitted two-step baseline as a predictor, with its estimates of the experiments it was asked
+    for computed where it was fitted (the extended filters run them together)."""
+
+    estimator: Any
+    estimates: dict[str, np.ndarray] = field(default_factory=dict)
+    fitted_in: int = 0
+    """The process it was fitted and ran in."""
+
+    def __call__(self, experiment: Experiment) -> np.ndarray:
+        z = self.estimates.get(experiment.name)
+        if z is not None and len(z) == len(experiment.data):
+            return z
+        return np.asarray(self.estimator.predict(experiment), float)
 
 
-def two_step_predictors(kind: SensorKind, dataset: Dataset, workers: int = forked.WORKERS) -> dict[str, Predictor]:
+def _fit(est: Any, data: Dataset, kind: SensorKind, then: Dataset) -> FittedBaseline:
+    est.fit(data, kind)
+    experiments = list(then)
+    many = getattr(est, "predict_many", None)
+    z = many(experiments) if many is not None else [est.predict(e) for e in experiments]
+    return FittedBaseline(est, {e.name: np.asarray(x, float) for e, x in zip(experiments, z)}, os.getpid())
+
+
+def _fit_one(est: Any) -> FittedBaseline:
+    """Fit one baseline on the data its worker was forked with (:mod:`.forked`) and estimate the
+    experiments it was given."""
+    return _fit(est, *forked.data())
+
+
+def two_step_predictors(kind: SensorKind, dataset: Dataset, workers: int = forked.WORKERS) -> dict[str, FittedBaseline]:
     """The two-step baselines fitted on the dataset's training (and validation, for tuning) split, in
     up to ``workers`` processes forked with the data (:mod:`.forked`), the slowest first, or here one
-    after another where :func:`.forked.pool` says so. A fit that fails cancels the fits not started yet."""
+    after another where :func:`.forked.pool` says so; each estimates the test split where it was
+    fitted. A fit that fails cancels the fits not started yet."""
     data = for_sensor(dataset, kind)
+    test = data.split("test")
     ests = two_step_estimators(kind)
-    pool = forked.pool(workers, len(ests), data, kind)
+    pool = forked.pool(workers, len(ests), data, kind, test)
     if pool is None:
-        return {label: est.fit(data, kind).predict for label, est in ests.items()}  # type: ignore[attr-defined]
+        return {label: _fit(est, data, kind, test) for label, est in ests.items()}
     # the extended filters first (they take longest), then the exact-model KF (longer than the identified one)
     order = sorted(ests, key=lambda label: ("EKF" not in label, "exact" not in label))
     try:
@@ -72,7 +103,7 @@ def two_step_predictors(kind: SensorKind, dataset: Dataset, workers: int = forke
         pool.shutdown(wait=True, cancel_futures=True)
         raise
     pool.shutdown(wait=True)
-    return {label: fitted[label].predict for label in ests}  # type: ignore[attr-defined]
+    return {label: fitted[label] for label in ests}
 
 
 def evaluate_specs(paths: Sequence[Path], dataset: Dataset, out: Path, two_step: bool = False,

@@ -14,6 +14,7 @@ from vsensor.identify.collect import collect
 from vsensor.identify.dataset import Dataset, Experiment
 from vsensor.identify.design import KMH, Dampers, ExperimentSpec, _args
 from vsensor.identify.signals import YAW_RATE, YAW_RATE_NO_AY
+from vsensor.identify.select import for_sensor
 from vsensor.identify.structures import from_structure
 from vsensor.identify.twostep.measure import YawSignals
 from vsensor.identify.twostep.single_track import simulate
@@ -154,6 +155,23 @@ def test_structure_round_trip(kind, cls) -> None:
         cls(parameters="perfect")
 
 
+@pytest.mark.parametrize("kind", [YAW_RATE, YAW_RATE_NO_AY], ids=lambda k: k.name)
+def test_the_extended_filter_runs_experiments_together_as_one_at_a_time(kind) -> None:
+    """SingleTrackEKF steps several experiments of different lengths side by side (the noise
+    tuning and predict_many do): each estimate equals that of the experiment run alone."""
+    exps = []
+    for i, n in enumerate((1200, 700, 1500)):
+        model, sig, x, noise = _synthetic(n, 11 + i, 0.001 * i, -0.0005, 0.05 * i)
+        exps.append(_experiment_from(sig, model, x, "train", f"syn{i}"))
+    est = SingleTrackEKF(parameters="exact", noise=noise).fit(Dataset(tuple(exps)), kind)
+    together = est.predict_many(exps)
+    assert [z.shape for z in together] == [(1200, 1), (700, 1), (1500, 1)]
+    for e, z in zip(exps, together):
+        alone = est.predict(e)
+        np.testing.assert_allclose(z, alone, rtol=0, atol=1e-12, err_msg=e.name)
+        assert np.sqrt(np.mean((alone[200:, 0] - e.column("yaw_rate")[200:]) ** 2)) < 0.3 * DEG
+
+
 # ---- the modal (ride) filter ------------------------------------------------------------------------
 
 def _ride_run(n: int, seed: int):
@@ -207,11 +225,26 @@ def test_ride_filter_on_synthetic_ride_model() -> None:
 
 def test_the_baselines_fitted_in_worker_processes_are_the_ones_fitted_here(plant_data: Dataset) -> None:
     """``two_step_predictors`` forks its fits into worker processes: the filters that come back
-    estimate exactly what the same filters fitted in this process do."""
+    were fitted in another process and estimate exactly what the same filters fitted here do, on
+    the test experiments (estimated where they were fitted, the extended filters together) and on
+    any other (estimated when asked)."""
+    import os
+    from dataclasses import replace
     from vsensor.identify.report import two_step_predictors
-    here = two_step_predictors(YAW_RATE, plant_data, workers=1)
-    pooled = two_step_predictors(YAW_RATE, plant_data, workers=2)
+    # a test split: a copy of a training run under another name (what is scored does not matter here)
+    data = Dataset(plant_data.experiments + (replace(plant_data["rs_a"], name="rs_a_test", split="test"),))
+    here = two_step_predictors(YAW_RATE, data, workers=1)
+    pooled = two_step_predictors(YAW_RATE, data, workers=2)
     assert list(pooled) == list(here) and len(here) == 4
-    e = plant_data["rs_c"]
+    assert all(p.fitted_in == os.getpid() for p in here.values())
+    assert all(p.fitted_in != os.getpid() for p in pooled.values())
+    test = [e.name for e in for_sensor(data, YAW_RATE).split("test")]
+    assert test == ["rs_a_test"] and all(sorted(p.estimates) == test for p in pooled.values())
     for label in here:
-        np.testing.assert_array_equal(np.asarray(pooled[label](e)), np.asarray(here[label](e)), err_msg=label)
+        for name in test + ["rs_c"]:
+            e = data[name]
+            np.testing.assert_array_equal(np.asarray(pooled[label](e)), np.asarray(here[label](e)),
+                                          err_msg=f"{label} on {name}")
+            np.testing.assert_allclose(np.asarray(pooled[label](e)).ravel(),
+                                       np.asarray(here[label].estimator.predict(e)).ravel(),
+                                       rtol=0, atol=1e-12, err_msg=f"{label} on {name}, one at a time")

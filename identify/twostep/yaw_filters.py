@@ -20,7 +20,7 @@ development yaw-rate sensor (never against the plant's truth).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass, replace
 from typing import Any
 
@@ -241,14 +241,19 @@ class SingleTrackKalman:
         warm = int(round(self.warm_up / experiment.sample_time))
         return filter_run(self._gains(setup, noise), s, self.with_ay_, warm)
 
+    def _run_all(self, experiments: Sequence[Experiment], noise: YawNoise) -> list[np.ndarray]:
+        """The filtered states over each of ``experiments``."""
+        return [self._run(e, noise) for e in experiments]
+
     def _tune(self, noise: YawNoise, val: Dataset) -> YawNoise:
         """Coordinate search (factors of 10^(+-1/2)) of the noise intensities that minimise the RMS
         error against the development yaw-rate sensor on the validation experiments."""
         settle = int(round(0.5 / self.sample_time_))
-        refs = [(e, e.column(YAW_SENSOR) - self._setup(e).yaw_sensor_offset) for e in val]
+        experiments = list(val)
+        refs = [e.column(YAW_SENSOR) - self._setup(e).yaw_sensor_offset for e in experiments]
 
         def cost(nz: YawNoise) -> float:
-            err = [np.square(self._run(e, nz)[settle:, 1] - ref[settle:]) for e, ref in refs]
+            err = [np.square(x[settle:, 1] - ref[settle:]) for x, ref in zip(self._run_all(experiments, nz), refs)]
             return float(np.sqrt(np.mean(np.concatenate(err))))
 
         names = [k for k in self.TUNED if self.with_ay_ or k not in ("q_ay_bias", "r_ay")]
@@ -262,6 +267,12 @@ class SingleTrackKalman:
         if not hasattr(self, "noise_"):
             raise RuntimeError(f"{self.TYPE}: call fit before predict")
         return self._run(experiment, self.noise_)[:, 1:2]
+
+    def predict_many(self, experiments: Sequence[Experiment]) -> list[np.ndarray]:
+        """:meth:`predict` of each of ``experiments`` (the extended filter runs them together)."""
+        if not hasattr(self, "noise_"):
+            raise RuntimeError(f"{self.TYPE}: call fit before predict")
+        return [x[:, 1:2] for x in self._run_all(experiments, self.noise_)]
 
     def states(self, experiment: Experiment) -> np.ndarray:
         """Every filtered state (vy, r, b_front, b_rear[, b_ay]) over ``experiment``."""
@@ -315,13 +326,20 @@ class SingleTrackEKF(SingleTrackKalman):
     TUNED = ("q_vy", "q_r", "q_mu", "mu_tau", "q_bias", "q_ay_bias", "r_ay")
 
     def _run(self, experiment: Experiment, noise: YawNoise) -> np.ndarray:
-        setup = self._setup(experiment)
-        s = yaw_signals(experiment, setup.model.steering_ratio, setup.radii, setup.track_front,
-                        setup.track_rear, with_ay=self.with_ay_)
+        return self._run_all([experiment], noise)[0]
+
+    def _run_all(self, experiments: Sequence[Experiment], noise: YawNoise) -> list[np.ndarray]:
         Q, R = _covariances(noise, self.with_ay_)
         x0, P0 = _prior(self.with_ay_)
         q = np.r_[np.diag(Q), noise.q_mu]
-        x0 = np.r_[x0, setup.friction]
         P0 = np.diag(np.r_[np.diag(P0), 0.1 ** 2])
-        return ekf.run(setup.model, setup.tyre, s, self.with_ay_, q, np.diag(R), x0, P0, experiment.sample_time,
-                       mu_tau=noise.mu_tau)
+        runs = []
+        for e in experiments:
+            setup = self._setup(e)
+            s = yaw_signals(e, setup.model.steering_ratio, setup.radii, setup.track_front, setup.track_rear,
+                            with_ay=self.with_ay_)
+            runs.append(ekf.Run(setup.model, setup.tyre, s, np.r_[x0, setup.friction], noise.mu_tau))
+        sample_times = {e.sample_time for e in experiments}
+        if len(sample_times) > 1:
+            raise ValueError(f"{self.TYPE}: the experiments have different sample times ({sorted(sample_times)})")
+        return ekf.run_many(runs, self.with_ay_, q, np.diag(R), P0, sample_times.pop()) if runs else []
