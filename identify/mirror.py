@@ -45,6 +45,10 @@ EVEN = frozenset({"time", "vx", "ax", "pitch", "pitch_rate", "heave", "heave_vel
 CORNER_STEMS = ("wheel_speed", "wheel_angular_velocity", "normal_force", "slip_ratio", "stroke", "damper_current",
                 "suspension_stroke")
 SWAP = {"fl": "fr", "fr": "fl", "rl": "rr", "rr": "rl"}
+#: columns the mirror is not defined for, left out of a mirrored experiment: the body accelerometers
+#: (three of four corners: rl has no rear-right partner, and fl, fr alone do not make the body's
+#: motion) and the two front wheel accelerometers that go with them (no yaw-rate sensor reads them)
+LEFT_OUT = frozenset({"body_accel_fl", "body_accel_fr", "body_accel_rl", "wheel_accel_fl", "wheel_accel_fr"})
 
 
 def mirror_column(name: str) -> tuple[str, float] | None:
@@ -54,6 +58,8 @@ def mirror_column(name: str) -> tuple[str, float] | None:
         return name, -1.0
     if name in EVEN:
         return name, 1.0
+    if name in LEFT_OUT:
+        return None
     other = _other_side(name)
     if name.rpartition("_")[0] in CORNER_STEMS and other != name:
         return other, 1.0

@@ -177,6 +177,9 @@ class ModalBandDVS(LinearDVS):
         bands = self._bands(nz)
         parts = {b: (self._parts(front, train, kind, b), self._parts(front, val, kind, b) if val else [])
                  for b in dict.fromkeys(bands)}
+        # one normalisation for the frontend (the spec has one per regressor column): the scale of the
+        # first output's band; an output fitted in another band sees its columns scaled a little
+        # differently, which reweights only its ridge penalty (its own alpha is picked on validation)
         tr0 = parts[bands[0]][0]
         raw = np.vstack([w for w, _, _ in tr0])
         mean = raw.mean(axis=0)

@@ -77,6 +77,23 @@ def test_the_mirror_negates_the_odd_signals_swaps_the_sides_and_leaves_out_what_
     assert dict(m2.parameters) == {"rolling_radius_fr": 0.31, "rolling_radius_fl": 0.30, "mass": 1500.0}
 
 
+def test_every_column_the_campaign_records_is_mirrored_or_knowingly_left_out() -> None:
+    """A column collect records must be odd, even, a corner that swaps sides, or listed in LEFT_OUT:
+    a new plant output is not dropped from the mirrored experiments without saying so."""
+    from vsensor.identify.collect import CORNERS, ESP_COLUMNS, PLANT_COLUMNS
+    from vsensor.identify.mirror import LEFT_OUT, mirror_column
+    from vsensor.identify.modal_reference import COLUMNS as REFERENCE_COLUMNS
+    recorded = set(PLANT_COLUMNS) | set(ESP_COLUMNS) | set(REFERENCE_COLUMNS) | {"time"}
+    recorded |= {f"damper_current_{c}" for c in CORNERS}
+    unclassified = sorted(c for c in recorded if mirror_column(c) is None and c not in LEFT_OUT)
+    assert not unclassified, f"columns neither mirrored nor listed in mirror.LEFT_OUT: {unclassified}"
+    assert LEFT_OUT <= recorded and all(mirror_column(c) is None for c in LEFT_OUT)
+    # a corner column swaps with its partner, which must be recorded too
+    for c in sorted(recorded - LEFT_OUT):
+        source, _ = mirror_column(c)
+        assert source in recorded, f"{c} is mirrored from {source}, which the campaign does not record"
+
+
 def test_only_the_training_experiments_of_a_yaw_rate_sensor_get_mirrors(campaign):
     out = with_mirrored_training(campaign, YAW_RATE)
     assert sorted(out.names()) == sorted(["e0", "e1", "e2", "e0" + SUFFIX, "e1" + SUFFIX])
