@@ -104,13 +104,26 @@ def limp_home_section(report: Report, fmus: Path, observers: dict[str, Path], A:
     from vsensor.cosim import limp_home as lh
     from vsensor.cosim.vehicle import Observers
     from vsensor.cosim.virtual_esp import read_table
-    campaign = lh.quick_campaign(A) if quick else lh.demo_campaign(A)
-    files = lh.limp_home(work, fmus, {k: Observers(yaw_rate=v) for k, v in observers.items()}, A, campaign)
+    # the whole campaign on two worker processes (about 1.5 min on this 2-core machine), the quick one here
+    campaign = lh.quick_campaign(A) if quick else lh.Campaign()
+    files = lh.limp_home(work, fmus, {k: Observers(yaw_rate=v) for k, v in observers.items()}, A, campaign,
+                         workers=None if quick else 2)
     report.heading("Limp-home: yaw-rate sensor faults")
     det, free, auto = read_table(files["detection"]), read_table(files["false_alarms"]), read_table(files["auto_vs_sensor"])
-    report.paragraph(f"{len(read_table(files['runs']))} fault runs and {int(free['runs'].sum())} fault-free runs "
-                     f"({free['driving_time'].sum() / 60:.1f} min of driving per observer set). The full campaign: "
-                     "`vsensor limp-home --out DIR`.")
+    runs = read_table(files["runs"])
+    report.paragraph(f"{len(runs)} fault runs and {int(free['runs'].sum())} fault-free runs "
+                     f"({free['driving_time'].astype(float).mean() / 60:.1f} min of driving per observer set, "
+                     f"{len(free)} set{'s' if len(free) != 1 else ''})"
+                     + (". The full campaign: `vsensor limp-home --out DIR`." if quick else
+                        ": the whole campaign of `vsensor limp-home`, every fault before and during five "
+                        "manoeuvres at mu 1 and 0.5, with ay and with ay failed too."))
+    auto_runs = runs[runs["source"] == "auto"]
+    failed = auto_runs[~auto_runs["passed"].astype(bool)]
+    report.paragraph(f"Auto mode (the sensor until the monitor latches limp-home, then the virtual sensor) passed "
+                     f"{len(auto_runs) - len(failed)} of {len(auto_runs)} fault runs"
+                     + ("." if failed.empty else "; it failed: " + "; ".join(
+                         f"{r.fault} {r.timing} the {r.manoeuvre} at mu {float(r.friction):g} ({r.observer} observer)"
+                         for r in failed.itertuples()) + "."))
     report.table("limp_home_detection", det, "Detection per fault type (auto mode; times in s)")
     report.table("limp_home_by_fault_and_manoeuvre", read_table(files["by_fault_and_manoeuvre"]),
                  "Per fault type and manoeuvre: detected share, detection time [s], passed share")

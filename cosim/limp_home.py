@@ -536,16 +536,6 @@ def quick_campaign(A: float) -> Campaign:
     return Campaign(frictions=(1.0,), cases=cases, drives=drives)
 
 
-def demo_campaign(A: float) -> Campaign:
-    """The demo's campaign of representative size: every fault at mu 1 on straight driving, step steer
-    and the sine with dwell; fault-free, the same manoeuvres and the severe ones (the sine-with-dwell
-    series one way, severe step and reversal steer, split-mu braking) and a rough road and a rough turn."""
-    cases = tuple(c for c in manoeuvre_cases() if c.name in ("straight", "step steer", "sine with dwell"))
-    keep = ("mu 1", "+1", "severe", "split-mu", "ride C 80", "rough turn C 80")
-    drives = tuple(d for d in fault_free_drives(A) if any(k in d.name for k in keep))
-    return Campaign(frictions=(1.0,), cases=cases, drives=drives)
-
-
 def limp_home(out: Path, fmu_dir: Path, observers: Mapping[str, Observers], A: float,
               campaign: Campaign = Campaign(), progress: bool = True, *, workers: int | None = None,
               scheduler: str | None = None) -> dict[str, Path]:
