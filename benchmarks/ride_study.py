@@ -40,22 +40,29 @@ def main() -> None:
     parser.add_argument("--duration", type=float, default=15.0, help="length of each road run [s]")
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                         help="a SkyhookController parameter of the tuned setting (repeatable)")
+    parser.add_argument("--set-virtual", action="append", default=[], metavar="NAME=VALUE",
+                        help="a SkyhookController parameter of the skyhook on the modal virtual sensor only "
+                        "(repeatable; over the calibration of mode external, cosim.vehicle.EXTERNAL_SKYHOOK)")
     parser.add_argument("--observer-fmus", type=Path, help="folder with ModalVelocityObserver.fmu: add the "
                         "skyhook on the modal virtual sensor")
     args = parser.parse_args()
-    params = {}
-    for item in args.set:
-        name, sep, value = item.partition("=")
-        if not sep:
-            parser.error(f"--set {item!r}: expected NAME=VALUE")
-        params[name] = float(value)
+    def parse(items: list[str], flag: str) -> dict[str, float]:
+        out = {}
+        for item in items:
+            name, sep, value = item.partition("=")
+            if not sep:
+                parser.error(f"{flag} {item!r}: expected NAME=VALUE")
+            out[name] = float(value)
+        return out
+    params = parse(args.set, "--set")
+    virtual = {**params, **parse(args.set_virtual, "--set-virtual")}
     settings = [rs.Setting("skyhook", skyhook=params),
                 rs.Setting("zero gains", skyhook={**params, "c_heave": 0.0, "c_roll": 0.0, "c_pitch": 0.0})]
     cases = rs.standard_cases(args.duration)
     observers = None
     if args.observer_fmus:
         observers = Observers.from_dir(args.observer_fmus)
-        settings.append(rs.Setting("virtual skyhook", SkyhookMode.EXTERNAL, params, Observers(modal=observers.modal)))
+        settings.append(rs.Setting("virtual skyhook", SkyhookMode.EXTERNAL, virtual, Observers(modal=observers.modal)))
         cases.append(rs.rough_turn_case(duration=args.duration))
     with tempfile.TemporaryDirectory() as tmp:
         fmus = Path(tmp) / "fmus"

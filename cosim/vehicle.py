@@ -105,6 +105,17 @@ class Observers:
         return cls(yaw if yaw.is_file() else None, modal if modal.is_file() else None)
 
 
+EXTERNAL_SKYHOOK: dict[str, Value] = {"stroke_tracker_acceleration": 2.5}
+"""The SkyhookController's calibration in mode external (the modal velocities from outside, e.g. the
+modal virtual sensor, and no accelerometer), under the setup's own ``skyhook`` parameters: the
+same law and gains as on the accelerometers, the stroke velocities from the strokes alone by the
+alpha-beta tracker instead of the filtered difference (on its accelerometers the skyhook joins the
+front ones to the wheel accelerometers). Chosen on the ride grid (``cosim.ride_study.standard_cases``
+with the rough turn: the virtual skyhook within 5 % of the accelerometer skyhook in 8 of 9 cases at
+1.5 and 2.5 m/s2, 7 at 2 and 3, 5 at 4, 3 with the filtered difference) and checked on two road
+seeds it was not chosen on (7 of 7 cases each at 2.5)."""
+
+
 @dataclass(frozen=True)
 class VehicleSetup:
     """What runs in the loop, and how."""
@@ -305,8 +316,9 @@ def vehicle_system(scenario: Scenario, fmu_dir: Path, tables_dir: Path,
     if setup.with_skyhook:
         # the skyhook inverts the plant's damper map: give it the plant's map parameters
         shared = {k: v for k, v in setup.plant.items() if k in DAMPER_MAP_PARAMETERS}
+        calibration = EXTERNAL_SKYHOOK if setup.skyhook_mode == SkyhookMode.EXTERNAL else {}
         system.add(SKYHOOK, fmu_dir / "SkyhookController.fmu", mode=int(setup.skyhook_mode),
-                   **{**shared, **setup.skyhook})
+                   **{**shared, **calibration, **setup.skyhook})
     for name, (fmu, start) in setup.extra.items():
         system.add(name, fmu, **start)
     observer_cuts: list[tuple[str, str]] = []

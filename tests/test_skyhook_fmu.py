@@ -203,6 +203,33 @@ def test_mode1_front_stroke_velocity_from_accelerometers(fmu):
     assert res["stroke_velocity_fr"][-1] == pytest.approx(2 * t, rel=0.03)
 
 
+def test_stroke_tracker(fmu):
+    """stroke_tracker_acceleration > 0: an alpha-beta tracker per stroke. It follows a constant
+    stroke velocity exactly once settled, and on a noisy stroke (the plant's sensor noise, 0.1 mm,
+    at the loop's 5 ms step) it reads the velocity of a 1.5 Hz body motion closer than the filtered
+    backward difference does (the default, stroke_tracker_acceleration 0)."""
+    ramp = run(fmu, stop=1.0, params={"mode": 2, "stroke_tracker_acceleration": 2.5}, **strokes([0.1, -0.2, 0.05, 0.3]))
+    np.testing.assert_allclose(last(ramp, "stroke_velocity"), [0.1, -0.2, 0.05, 0.3], rtol=1e-6)
+    h = 0.005
+    t = np.arange(0.0, 4.0 + h / 2, h)
+    rng = np.random.default_rng(2)
+    stroke = 0.01 * np.sin(2 * np.pi * 1.5 * t) + 1e-4 * rng.standard_normal(t.size)
+    true = 0.01 * 2 * np.pi * 1.5 * np.cos(2 * np.pi * 1.5 * t)
+    inputs = np.zeros(t.size, dtype=[("time", float)] + [(n, float) for n in INPUTS])
+    inputs["time"] = t
+    inputs["stroke_rl"] = stroke
+    err = {}
+    for a in (0.0, 2.5):
+        res = simulate_fmu(fmu, start_time=0.0, stop_time=4.0, step_size=h, output_interval=h,
+                           start_values={**PLAIN, "mode": 2, "stroke_tracker_acceleration": a}, input=inputs,
+                           validate=False)
+        v = np.interp(t, res["time"], res["stroke_velocity_rl"])
+        # outputs at t come from the inputs held over the step before: compare with the velocity at t - h
+        err[a] = float(np.sqrt(np.mean((v[200:] - np.interp(t[200:] - h, t, true)) ** 2)))
+    print(f"stroke velocity RMS error: filtered difference {err[0.0]:.4f}, tracker {err[2.5]:.4f} m/s")
+    assert err[2.5] < 0.7 * err[0.0]
+
+
 def test_current_rate_limit(fmu):
     rates = np.array([-0.3, -0.3, -0.3, -0.3])
     heave = lambda t: np.where(t < 0.1, 0.0, 5.0)     # saturates: hard from soft

@@ -1,7 +1,9 @@
 """The skyhook on the modal virtual sensor in the closed vehicle loop: the SkyhookController in
 external mode fed by a real ModalVelocityObserver FMU (four strokes, four currents), against the same
 skyhook on its five accelerometers; every ride figure (RMS heave velocity, roll and pitch rate, Wk
-comfort, dynamic tyre load) of the virtual skyhook within 5 % of the accelerometer skyhook's.
+comfort, dynamic tyre load) of the virtual skyhook within 5 % of the accelerometer skyhook's. In
+mode external the skyhook runs with its calibration (cosim.vehicle.EXTERNAL_SKYHOOK: the stroke
+velocities by the alpha-beta tracker); without it the heave over the one-sided pothole is not within.
 
 The observer is identified here from the modal experiments of the quick campaign (collected on the
 plant; train and validation splits) with the modal-band structure, once with its output filter (the
@@ -19,10 +21,6 @@ from vsensor.cosim import ride_study as rs
 from vsensor.cosim.vehicle import Observers, SkyhookMode
 
 TOLERANCE = 0.05
-#: what the virtual skyhook reaches where 5 % is not reached yet (the heave velocity over the one-sided
-#: pothole: in external mode the skyhook's stroke velocities come from the strokes alone, without the
-#: front wheel accelerometers' complementary filter; the plant's truth fed in does no better)
-LOOSE = {"pothole": 0.15}
 CASES = {"C 80": lambda: rs.road_case("C", 80.0), "pothole": rs.pothole_case}
 
 
@@ -50,8 +48,8 @@ def observers(loop_fmus, tmp_path_factory) -> dict[str, Observers]:
 
 
 def _agreement(case: rs.RideCase, loop_fmus: Path, tmp_path: Path, observers: Observers,
-               tolerance: float) -> pd.DataFrame:
-    settings = [rs.Setting("skyhook"), rs.Setting("virtual skyhook", SkyhookMode.EXTERNAL, {}, observers)]
+               tolerance: float, virtual: dict | None = None) -> pd.DataFrame:
+    settings = [rs.Setting("skyhook"), rs.Setting("virtual skyhook", SkyhookMode.EXTERNAL, virtual or {}, observers)]
     df = rs.study(case, loop_fmus, tmp_path, settings, currents=(), progress=False)
     agree = rs.agreement(df, "virtual skyhook", "skyhook", tolerance)
     with pd.option_context("display.width", 200, "display.float_format", "{:.4g}".format):
@@ -60,20 +58,39 @@ def _agreement(case: rs.RideCase, loop_fmus: Path, tmp_path: Path, observers: Ob
 
 
 @pytest.mark.parametrize("name", list(CASES))
-def test_virtual_skyhook_within_its_band_of_the_accelerometer_skyhook(name, loop_fmus, observers, tmp_path):
-    agree = _agreement(CASES[name](), loop_fmus, tmp_path, observers["filtered"], LOOSE.get(name, TOLERANCE))
-    assert agree["within"].all(), agree.to_dict("records")
-
-
-@pytest.mark.parametrize("name", list(LOOSE))
-@pytest.mark.xfail(strict=True, reason="heave velocity over the one-sided pothole: the skyhook's stroke velocities "
-                   "from the strokes alone in external mode (see LOOSE)")
-def test_virtual_skyhook_within_5_percent(name, loop_fmus, observers, tmp_path):
+def test_virtual_skyhook_within_5_percent_of_the_accelerometer_skyhook(name, loop_fmus, observers, tmp_path):
     agree = _agreement(CASES[name](), loop_fmus, tmp_path, observers["filtered"], TOLERANCE)
     assert agree["within"].all(), agree.to_dict("records")
+
+
+def test_without_its_calibration_the_virtual_skyhook_leaves_the_band_over_the_pothole(loop_fmus, observers, tmp_path):
+    """Mode external with the accelerometer skyhook's stroke velocities (the filtered difference)."""
+    agree = _agreement(CASES["pothole"](), loop_fmus, tmp_path, observers["filtered"], TOLERANCE,
+                       {"stroke_tracker_acceleration": 0.0})
+    assert not agree["within"].all()
+    assert agree["heave_velocity_ratio"].iloc[0] > 1.0 + TOLERANCE
 
 
 def test_without_the_output_filter_the_virtual_skyhook_leaves_the_band(loop_fmus, observers, tmp_path):
     """The same observer without its output stage: its low-frequency error reaches the skyhook."""
     agree = _agreement(CASES["C 80"](), loop_fmus, tmp_path, observers["unfiltered"], TOLERANCE)
     assert not agree["within"].all()
+
+
+def test_mode_external_gets_its_calibration_under_the_setups_own_parameters(loop_fmus, tmp_path):
+    """The skyhook in mode external (no accelerometer) gets cosim.vehicle.EXTERNAL_SKYHOOK (its
+    stroke velocities by the tracker); the setup's own skyhook parameters win; on its
+    accelerometers it keeps the controller's defaults."""
+    from vsensor.cosim.vehicle import EXTERNAL_SKYHOOK, VehicleSetup, vehicle_system
+
+    def skyhook_start(**setup) -> dict:
+        system = vehicle_system(rs.road_case("B", 60.0).scenario, loop_fmus, tmp_path, VehicleSetup(**setup))
+        return next(c.start_values for c in system.components if c.name == "skyhook")
+
+    assert EXTERNAL_SKYHOOK["stroke_tracker_acceleration"] > 0
+    external = skyhook_start(skyhook_mode=SkyhookMode.EXTERNAL, virtual_sensors="truth")
+    assert external["stroke_tracker_acceleration"] == EXTERNAL_SKYHOOK["stroke_tracker_acceleration"]
+    mine = skyhook_start(skyhook_mode=SkyhookMode.EXTERNAL, virtual_sensors="truth",
+                         skyhook={"stroke_tracker_acceleration": 0.0})
+    assert mine["stroke_tracker_acceleration"] == 0.0
+    assert "stroke_tracker_acceleration" not in skyhook_start(skyhook_mode=SkyhookMode.ACCELEROMETERS)

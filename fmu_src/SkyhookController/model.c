@@ -8,7 +8,11 @@
  * high-pass against drift); in mode 2 the external inputs *_in.
  *
  * Stroke velocities: the backward difference of each stroke over the step,
- * low-passed (time constant stroke_derivative_time_constant); in mode 1 the front ones are joined to
+ * low-passed (time constant stroke_derivative_time_constant), or with
+ * stroke_tracker_acceleration > 0 an alpha-beta tracker per stroke (the
+ * steady-state Kalman filter of a stroke whose acceleration is white noise of
+ * that standard deviation over a step, read with noise stroke_tracker_noise);
+ * in mode 1 the front ones are joined to
  * the wheel and body accelerometers by a complementary filter,
  * v' = (a_wheel - a_body) + (v_derivative - v) / complementary_time_constant.
  *
@@ -185,6 +189,15 @@ static void accelerometer_estimate(VsInstance *c, double h, const double a[3], c
     M.pitch_rate = vs_lag(M.pitch_rate, pitch_acc * tau, tau, h);
 }
 
+/* Steady-state gains of the alpha-beta tracker (the Kalman filter of a white-noise acceleration
+ * model sampled each step) for the tracking index lambda = sigma_a h^2 / sigma_noise (Kalata). */
+static void tracker_gains(double lambda, double *alpha, double *beta)
+{
+    const double r = (4.0 + lambda - sqrt(8.0 * lambda + lambda * lambda)) / 4.0;
+    *alpha = 1.0 - r * r;
+    *beta = 2.0 * (2.0 - *alpha) - 4.0 * sqrt(1.0 - *alpha);
+}
+
 /* Stage 2: the stroke velocities v[] (backward difference, low-passed; at the front, in mode 1,
  * blended with the wheel-minus-body accelerations by a complementary filter). */
 static void stroke_velocities(VsInstance *c, double h, const double a[3], double v[4])
@@ -196,11 +209,20 @@ static void stroke_velocities(VsInstance *c, double h, const double a[3], double
     stroke[1] = finite_or_zero(R(stroke_fr));
     stroke[2] = finite_or_zero(R(stroke_rl));
     stroke[3] = finite_or_zero(R(stroke_rr));
+    double alpha = 0.0, beta = 0.0;
+    if (h > 0.0 && R(stroke_tracker_acceleration) > 0.0)
+        tracker_gains(R(stroke_tracker_acceleration) * h * h / R(stroke_tracker_noise), &alpha, &beta);
     for (k = 0; k < 4; k++) {
-        if (h > 0.0) {   /* backward difference over the step, then a first-order low-pass */
-            M.stroke_vel[k] = vs_lag(M.stroke_vel[k], (stroke[k] - M.stroke_prev[k]) / h, td, h);
-        } else {
+        if (!(h > 0.0)) {
             M.stroke_vel[k] = 0.0;
+            M.stroke_est[k] = stroke[k];
+        } else if (alpha > 0.0) {   /* alpha-beta tracker */
+            const double predicted = M.stroke_est[k] + h * M.stroke_vel[k], e = stroke[k] - predicted;
+            M.stroke_est[k] = predicted + alpha * e;
+            M.stroke_vel[k] += beta / h * e;
+        } else {   /* backward difference over the step, then a first-order low-pass */
+            M.stroke_vel[k] = vs_lag(M.stroke_vel[k], (stroke[k] - M.stroke_prev[k]) / h, td, h);
+            M.stroke_est[k] = stroke[k];
         }
         M.stroke_prev[k] = stroke[k];
         v[k] = M.stroke_vel[k];

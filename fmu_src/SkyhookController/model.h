@@ -19,7 +19,8 @@ typedef struct {
     double current_lo, current_hi;            /* command limits */
     double heave_vel, roll_rate, pitch_rate; /* five-accelerometer estimate (leaky integrators) */
     double stroke_prev[4];                    /* strokes at the previous update */
-    double stroke_vel[4];                     /* filtered derivative of the strokes */
+    double stroke_vel[4];                     /* filtered derivative of the strokes, or the tracker's */
+    double stroke_est[4];                     /* the tracker's strokes */
     double stroke_vel_front[2];               /* mode 1: complementary front stroke velocities */
     double current[4];                        /* last command, for the rate limit */
     double vel_prev[3];                       /* modal velocities used at the previous update */
