@@ -590,6 +590,18 @@
       description="Tyre longitudinal relaxation length">
       <Real min="0" minExclusive="true" unit="m" start="0.15"/>
     </ScalarVariable>
+    <ScalarVariable name="tyre_low_speed" causality="parameter" variability="fixed"
+      description="Below this speed of the wheel over the road the tyre's transient slip gets the low-speed damping (Pacejka 2006, 7.2: at vanishing speed the relaxation-length model is an undamped spring): the slip the force is computed from is u / sigma + w tau (du/dt) / sigma, w = (1 + cos(pi |Vx| / tyre_low_speed)) / 2; 0: none">
+      <Real min="0" unit="m/s" start="2.0"/>
+    </ScalarVariable>
+    <ScalarVariable name="tyre_low_speed_damping_lateral" causality="parameter" variability="fixed"
+      description="Low-speed damping time tau of the lateral slip (the car on its lateral tyre springs at standstill, about 3 Hz, damped about 0.7 of critical)">
+      <Real min="0" unit="s" start="0.07"/>
+    </ScalarVariable>
+    <ScalarVariable name="tyre_low_speed_damping_longitudinal" causality="parameter" variability="fixed"
+      description="Low-speed damping time tau of the longitudinal slip (the wheel's spin on its longitudinal tyre spring at standstill, about 35 Hz, damped about 0.7 of critical)">
+      <Real min="0" unit="s" start="0.006"/>
+    </ScalarVariable>
     <ScalarVariable name="rolling_resistance" causality="parameter" variability="fixed"
       description="Rolling-resistance coefficient (torque f*Fz*R on each wheel)">
       <Real min="0" unit="1" start="0.01"/>

@@ -308,8 +308,7 @@ def test_standing_on_a_bank_reads_g_sin_bank_and_loads_the_downhill_wheels(plant
     assert 0.0 < m["roll"] < 0.5 * BANK
     for s in ("ay_sensor", "ay_front_sensor", "ay_rear_sensor"):
         assert m[s] == pytest.approx(reading, abs=2e-3), s
-        # what is left of the start transient: at standstill nothing damps the car's sway on the
-        # tyres' lateral springs but the roll dampers it couples to
+        # what is left of the start transient (damped at standstill by the tyres' low-speed damping)
         assert np.ptp(r[s][tail]) < 0.05, s
     assert m["ay_sensor"] > G * math.sin(BANK)
     fz = [m[f"normal_force_{c}"] for c in CORNERS]
@@ -317,6 +316,32 @@ def test_standing_on_a_bank_reads_g_sin_bank_and_loads_the_downhill_wheels(plant
     moment = (fz[1] - fz[0]) * q["track_front"] / 2 + (fz[3] - fz[2]) * q["track_rear"] / 2
     shift = q["sprung_mass"] * G * math.cos(BANK) * (q["sprung_cog_height"] - q["roll_axis_height"]) * m["roll"]
     assert moment == pytest.approx(q["mass"] * G * math.sin(BANK) * q["cog_height"] + shift, rel=0.005)
+
+
+def test_at_standstill_the_tyres_low_speed_damping_settles_the_cars_sway(plant_fmu):
+    """At vanishing speed the relaxation-length tyre is a spring without damping: the car, set
+    swaying on its tyres by the start on a cross-slope, would rock for ever (3 Hz, the lateral tyre
+    springs against the mass). With the low-speed damping (tyre_low_speed, Pacejka 2006, 7.2) the
+    sway dies out: its lateral velocity and yaw rate over the last second are a small fraction of
+    those without it, and at speed (above tyre_low_speed) nothing changes."""
+    sway = {}
+    for v_low in (0.0, 2.0):
+        p = start(plant_fmu, {"vx_start": 0.0, "road_bank_angle": BANK, "tyre_low_speed": v_low})
+        t, r = p.run(4.0, ["vy", "yaw_rate"])
+        p.close()
+        tail = t > 3.0
+        sway[v_low] = (float(np.sqrt(np.mean(r["vy"][tail] ** 2))), float(np.sqrt(np.mean(r["yaw_rate"][tail] ** 2))))
+    print(f"sway at standstill over 3-4 s, RMS vy / yaw rate: undamped {sway[0.0][0]:.2e} m/s / "
+          f"{sway[0.0][1] / DEG:.3f} deg/s, with the low-speed damping {sway[2.0][0]:.2e} / {sway[2.0][1] / DEG:.3f}")
+    assert sway[2.0][0] < 0.1 * sway[0.0][0] and sway[2.0][1] < 0.1 * sway[0.0][1]
+    # driving: identical with and without (the damping has faded out above tyre_low_speed)
+    runs = []
+    for v_low in (0.0, 2.0):
+        p = start(plant_fmu, {"vx_start": 20.0, "tyre_low_speed": v_low})
+        runs.append(p.run(1.0, ["vy", "yaw_rate", "vx"])[1])
+        p.close()
+    for k in ("vy", "yaw_rate", "vx"):
+        np.testing.assert_array_equal(runs[0][k], runs[1][k])
 
 
 @pytest.mark.parametrize("kmh", [80.0, 120.0])

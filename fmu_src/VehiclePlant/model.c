@@ -216,6 +216,9 @@ static fmi2Status derive(VsInstance *c, PlantParams *p)
     if ((s = setup_effective_radius(c, p)) != fmi2OK) return s;
     p->sigma_x = R(relaxation_length_longitudinal);
     p->sigma_y = R(relaxation_length_lateral);
+    p->v_low = R(tyre_low_speed);
+    p->tau_low_x = R(tyre_low_speed_damping_longitudinal);
+    p->tau_low_y = R(tyre_low_speed_damping_lateral);
     p->f_roll = R(rolling_resistance);
     p->k_drag = 0.5 * R(air_density) * R(drag_area);
     p->omega_reg = R(brake_speed_threshold);

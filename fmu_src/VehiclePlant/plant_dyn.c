@@ -29,6 +29,16 @@ static double relax_rate(double slip_velocity, double abs_vx, double slip)
     return d;
 }
 
+/* Weight of the low-speed damping at the wheel's speed over the road |Vx|: 1 at standstill, fading
+ * smoothly (half a cosine) to 0 at v_low.  At vanishing speed the relaxation-length model is a
+ * spring without damping (the car would rock on its tyres for ever); the damping term in the slip
+ * the force is computed from is Pacejka's (2006, 7.2) low-speed correction. */
+static double low_speed_weight(const PlantParams *p, double abs_vx)
+{
+    if (!(p->v_low > 0.0) || abs_vx >= p->v_low) return 0.0;
+    return 0.5 * (1.0 + cos(3.141592653589793 * abs_vx / p->v_low));
+}
+
 /* Bump and rebound stops: extra stiffness beyond the travel. */
 static double stop_force(const PlantParams *p, double s)
 {
@@ -82,7 +92,7 @@ static void corner_tyre(const PlantParams *p, const PlantInputs *u, int i, const
     const int front = i < 2;
     double vxc = x[X_VX] - r * p->yc[i];          /* contact-point velocity, vehicle frame */
     double vyc = x[X_VY] + r * p->xc[i];
-    double vxw = vxc, vyw = vyc, avx, kappa, tana, omega, fade, torque;
+    double vxw = vxc, vyw = vyc, avx, kappa, tana, omega, fade, torque, low;
     if (front) {                                  /* into the steered wheel frame */
         vxw = vxc * u->cos_d + vyc * u->sin_d;
         vyw = -vxc * u->sin_d + vyc * u->cos_d;
@@ -94,7 +104,9 @@ static void corner_tyre(const PlantParams *p, const PlantInputs *u, int i, const
     /* longitudinal slip velocity omega R_e - Vx, lateral -Vy */
     dx[X_UX + i] = relax_rate(omega * k->r_eff - vxw, avx, kappa);
     dx[X_UY + i] = relax_rate(-vyw, avx, tana);
-    tyre_forces(&p->tyre[front ? 0 : 1], k->fz, u->mu_road[i], kappa, tana, &k->fxw, &k->fyw);
+    low = low_speed_weight(p, avx);
+    tyre_forces(&p->tyre[front ? 0 : 1], k->fz, u->mu_road[i], kappa + low * p->tau_low_x * dx[X_UX + i] / p->sigma_x,
+                tana + low * p->tau_low_y * dx[X_UY + i] / p->sigma_y, &k->fxw, &k->fyw);
     if (front) {
         k->fxv = k->fxw * u->cos_d - k->fyw * u->sin_d;
         k->fyv = k->fxw * u->sin_d + k->fyw * u->cos_d;

@@ -90,6 +90,8 @@ typedef struct {
     double fz0[4], d0[4];         /* static normal forces and tyre deflections */
     TyreParams tyre[2];           /* front, rear */
     double sigma_x, sigma_y;      /* relaxation lengths */
+    double v_low;                 /* low-speed damping: below this speed (0: none) */
+    double tau_low_x, tau_low_y;  /* its damping times, longitudinal and lateral */
     double r0[4];                 /* unloaded radius of the effective-rolling-radius law */
     double reff_b, reff_d, reff_f;/* its B_reff, D_reff, F_reff */
     double rho0;                  /* tyre deflection at the nominal load F_z0 / C_z */
