@@ -20,7 +20,8 @@ What makes it generalise (``ModalBandDVS.fit``):
   "output" (the default, above), "scored" (columns and targets zero-phase high-passed as evaluate
   scores, the output filter then applied to the estimate only) or "target" (the columns through
   the output filter, the targets as scored). On the default campaign's held-out test roads and
-  bumps (mean fit as scored, heave / roll / pitch), "output" gives 66.9 / 43.0 / 65.1 %, "scored"
+  bumps (mean fit as scored, heave / roll / pitch; measured before the plant's low-speed tyre
+  damping, with which "output" gives 66.6 / 42.1 / 64.8 %), "output" gives 66.9 / 43.0 / 65.1 %, "scored"
   for all three 75.1 / 54.6 / 79.5 %, heave alone "scored" 75.1 / 44.1 / 65.1 %, no output
   filter at all 84.4 / 56.3 / 83.1 % (the causal high-pass's phase lead costs the rest). In closed
   loop (``benchmarks/ride_study.py``) the "scored" fit lets 0.05 to 0.2 Hz errors reach the skyhook:
