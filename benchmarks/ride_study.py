@@ -13,10 +13,13 @@ With --observer-fmus FOLDER (holding ModalVelocityObserver.fmu, from vsensor pac
 same skyhook on the modal virtual sensor (mode external, the observer on the four strokes and the
 four currents), a rough class C road in a steady 3 m/s2 turn at 80 km/h as a further case, each
 figure of the virtual skyhook against the accelerometer skyhook (ride_virtual_agreement.csv: within
-5 %?), and the modal velocities true / accelerometer-based / virtual (ride_modal_velocities.png).
+5 %?), and the modal velocities true / accelerometer-based / virtual (ride_modal_velocities.png);
+in mode external the skyhook runs with its calibration (cosim.vehicle.EXTERNAL_SKYHOOK), over which
+--set-virtual sets parameters of that setting alone. --seed N drives the road cases and the turn on
+other road profiles than the ones the controllers were tuned on.
 
     python benchmarks/ride_study.py [--out runs/ride_study] [--duration 15] [--set c_heave=20000 ...]
-                                    [--observer-fmus FOLDER]
+                                    [--observer-fmus FOLDER] [--set-virtual NAME=VALUE ...] [--seed N]
 """
 
 from __future__ import annotations
@@ -38,6 +41,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=Path("runs/ride_study"))
     parser.add_argument("--duration", type=float, default=15.0, help="length of each road run [s]")
+    parser.add_argument("--seed", type=int, help="road seed of the ISO 8608 cases and the rough turn (default: "
+                        "those the controllers were tuned on, 3 and 5): other seeds are roads they were not "
+                        "tuned on")
     parser.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
                         help="a SkyhookController parameter of the tuned setting (repeatable)")
     parser.add_argument("--set-virtual", action="append", default=[], metavar="NAME=VALUE",
@@ -58,12 +64,13 @@ def main() -> None:
     virtual = {**params, **parse(args.set_virtual, "--set-virtual")}
     settings = [rs.Setting("skyhook", skyhook=params),
                 rs.Setting("zero gains", skyhook={**params, "c_heave": 0.0, "c_roll": 0.0, "c_pitch": 0.0})]
-    cases = rs.standard_cases(args.duration)
+    cases = rs.standard_cases(args.duration) if args.seed is None else rs.standard_cases(args.duration, args.seed)
     observers = None
     if args.observer_fmus:
         observers = Observers.from_dir(args.observer_fmus)
         settings.append(rs.Setting("virtual skyhook", SkyhookMode.EXTERNAL, virtual, Observers(modal=observers.modal)))
-        cases.append(rs.rough_turn_case(duration=args.duration))
+        cases.append(rs.rough_turn_case(duration=args.duration) if args.seed is None
+                     else rs.rough_turn_case(duration=args.duration, seed=args.seed))
     with tempfile.TemporaryDirectory() as tmp:
         fmus = Path(tmp) / "fmus"
         for name in MODELS:

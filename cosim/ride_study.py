@@ -105,9 +105,10 @@ def rough_turn_case(road_class: str = "C", speed_kmh: float = 80.0, ay: float = 
     return RideCase(f"{road_class.upper()} {speed_kmh:g} km/h turn {ay:g} m/s2", sc, 3.0)
 
 
-def standard_cases(duration: float = 15.0) -> list[RideCase]:
-    """The full grid: classes B and C at 60, 80 and 100 km/h, the bump and the pothole at 60 km/h."""
-    roads = [road_case(c, v, duration) for c in ("B", "C") for v in (60.0, 80.0, 100.0)]
+def standard_cases(duration: float = 15.0, seed: int = 3) -> list[RideCase]:
+    """The full grid: classes B and C at 60, 80 and 100 km/h (road profiles of ``seed``), the bump
+    and the pothole at 60 km/h."""
+    roads = [road_case(c, v, duration, seed) for c in ("B", "C") for v in (60.0, 80.0, 100.0)]
     return roads + [bump_case(), pothole_case()]
 
 

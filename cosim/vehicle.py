@@ -112,8 +112,9 @@ same law and gains as on the accelerometers, the stroke velocities from the stro
 alpha-beta tracker instead of the filtered difference (on its accelerometers the skyhook joins the
 front ones to the wheel accelerometers). Chosen on the ride grid (``cosim.ride_study.standard_cases``
 with the rough turn: the virtual skyhook within 5 % of the accelerometer skyhook in 8 of 9 cases at
-1.5 and 2.5 m/s2, 7 at 2 and 3, 5 at 4, 3 with the filtered difference) and checked on two road
-seeds it was not chosen on (7 of 7 cases each at 2.5)."""
+1.5 and 2.5 m/s2, 7 at 2 and 3, 5 at 4, 3 with the filtered difference) and checked on road
+seeds it was not chosen on (``benchmarks/ride_study.py --seed 7`` and ``--seed 11``: 6 and 7 of the
+7 road cases within 5 %; the bump and the pothole do not depend on the seed)."""
 
 
 @dataclass(frozen=True)
