@@ -119,11 +119,16 @@ def limp_home_section(report: Report, fmus: Path, observers: dict[str, Path], A:
                         "manoeuvres at mu 1 and 0.5, with ay and with ay failed too."))
     auto_runs = runs[runs["source"] == "auto"]
     failed = auto_runs[~auto_runs["passed"].astype(bool)]
+    shown = 12
+
+    def failure(r) -> str:  # noqa: ANN001 (a row of the runs table)
+        what = f"{r.fault} {r.timing} the {r.manoeuvre} at mu {float(r.friction):g} ({r.observer} observer)"
+        return what + (f", the run stopped: {r.error}" if isinstance(r.error, str) and r.error else "")
+    listed = [failure(r) for r in failed.head(shown).itertuples()]
+    more = f" and {len(failed) - shown} more (runs.csv)" if len(failed) > shown else ""
     report.paragraph(f"Auto mode (the sensor until the monitor latches limp-home, then the virtual sensor) passed "
                      f"{len(auto_runs) - len(failed)} of {len(auto_runs)} fault runs"
-                     + ("." if failed.empty else "; it failed: " + "; ".join(
-                         f"{r.fault} {r.timing} the {r.manoeuvre} at mu {float(r.friction):g} ({r.observer} observer)"
-                         for r in failed.itertuples()) + "."))
+                     + ("." if failed.empty else "; it failed: " + "; ".join(listed) + more + "."))
     report.table("limp_home_detection", det, "Detection per fault type (auto mode; times in s)")
     report.table("limp_home_by_fault_and_manoeuvre", read_table(files["by_fault_and_manoeuvre"]),
                  "Per fault type and manoeuvre: detected share, detection time [s], passed share")

@@ -52,6 +52,7 @@ def main() -> None:
     parser.add_argument("--observer-fmus", type=Path, help="folder with ModalVelocityObserver.fmu: add the "
                         "skyhook on the modal virtual sensor")
     args = parser.parse_args()
+
     def parse(items: list[str], flag: str) -> dict[str, float]:
         out = {}
         for item in items:

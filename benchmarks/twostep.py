@@ -7,7 +7,9 @@ Prints the wall time of one pass of the perfect-model EKF (default noise, each e
 over the yaw-rate validation experiments run one at a time (the baseline, in this process) and run
 together (:func:`vsensor.identify.twostep.ekf.run_many`), the ratio, and the largest difference
 between the two. With ``--fits`` also the fit (noise tuning included) of each yaw-rate baseline,
-as a multiple of the baseline pass.
+as a multiple of the baseline pass. The baseline is the same batched code on one run at a time,
+not the scalar per-sample loop it replaced (tests/test_identify_twostep.py keeps that loop as the
+reference the batched filter must reproduce); per run it costs about 3 times that loop.
 """
 
 from __future__ import annotations

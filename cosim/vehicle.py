@@ -39,8 +39,10 @@ the controllers step after it on its fresh outputs (Gauss-Seidel).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from types import MappingProxyType
 from typing import Literal
 
 from .build import packaged_driver
@@ -105,7 +107,7 @@ class Observers:
         return cls(yaw if yaw.is_file() else None, modal if modal.is_file() else None)
 
 
-EXTERNAL_SKYHOOK: dict[str, Value] = {"stroke_tracker_acceleration": 2.5}
+EXTERNAL_SKYHOOK: Mapping[str, Value] = MappingProxyType({"stroke_tracker_acceleration": 2.5})
 """The SkyhookController's calibration in mode external (the modal velocities from outside, e.g. the
 modal virtual sensor, and no accelerometer), under the setup's own ``skyhook`` parameters: the
 same law and gains as on the accelerometers, the stroke velocities from the strokes alone by the

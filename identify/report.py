@@ -56,7 +56,9 @@ def two_step_estimators(kind: SensorKind) -> dict[str, object]:
 @dataclass
 class FittedBaseline:
     """A fitted two-step baseline as a predictor, with its estimates of the experiments it was asked
-    for computed where it was fitted (the extended filters run them together)."""
+    for computed where it was fitted (the extended filters run them together). The estimates are
+    looked up by experiment name (and length): they hold for the dataset it was fitted on; any other
+    experiment is estimated when asked."""
 
     estimator: Any
     estimates: dict[str, np.ndarray] = field(default_factory=dict)

@@ -596,3 +596,16 @@ def test_log_categories_filter_the_debug_messages(name, load_fmu):
             assert debug == [], (setting, debug)
         assert len(errors) == 1 and errors[0][0] == "logStatusError" and str(bad_vr) in errors[0][1], \
             (setting, errors)
+
+
+def test_a_plant_low_speed_damping_beyond_the_internal_steps_stability_is_refused(load_fmu):
+    """VehiclePlant: the tyres' longitudinal low-speed damping adds a fast real eigenvalue at
+    standstill; a damping time the RK4 internal step cannot integrate is refused at initialisation,
+    naming the parameter and the largest usable value (the default is well inside)."""
+    ld = load_fmu("VehiclePlant")
+    fmu, log = ld.slave("damped")
+    fmu.setReal([ld.vr["tyre_low_speed_damping_longitudinal"]], [0.1])
+    fmu.setupExperiment(startTime=0.0)
+    _expect_error(fmu, log, lambda: fmu.enterInitializationMode() or fmu.exitInitializationMode(),
+                  "tyre_low_speed_damping_longitudinal", "internal_step")
+    _free(fmu)

@@ -4,6 +4,8 @@ and the structure round trip."""
 
 from __future__ import annotations
 
+import math
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -13,9 +15,10 @@ import pytest
 from vsensor.identify.collect import collect
 from vsensor.identify.dataset import Dataset, Experiment
 from vsensor.identify.design import KMH, Dampers, ExperimentSpec, _args
-from vsensor.identify.signals import YAW_RATE, YAW_RATE_NO_AY
 from vsensor.identify.select import for_sensor
+from vsensor.identify.signals import YAW_RATE, YAW_RATE_NO_AY
 from vsensor.identify.structures import from_structure
+from vsensor.identify.twostep import ekf
 from vsensor.identify.twostep.measure import YawSignals
 from vsensor.identify.twostep.single_track import simulate
 from vsensor.identify.twostep.vehicle import axle_cornering_stiffness, plant_defaults
@@ -172,6 +175,139 @@ def test_the_extended_filter_runs_experiments_together_as_one_at_a_time(kind) ->
         assert np.sqrt(np.mean((alone[200:, 0] - e.column("yaw_rate")[200:]) ** 2)) < 0.3 * DEG
 
 
+# ---- the extended filter against the scalar loop it replaced -----------------------------------------
+# (the per-sample loop of one run, kept here as the reference that ekf.run_many must reproduce)
+
+def _ref_axle_force(alpha: float, c_alpha: float, peak: float, shape: float, curvature: float) -> tuple[float, float, float]:
+    """Fy, dFy/dalpha, dFy/dpeak of one axle at slip angle ``alpha`` (peak = mu F > 0)."""
+    t = math.tan(alpha)
+    B = c_alpha / (shape * peak)
+    X = B * t
+    at = math.atan(X)
+    psi = X - curvature * (X - at)
+    phi = math.atan(psi)
+    g = math.sin(shape * phi)
+    dg = math.cos(shape * phi) * shape / (1.0 + psi * psi) * (1.0 - curvature * (1.0 - 1.0 / (1.0 + X * X)))
+    fy = peak * g
+    d_alpha = peak * dg * B * (1.0 + t * t)
+    d_peak = g - X * dg            # D g(B t) with B ~ 1/D
+    return fy, d_alpha, d_peak
+
+
+def _reference_ekf_run(model, tyre, s: YawSignals, with_ay: bool, q: np.ndarray, r: np.ndarray,
+                       x0: np.ndarray, P0: np.ndarray, sample_time: float, mu_tau: float) -> np.ndarray:
+    """The filtered states over one run (n, nx); ``q`` continuous process-noise intensities per state,
+    ``r`` measurement variances (ay if used, front, rear kinematic yaw rate)."""
+    m, iz, a, b, cf, cr, k_ay = (model.mass, model.yaw_inertia, model.a, model.b, model.cf, model.cr,
+                                 model.ay_gain)
+    C, E, Pf, Pr = tyre.shape, tyre.curvature, tyre.peak_front, tyre.peak_rear
+    h = sample_time
+    n = len(s)
+    nx = x0.size
+    imu = nx - 1
+    ib = 4 if with_ay else None
+    x = np.array(x0, float)
+    P = np.array(P0, float)
+    Qd = np.diag(np.asarray(q, float) * h)
+    big = 1e12
+    ys = np.stack(([s.ay] if with_ay else []) + [s.r_front, s.r_rear], axis=1)
+    valid = np.concatenate([np.ones((n, 1), bool), s.valid], axis=1) if with_ay else s.valid
+    Rall = np.where(valid, np.asarray(r, float)[None, :], big)
+    ny = ys.shape[1]
+    out = np.empty((n, nx))
+    F = np.eye(nx)
+    H = np.zeros((ny, nx))
+    eye = np.eye(nx)
+    lo, hi = ekf.MU_RANGE
+    mu0 = float(x0[imu])
+    keep = 1.0 - h / max(mu_tau, h)
+    F[imu, imu] = keep
+    for k in range(n):
+        v, delta = float(s.v[k]), float(s.delta[k])
+        vy, yr, mu = x[0], x[1], x[imu]
+        af = delta - (vy + a * yr) / v
+        ar = -(vy - b * yr) / v
+        fyf, dff, dfp = _ref_axle_force(af, cf, mu * Pf, C, E)
+        fyr, drf, drp = _ref_axle_force(ar, cr, mu * Pr, C, E)
+        # measurement Jacobian and prediction at the prior
+        ay_m = (fyf + fyr) / m
+        row = 0
+        yhat = np.empty(ny)
+        H[:] = 0.0
+        if with_ay:
+            H[0, 0] = k_ay * (-dff / v - drf / v) / m
+            H[0, 1] = k_ay * (-dff * a / v + drf * b / v) / m
+            H[0, ib] = 1.0
+            H[0, imu] = k_ay * (dfp * Pf + drp * Pr) / m
+            yhat[0] = k_ay * ay_m + x[ib]
+            row = 1
+        H[row, 1] = 1.0
+        H[row, 2] = v
+        H[row + 1, 1] = 1.0
+        H[row + 1, 3] = v
+        yhat[row] = yr + v * x[2]
+        yhat[row + 1] = yr + v * x[3]
+        S = H @ P @ H.T + np.diag(Rall[k])
+        K = np.linalg.solve(S, H @ P).T
+        x = x + K @ (ys[k] - yhat)
+        P = (eye - K @ H) @ P
+        x[imu] = min(max(x[imu], lo), hi)
+        out[k] = x
+        # predict with the posterior
+        vy, yr, mu = x[0], x[1], x[imu]
+        af = delta - (vy + a * yr) / v
+        ar = -(vy - b * yr) / v
+        fyf, dff, dfp = _ref_axle_force(af, cf, mu * Pf, C, E)
+        fyr, drf, drp = _ref_axle_force(ar, cr, mu * Pr, C, E)
+        F[0, 0] = 1.0 + h * (-dff / v - drf / v) / m
+        F[0, 1] = h * ((-dff * a / v + drf * b / v) / m - v)
+        F[0, imu] = h * (dfp * Pf + drp * Pr) / m
+        F[1, 0] = h * (-a * dff / v + b * drf / v) / iz
+        F[1, 1] = 1.0 + h * (-a * a * dff / v - b * b * drf / v) / iz
+        F[1, imu] = h * (a * dfp * Pf - b * drp * Pr) / iz
+        x[0] = vy + h * ((fyf + fyr) / m - v * yr)
+        x[1] = yr + h * (a * fyf - b * fyr) / iz
+        x[imu] = mu0 + keep * (mu - mu0)
+        P = F @ P @ F.T + Qd
+    return out
+
+
+@pytest.mark.parametrize("with_ay", [True, False], ids=["ay", "no-ay"])
+def test_the_batched_extended_filter_reproduces_the_scalar_loop_on_runs_that_differ(with_ay) -> None:
+    """ekf.run_many steps runs of different models, tyres, first guesses, friction return times,
+    lengths, speed and steer profiles and measurement masks together: each equals the scalar
+    per-sample loop run alone, to rounding."""
+    from dataclasses import replace
+
+    rng = np.random.default_rng(4)
+    base = nominal_model(plant_defaults())
+    runs, refs = [], []
+    nx = 6 if with_ay else 5
+    q = np.r_[1e-2, 2e-2, 1e-8, 1e-8, 1e-4, 1e-3][:nx] if with_ay else np.r_[1e-2, 2e-2, 1e-8, 1e-8, 1e-3]
+    r = np.r_[0.06 ** 2, 0.0065 ** 2, 0.0065 ** 2] if with_ay else np.r_[0.0065 ** 2, 0.0065 ** 2]
+    P0 = np.diag(np.r_[np.full(nx - 1, 1e-2), 0.01])
+    for j, n in enumerate((1300, 1, 400, 900)):
+        model = replace(base, mass=base.mass * (1 + 0.1 * j), yaw_inertia=base.yaw_inertia * (1 - 0.05 * j),
+                        a=base.a + 0.05 * j, cf=base.cf * (1 + 0.2 * j), cr=base.cr * (1 - 0.1 * j),
+                        ay_gain=1.0 + 0.02 * j)
+        tyre = ekf.TyreCurve(shape=1.2 + 0.1 * j, curvature=-1.0 + 0.3 * j, peak_front=8000.0 + 500 * j,
+                             peak_rear=7000.0 - 300 * j)
+        t = np.arange(n) * H
+        v = 15.0 + 10.0 * j + 3.0 * np.sin(2 * np.pi * t / (3.0 + j))
+        delta = 0.03 * (1 + j) * np.sin(2 * np.pi * (0.5 + 0.3 * j) * t)
+        sig = YawSignals(delta=delta, v=v, ay=rng.normal(0.0, 2.0, n), r_front=rng.normal(0.0, 0.1, n),
+                         r_rear=rng.normal(0.0, 0.1, n), front_valid=rng.random(n) > 0.2,
+                         rear_valid=rng.random(n) > 0.1)
+        x0 = np.r_[np.zeros(nx - 1), 0.6 + 0.2 * j]
+        runs.append(ekf.Run(model, tyre, sig, x0, 0.5 + j))
+        refs.append(_reference_ekf_run(model, tyre, sig, with_ay, q, r, x0, P0, H, 0.5 + j))
+    got = ekf.run_many(runs, with_ay, q, r, P0, H)
+    assert [g.shape for g in got] == [x.shape for x in refs]
+    for j, (g, x) in enumerate(zip(got, refs)):
+        # rounding only (the covariance update is written P - K (H P) instead of (I - K H) P)
+        np.testing.assert_allclose(g, x, rtol=1e-8, atol=1e-9, err_msg=f"run {j}")
+
+
 # ---- the modal (ride) filter ------------------------------------------------------------------------
 
 def _ride_run(n: int, seed: int):
@@ -223,6 +359,7 @@ def test_ride_filter_on_synthetic_ride_model() -> None:
     assert np.mean(fits_lin) < np.mean(fits)
 
 
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="the fits run in worker processes on Linux only")
 def test_the_baselines_fitted_in_worker_processes_are_the_ones_fitted_here(plant_data: Dataset) -> None:
     """``two_step_predictors`` forks its fits into worker processes: the filters that come back
     were fitted in another process and estimate exactly what the same filters fitted here do, on

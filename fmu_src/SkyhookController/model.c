@@ -193,13 +193,16 @@ static void accelerometer_estimate(VsInstance *c, double h, const double a[3], c
  * model sampled each step) for the tracking index lambda = sigma_a h^2 / sigma_noise (Kalata). */
 static void tracker_gains(double lambda, double *alpha, double *beta)
 {
-    const double r = (4.0 + lambda - sqrt(8.0 * lambda + lambda * lambda)) / 4.0;
+    /* r = (4 + lambda - sqrt(lambda^2 + 8 lambda)) / 4, written without the cancellation (and
+     * without overflow: lambda = inf gives r = 0, the dead-beat tracker) */
+    const double r = 4.0 / (4.0 + lambda + sqrt(lambda) * sqrt(lambda + 8.0));
     *alpha = 1.0 - r * r;
-    *beta = 2.0 * (2.0 - *alpha) - 4.0 * sqrt(1.0 - *alpha);
+    *beta = 2.0 * (1.0 - r) * (1.0 - r);
 }
 
-/* Stage 2: the stroke velocities v[] (backward difference, low-passed; at the front, in mode 1,
- * blended with the wheel-minus-body accelerations by a complementary filter). */
+/* Stage 2: the stroke velocities v[] (backward difference, low-passed, or the alpha-beta tracker;
+ * at the front, in mode 1, blended with the wheel-minus-body accelerations by a complementary
+ * filter). */
 static void stroke_velocities(VsInstance *c, double h, const double a[3], double v[4])
 {
     const double td = R(stroke_derivative_time_constant), tc = R(complementary_time_constant);

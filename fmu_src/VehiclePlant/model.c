@@ -197,6 +197,15 @@ static fmi2Status check_step(VsInstance *c, const PlantParams *p)
     if (R(internal_step) * wmax > 1.0)
         return vs_error(c, "parameter internal_step = %g s is too large for the %s (%.0f rad/s): use <= %g s",
                         R(internal_step), what, wmax, 1.0 / wmax);
+    /* the longitudinal low-speed damping adds a real eigenvalue tau_x w^2 of the wheel's spin at
+     * standstill (RK4 is stable on the real axis up to about 2.78) */
+    for (i = 0; p->v_low > 0.0 && i < 4; i++) {
+        w = p->tau_low_x * p->rad[i] * p->rad[i] * R(tyre_slip_stiffness) * 2.5 / (p->iw[i] * p->sigma_x);
+        if (R(internal_step) * w > 2.5)
+            return vs_error(c, "parameter tyre_low_speed_damping_longitudinal = %g s is too large for internal_step = "
+                            "%g s (the wheel's spin damped at %.0f 1/s at standstill): use <= %g s", p->tau_low_x,
+                            R(internal_step), w, p->tau_low_x * 2.5 / (R(internal_step) * w));
+    }
     return fmi2OK;
 }
 

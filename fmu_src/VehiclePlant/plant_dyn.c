@@ -121,7 +121,7 @@ static void corner_tyre(const PlantParams *p, const PlantInputs *u, int i, const
     torque = u->drive[i] - (u->brake[i] + p->f_roll * k->fz * p->rad[i]) * fade;
     k->domega = (torque - p->rad[i] * k->fxw) / p->iw[i];
     dx[X_OMEGA + i] = k->domega;
-    if (aux) {
+    if (aux) {   /* the transient slips (the states), without the low-speed damping term */
         aux->kappa[i] = kappa;
         aux->tan_alpha[i] = tana;
         aux->fxw[i] = k->fxw;

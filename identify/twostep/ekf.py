@@ -21,7 +21,7 @@ instead of one per experiment.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -77,7 +77,7 @@ class Run:
     mu_tau: float = MU_TAU
 
 
-def _column(runs: Sequence[Run], get) -> np.ndarray:
+def _column(runs: Sequence[Run], get: Callable[[Run], float]) -> np.ndarray:
     return np.array([float(get(u)) for u in runs])
 
 
@@ -92,7 +92,7 @@ def run_many(runs: Sequence[Run], with_ay: bool, q: np.ndarray, r: np.ndarray, P
     lengths = [len(u.signals) for u in runs]
     n = max(lengths)
 
-    def col(get) -> np.ndarray:
+    def col(get: Callable[[Run], float]) -> np.ndarray:
         return _column(runs, get)
 
     m, iz = col(lambda u: u.model.mass), col(lambda u: u.model.yaw_inertia)

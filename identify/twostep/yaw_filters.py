@@ -339,7 +339,7 @@ class SingleTrackEKF(SingleTrackKalman):
             s = yaw_signals(e, setup.model.steering_ratio, setup.radii, setup.track_front, setup.track_rear,
                             with_ay=self.with_ay_)
             runs.append(ekf.Run(setup.model, setup.tyre, s, np.r_[x0, setup.friction], noise.mu_tau))
-        sample_times = {e.sample_time for e in experiments}
+        sample_times = {round(e.sample_time, 12) for e in experiments}
         if len(sample_times) > 1:
             raise ValueError(f"{self.TYPE}: the experiments have different sample times ({sorted(sample_times)})")
         return ekf.run_many(runs, self.with_ay_, q, np.diag(R), P0, sample_times.pop()) if runs else []
