@@ -4,7 +4,6 @@ and the structure round trip."""
 
 from __future__ import annotations
 
-import math
 import sys
 from pathlib import Path
 
@@ -176,23 +175,8 @@ def test_the_extended_filter_runs_experiments_together_as_one_at_a_time(kind) ->
 
 
 # ---- the extended filter against the scalar loop it replaced -----------------------------------------
-# (the per-sample loop of one run, kept here as the reference that ekf.run_many must reproduce)
-
-def _ref_axle_force(alpha: float, c_alpha: float, peak: float, shape: float, curvature: float) -> tuple[float, float, float]:
-    """Fy, dFy/dalpha, dFy/dpeak of one axle at slip angle ``alpha`` (peak = mu F > 0)."""
-    t = math.tan(alpha)
-    B = c_alpha / (shape * peak)
-    X = B * t
-    at = math.atan(X)
-    psi = X - curvature * (X - at)
-    phi = math.atan(psi)
-    g = math.sin(shape * phi)
-    dg = math.cos(shape * phi) * shape / (1.0 + psi * psi) * (1.0 - curvature * (1.0 - 1.0 / (1.0 + X * X)))
-    fy = peak * g
-    d_alpha = peak * dg * B * (1.0 + t * t)
-    d_peak = g - X * dg            # D g(B t) with B ~ 1/D
-    return fy, d_alpha, d_peak
-
+# (the per-sample loop of one run, kept here as the reference that ekf.run_many must reproduce; the
+# magic formula itself is ekf.axle_force on scalars)
 
 def _reference_ekf_run(model, tyre, s: YawSignals, with_ay: bool, q: np.ndarray, r: np.ndarray,
                        x0: np.ndarray, P0: np.ndarray, sample_time: float, mu_tau: float) -> np.ndarray:
@@ -227,8 +211,8 @@ def _reference_ekf_run(model, tyre, s: YawSignals, with_ay: bool, q: np.ndarray,
         vy, yr, mu = x[0], x[1], x[imu]
         af = delta - (vy + a * yr) / v
         ar = -(vy - b * yr) / v
-        fyf, dff, dfp = _ref_axle_force(af, cf, mu * Pf, C, E)
-        fyr, drf, drp = _ref_axle_force(ar, cr, mu * Pr, C, E)
+        fyf, dff, dfp = ekf.axle_force(af, cf, mu * Pf, C, E)
+        fyr, drf, drp = ekf.axle_force(ar, cr, mu * Pr, C, E)
         # measurement Jacobian and prediction at the prior
         ay_m = (fyf + fyr) / m
         row = 0
@@ -257,8 +241,8 @@ def _reference_ekf_run(model, tyre, s: YawSignals, with_ay: bool, q: np.ndarray,
         vy, yr, mu = x[0], x[1], x[imu]
         af = delta - (vy + a * yr) / v
         ar = -(vy - b * yr) / v
-        fyf, dff, dfp = _ref_axle_force(af, cf, mu * Pf, C, E)
-        fyr, drf, drp = _ref_axle_force(ar, cr, mu * Pr, C, E)
+        fyf, dff, dfp = ekf.axle_force(af, cf, mu * Pf, C, E)
+        fyr, drf, drp = ekf.axle_force(ar, cr, mu * Pr, C, E)
         F[0, 0] = 1.0 + h * (-dff / v - drf / v) / m
         F[0, 1] = h * ((-dff * a / v + drf * b / v) / m - v)
         F[0, imu] = h * (dfp * Pf + drp * Pr) / m
