@@ -65,13 +65,13 @@ def main() -> None:
     virtual = {**params, **parse(args.set_virtual, "--set-virtual")}
     settings = [rs.Setting("skyhook", skyhook=params),
                 rs.Setting("zero gains", skyhook={**params, "c_heave": 0.0, "c_roll": 0.0, "c_pitch": 0.0})]
-    cases = rs.standard_cases(args.duration) if args.seed is None else rs.standard_cases(args.duration, args.seed)
+    road_seed = {} if args.seed is None else {"seed": args.seed}
+    cases = rs.standard_cases(args.duration, **road_seed)
     observers = None
     if args.observer_fmus:
         observers = Observers.from_dir(args.observer_fmus)
         settings.append(rs.Setting("virtual skyhook", SkyhookMode.EXTERNAL, virtual, Observers(modal=observers.modal)))
-        cases.append(rs.rough_turn_case(duration=args.duration) if args.seed is None
-                     else rs.rough_turn_case(duration=args.duration, seed=args.seed))
+        cases.append(rs.rough_turn_case(duration=args.duration, **road_seed))
     with tempfile.TemporaryDirectory() as tmp:
         fmus = Path(tmp) / "fmus"
         for name in MODELS:

@@ -7,7 +7,9 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import sys
+from collections.abc import Iterator
 from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 from typing import Any
 
 from threadpoolctl import threadpool_limits
@@ -38,3 +40,15 @@ def pool(workers: int, tasks: int, *shared: Any) -> ProcessPoolExecutor | None:
         return None
     return ProcessPoolExecutor(min(workers, tasks), mp_context=mp.get_context("fork"),
                                initializer=_start, initargs=(shared,))
+
+
+@contextmanager
+def running(pool: ProcessPoolExecutor) -> Iterator[ProcessPoolExecutor]:
+    """``pool`` for the block, shut down after it; a task that fails (or an interruption) cancels
+    the tasks not started yet instead of waiting for them."""
+    try:
+        yield pool
+    except BaseException:
+        pool.shutdown(wait=True, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)

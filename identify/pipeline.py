@@ -66,8 +66,8 @@ def _identify_json(name: str) -> str:
 def identify_stage(out: Path, dataset: Dataset, log=print, workers: int = forked.WORKERS) -> dict[str, Path]:  # noqa: ANN001
     """Identify every sensor of :data:`SENSORS` into OUT/specs (a spec is reused while the dataset it
     was identified from is unchanged), in up to ``workers`` processes forked with the data
-    (:mod:`.forked`; in the order of :data:`SENSORS`, the longest first), with a progress bar over
-    the sensors."""
+    (:mod:`.forked`; in the order of :data:`SENSORS`, the longest first; a failure cancels the
+    sensors not started yet), with a progress bar over the sensors."""
     digest = _data_digest(out / "data")
     spec_dir = out / "specs"
     spec_dir.mkdir(parents=True, exist_ok=True)
@@ -90,7 +90,7 @@ def identify_stage(out: Path, dataset: Dataset, log=print, workers: int = forked
 
     pool = forked.pool(workers, len(todo), dataset)
     if pool is not None:
-        with pool:
+        with forked.running(pool):
             futures = {pool.submit(_identify_json, kind.name): kind for kind in todo}
             for f in tqdm(as_completed(futures), total=len(futures), desc="identify", unit="sensor"):
                 store(futures[f], f.result())

@@ -99,12 +99,8 @@ def two_step_predictors(kind: SensorKind, dataset: Dataset, workers: int = forke
         return {label: _fit(est, data, kind, test) for label, est in ests.items()}
     # the extended filters first (they take longest), then the exact-model KF (longer than the identified one)
     order = sorted(ests, key=lambda label: ("EKF" not in label, "exact" not in label))
-    try:
+    with forked.running(pool):
         fitted = dict(zip(order, pool.map(_fit_one, [ests[label] for label in order])))
-    except BaseException:
-        pool.shutdown(wait=True, cancel_futures=True)
-        raise
-    pool.shutdown(wait=True)
     return {label: fitted[label] for label in ests}
 
 

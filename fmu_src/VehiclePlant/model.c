@@ -185,13 +185,15 @@ static fmi2Status setup_effective_radius(VsInstance *c, PlantParams *p)
  * nominal load).  RK4 is stable up to |lambda h| of about 2.8. */
 static fmi2Status check_step(VsInstance *c, const PlantParams *p)
 {
-    double wmax = 0.0, w;
+    double wmax = 0.0, spin2max = 0.0, w, spin2, damped;
     const char *what = "";
     int i;
     for (i = 0; i < 4; i++) {
         w = sqrt((p->kt + p->ks[i] + p->kbs + 2.0 * p->karb[i >> 1]) / p->mu[i]);
         if (w > wmax) { wmax = w; what = "wheel hop on the bump stop"; }
-        w = sqrt(p->rad[i] * p->rad[i] * R(tyre_slip_stiffness) * 2.5 / (p->iw[i] * p->sigma_x));
+        spin2 = p->rad[i] * p->rad[i] * R(tyre_slip_stiffness) * 2.5 / (p->iw[i] * p->sigma_x);
+        if (spin2 > spin2max) spin2max = spin2;
+        w = sqrt(spin2);
         if (w > wmax) { wmax = w; what = "wheel spin on the tyre's longitudinal stiffness"; }
     }
     if (R(internal_step) * wmax > 1.0)
@@ -199,13 +201,11 @@ static fmi2Status check_step(VsInstance *c, const PlantParams *p)
                         R(internal_step), what, wmax, 1.0 / wmax);
     /* the longitudinal low-speed damping adds a real eigenvalue tau_x w^2 of the wheel's spin at
      * standstill (RK4 is stable on the real axis up to about 2.78) */
-    for (i = 0; p->v_low > 0.0 && i < 4; i++) {
-        w = p->tau_low_x * p->rad[i] * p->rad[i] * R(tyre_slip_stiffness) * 2.5 / (p->iw[i] * p->sigma_x);
-        if (R(internal_step) * w > 2.5)
-            return vs_error(c, "parameter tyre_low_speed_damping_longitudinal = %g s is too large for internal_step = "
-                            "%g s (the wheel's spin damped at %.0f 1/s at standstill): use <= %g s", p->tau_low_x,
-                            R(internal_step), w, p->tau_low_x * 2.5 / (R(internal_step) * w));
-    }
+    damped = p->v_low > 0.0 ? p->tau_low_x * spin2max : 0.0;
+    if (R(internal_step) * damped > 2.5)
+        return vs_error(c, "parameter tyre_low_speed_damping_longitudinal = %g s is too large for internal_step = "
+                        "%g s (the wheel's spin damped at %.0f 1/s at standstill): use <= %g s", p->tau_low_x,
+                        R(internal_step), damped, 2.5 / (R(internal_step) * spin2max));
     return fmi2OK;
 }
 

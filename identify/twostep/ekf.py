@@ -77,10 +77,6 @@ class Run:
     mu_tau: float = MU_TAU
 
 
-def _column(runs: Sequence[Run], get: Callable[[Run], float]) -> np.ndarray:
-    return np.array([float(get(u)) for u in runs])
-
-
 def run_many(runs: Sequence[Run], with_ay: bool, q: np.ndarray, r: np.ndarray, P0: np.ndarray,
              sample_time: float) -> list[np.ndarray]:
     """The filtered states of every run, each (n_i, nx): the runs step together, one batch of
@@ -93,7 +89,7 @@ def run_many(runs: Sequence[Run], with_ay: bool, q: np.ndarray, r: np.ndarray, P
     n = max(lengths)
 
     def col(get: Callable[[Run], float]) -> np.ndarray:
-        return _column(runs, get)
+        return np.array([float(get(u)) for u in runs])
 
     m, iz = col(lambda u: u.model.mass), col(lambda u: u.model.yaw_inertia)
     a, b = col(lambda u: u.model.a), col(lambda u: u.model.b)
@@ -111,9 +107,10 @@ def run_many(runs: Sequence[Run], with_ay: bool, q: np.ndarray, r: np.ndarray, P
     Qd = np.diag(np.asarray(q, float) * h)
     big = 1e12
     ny = 3 if with_ay else 2
-    # signals, padded: (n, B) each, measurement rows (n, B, ny), their variances (n, B, ny)
+    # signals, padded: speeds (n, B), road-wheel angles by axle (n, 2, B; the rear axle does not
+    # steer), measurement rows (n, B, ny), their variances (n, B, ny)
     v = np.empty((n, B))
-    delta = np.zeros((n, B))
+    steer = np.zeros((n, 2, B))
     ys = np.zeros((n, B, ny))
     Rall = np.full((n, B, ny), big)
     rvar = np.asarray(r, float)
@@ -121,7 +118,7 @@ def run_many(runs: Sequence[Run], with_ay: bool, q: np.ndarray, r: np.ndarray, P
         s = u.signals
         v[:nj, j] = s.v
         v[nj:, j] = s.v[-1] if nj else 1.0
-        delta[:nj, j] = s.delta
+        steer[:nj, 0, j] = s.delta
         ys[:nj, j] = np.stack(([s.ay] if with_ay else []) + [s.r_front, s.r_rear], axis=1)
         valid = np.concatenate([np.ones((nj, 1), bool), s.valid], axis=1) if with_ay else s.valid
         Rall[:nj, j] = np.where(valid, rvar[None, :], big)
@@ -131,8 +128,6 @@ def run_many(runs: Sequence[Run], with_ay: bool, q: np.ndarray, r: np.ndarray, P
     c_alpha = np.stack([cf, cr])
     peak = np.stack([Pf, Pr])
     shape, curv = np.stack([C, C]), np.stack([E, E])
-    steer = np.zeros((n, 2, B))
-    steer[:, 0] = delta
     inv_v = 1.0 / v
     F = np.repeat(np.eye(nx)[None], B, axis=0)
     F[:, imu, imu] = keep

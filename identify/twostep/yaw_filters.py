@@ -264,9 +264,7 @@ class SingleTrackKalman:
     # ---- estimating ------------------------------------------------------------------------------
     def predict(self, experiment: Experiment) -> np.ndarray:
         """The yaw-rate estimate [rad/s], shape (n, 1)."""
-        if not hasattr(self, "noise_"):
-            raise RuntimeError(f"{self.TYPE}: call fit before predict")
-        return self._run(experiment, self.noise_)[:, 1:2]
+        return self.predict_many([experiment])[0]
 
     def predict_many(self, experiments: Sequence[Experiment]) -> list[np.ndarray]:
         """:meth:`predict` of each of ``experiments`` (the extended filter runs them together)."""
