@@ -28,6 +28,13 @@ What makes it generalise (``ModalBandDVS.fit``):
   with all three, pitch rate and Wk comfort are up to 18 % and 17 % worse than the accelerometer
   skyhook on class B and C roads; with heave alone, comfort on class C is 4 to 6 % worse (0.99
   with "output"), so "output" stays the default;
+- what is left to the fit as scored is small: fed the plant's true suspension forces (ideal strokes
+  and the true damper forces, the same bank of integrals), a least-squares fit on the campaign's
+  modal experiments reaches 89.2 / 53.8 / 85.6 % on the held-out ones (``benchmarks/modal_ceiling.py``).
+  Roll and pitch are also moved by the tyre forces through the suspension's geometry (roll-centre
+  and anti-dive / anti-squat jacking: 90.0 / 85.6 / 88.8 % with them), heave by the payload
+  (96.0 % with each experiment's mass known); neither is seen by a stroke or a current, and the
+  plant's strokes read from the loaded ride height, so they do not show the payload either;
 - each experiment (and output) is weighted by the inverse of its reference's energy, so the short
   bumps count as much as the long roads (the fit maximises the mean fit, not the pooled one); an
   output that hardly moves in an experiment (roll over a symmetric bump) is left out of its weight;
