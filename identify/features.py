@@ -13,7 +13,11 @@ Each :class:`Feature` is one of three operations (the only ones a spec may use):
 - ``filter``: a first-order recursive filter of a feature ``g`` defined before it,
   ``f_t = weights[0] * f_{t-1} + weights[1] * g_t + weights[2] * g_{t-1}`` with ``f_{-1} = g_{-1} = 0``
   (the one feature with a state; ``|weights[0]| < 1``): a leaky integral with ``(exp(-h / tau), h, 0)``,
-  a low-passed derivative with ``(a, (1 - a) / h, -(1 - a) / h)``, ``a = exp(-h / tau)``;
+  a low-passed derivative with ``(a, (1 - a) / h, -(1 - a) / h)``, ``a = exp(-h / tau)``. An optional
+  fourth weight 1 starts it in the steady state of the first sample instead (``g_{-1} = g_0``, ``f_{-1}``
+  the filter's steady response to ``g_0``; 0, or no fourth weight: at rest): a derivative or a high-pass
+  then starts at 0 whatever the level of ``g``, so that a sensor's offset (a stroke sensor's zero, the
+  static stroke of a payload) gives no start-up transient;
 - ``digressive``: the shape of a digressive damper curve of a feature ``v`` defined before it,
   ``f = v * (weights[0] + (1 - weights[0]) / (1 + |v| / weights[1]))`` (digressivity in (0, 1], knee
   velocity > 0), as in the plant's damper map (``fmu_src/common/vs_damper.c``).
@@ -68,8 +72,10 @@ class Feature:
             raise FeatureError(f"{where}: op 'linear' needs one weight per argument")
         if self.op == "ratio" and (len(self.weights) != 1 or not self.weights[0] > 0):
             raise FeatureError(f"{where}: op 'ratio' needs one weight, the denominator's floor > 0")
-        if self.op == "filter" and (len(self.weights) != 3 or not abs(self.weights[0]) < 1):
-            raise FeatureError(f"{where}: op 'filter' needs three weights (pole, b0, b1), |pole| < 1")
+        if self.op == "filter" and (len(self.weights) not in (3, 4) or not abs(self.weights[0]) < 1
+                                    or len(self.weights) == 4 and self.weights[3] not in (0.0, 1.0)):
+            raise FeatureError(f"{where}: op 'filter' needs three weights (pole, b0, b1), |pole| < 1, and "
+                               "optionally a fourth, its start: 0 at rest, 1 in the steady state of the first sample")
         if self.op == "digressive" and (len(self.weights) != 2 or not 0 < self.weights[0] <= 1
                                         or not self.weights[1] > 0):
             raise FeatureError(f"{where}: op 'digressive' needs two weights, digressivity in (0, 1] and knee > 0")
@@ -140,7 +146,7 @@ class FeatureSet:
             elif f.op == "abs":
                 out[f.name] = np.abs(out[f.args[0]])
             elif f.op == "filter":
-                out[f.name] = signal.lfilter([f.weights[1], f.weights[2]], [1.0, -f.weights[0]], out[f.args[0]])
+                out[f.name] = filter_feature(f.weights, out[f.args[0]])
             elif f.op == "digressive":
                 v = out[f.args[0]]
                 r, knee = f.weights
@@ -160,6 +166,16 @@ class FeatureSet:
         if not isinstance(items, list):
             raise FeatureError(f"{where}: must be a list")
         return cls(tuple(ports), tuple(Feature.from_dict(d, f"{where}[{i}]") for i, d in enumerate(items)))
+
+
+def filter_feature(weights: Sequence[float], g: np.ndarray) -> np.ndarray:
+    """The ``filter`` op over the samples ``g``: at rest, or (``weights[3] == 1``) started in the steady
+    state of ``g[0]`` (scipy's ``lfilter_zi``: ``f_{-1}`` and ``g_{-1} = g_0`` such that ``f_0`` is the
+    filter's steady response to ``g_0``)."""
+    b, a = [weights[1], weights[2]], [1.0, -weights[0]]
+    if len(weights) < 4 or weights[3] == 0.0 or not len(g):
+        return signal.lfilter(b, a, g)
+    return signal.lfilter(b, a, g, zi=signal.lfilter_zi(b, a) * g[0])[0]
 
 
 def raw_features(kind: SensorKind) -> FeatureSet:
@@ -200,15 +216,17 @@ NOMINAL_DIGRESSIVITY, NOMINAL_KNEE = 0.5, 0.15
 
 
 def damper_terms(corner: str, current: str, derivative_time: float, sample_time: float,
-                 rate_group: str = "s") -> list[Feature]:
+                 rate_group: str = "s", steady_start: bool = False) -> list[Feature]:
     """The damper force's terms at ``corner``: the stroke rate (the derivative of ``stroke_<corner>``,
-    low-passed with ``derivative_time`` [s]; in ``rate_group``), its digressive shape d, |d|, and d and
-    |d| times the feature ``current``."""
+    low-passed with ``derivative_time`` [s]; in ``rate_group``; with ``steady_start`` it starts at 0
+    whatever the stroke's level), its digressive shape d, |d|, and d and |d| times the feature
+    ``current``."""
     s, h = f"stroke_{corner}", sample_time
     a_d = float(np.exp(-h / derivative_time))
     rate, shape, shape_abs = f"stroke_rate_{corner}", f"damper_shape_{corner}", f"damper_shape_abs_{corner}"
+    start = (1.0,) if steady_start else ()
     return [
-        Feature(rate, "filter", (s,), (a_d, (1 - a_d) / h, -(1 - a_d) / h), group=rate_group,
+        Feature(rate, "filter", (s,), (a_d, (1 - a_d) / h, -(1 - a_d) / h) + start, group=rate_group,
                 unit="m/s", description=f"d/dt {s}, low-passed ({derivative_time:g} s)"),
         Feature(shape, "digressive", (rate,), (NOMINAL_DIGRESSIVITY, NOMINAL_KNEE),
                 group="s", unit="m/s", description=f"digressive shape of {rate}"),

@@ -2,7 +2,11 @@
 spring and damper forces over the sprung mass and inertias, so the regressor holds, per corner, a
 bank of causal leaky integrals (time constants ``taus``) of the stroke and of the damper map's terms
 (digressive shape of the stroke rate, its magnitude, both times the valve current, and the valve
-current itself), plus the stroke and its rate. A linear map of the bank is a sum of first-order
+current itself), plus the stroke and its rate. The stroke enters less its static level (a slow
+high-pass, ``STROKE_LEVEL_TIME``), and that high-pass and the stroke rate start in the steady state
+of the first sample: no estimate depends on a stroke's level, so a stroke sensor's zero or a
+payload's static stroke gives no start-up transient (with filters started at rest, strokes 10 mm
+off took the heave fit on a class B road from 59 to 37 %, 20 mm to -3 %). A linear map of the bank is a sum of first-order
 filters of the forces (an output-error model with fixed poles), which covers every corner
 combination (heave = sum, roll = left - right, pitch = front - rear) and the damper map's current
 dependence, so the fit stays a ridge regression.
@@ -21,7 +25,8 @@ What makes it generalise (``ModalBandDVS.fit``):
   scores, the output filter then applied to the estimate only) or "target" (the columns through
   the output filter, the targets as scored). On the default campaign's held-out test roads and
   bumps (mean fit as scored, heave / roll / pitch; measured before the plant's low-speed tyre
-  damping, with which "output" gives 66.6 / 42.1 / 64.8 %), "output" gives 66.9 / 43.0 / 65.1 %, "scored"
+  damping, with which "output" gives 66.6 / 42.1 / 64.8 %, and 66.7 / 42.2 / 64.5 % with the
+  strokes' levels taken away), "output" gives 66.9 / 43.0 / 65.1 %, "scored"
   for all three 75.1 / 54.6 / 79.5 %, heave alone "scored" 75.1 / 44.1 / 65.1 %, no output
   filter at all 84.4 / 56.3 / 83.1 % (the causal high-pass's phase lead costs the rest). In closed
   loop (``benchmarks/ride_study.py``) the "scored" fit lets 0.05 to 0.2 Hz errors reach the skyhook:
@@ -69,6 +74,9 @@ TAUS: tuple[float, ...] = (0.2, 0.5, 1.0, 2.0, 5.0)
 """Time constants [s] of the leaky integrals: the bank covers the band from 0.03 Hz up."""
 DERIVATIVE_TIME = 0.005
 """Time constant [s] of the low-pass on the stroke rates."""
+STROKE_LEVEL_TIME = 10.0
+"""Time constant [s] of the high-pass that takes each stroke's static level away before the force
+terms are formed (a stroke sensor's zero, the static stroke of a payload are not body motion)."""
 VALVE_TIME = 0.015
 """Time constant [s] of the damper valve's current lag (VehiclePlant's default)."""
 ALPHAS: tuple[float, ...] = (1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3)
@@ -89,25 +97,33 @@ ODD = (False, True, False)
 
 
 def band_features(kind: SensorKind, taus: Sequence[float] = TAUS, sample_time: float = 0.005,
-                  derivative_time: float = DERIVATIVE_TIME, valve_time: float = VALVE_TIME) -> FeatureSet:
-    """The strokes and stroke rates (group ``y``) and the leaky integrals of the force terms (group
-    ``u``) per corner; the intermediates are group ``s`` (not in the regressor)."""
+                  derivative_time: float = DERIVATIVE_TIME, valve_time: float = VALVE_TIME,
+                  stroke_level_time: float = STROKE_LEVEL_TIME) -> FeatureSet:
+    """The strokes less their static level and the stroke rates (group ``y``) and the leaky integrals
+    of the force terms (group ``u``) per corner; the intermediates are group ``s`` (not in the
+    regressor). The stroke's high-pass and its rate start in the steady state of the first sample, so
+    no feature depends on the level of a stroke: an offset of a stroke sensor changes no estimate."""
     ports = raw_features(kind).ports
     h = sample_time
     a_v = float(np.exp(-h / valve_time))
+    a_s = float(np.exp(-h / stroke_level_time))
     feats: list[Feature] = []
     for c in CORNERS:
         s, i = f"stroke_{c}", f"damper_current_{c}"
         if not {s, i} <= set(ports):
             continue
+        moving = f"stroke_motion_{c}"
         feats += [
-            Feature(s, "input", (s,), group="y", unit="m", description=f"damper stroke {c}"),
+            Feature(s, "input", (s,), group="s", unit="m", description=f"damper stroke {c}"),
+            Feature(moving, "filter", (s,), (a_s, 1.0, -1.0, 1.0), group="y", unit="m",
+                    description=f"{s} less its static level (first-order high-pass, {stroke_level_time:g} s, "
+                                "from the steady state of the first sample)"),
             Feature(f"current_{c}", "input", (i,), group="s", unit="A", description=f"damper current command {c}"),
             Feature(f"valve_current_{c}", "filter", (f"current_{c}",), (a_v, 0.0, 1.0 - a_v), group="s", unit="A",
                     description=f"{i} through the valve's first-order lag ({valve_time:g} s)"),
-            *damper_terms(c, f"valve_current_{c}", derivative_time, h, rate_group="y"),
+            *damper_terms(c, f"valve_current_{c}", derivative_time, h, rate_group="y", steady_start=True),
         ]
-        for src in (s, f"damper_shape_{c}", f"damper_shape_abs_{c}", f"damper_shape_current_{c}",
+        for src in (moving, f"damper_shape_{c}", f"damper_shape_abs_{c}", f"damper_shape_current_{c}",
                     f"damper_shape_abs_current_{c}", f"valve_current_{c}"):
             for tau in taus:
                 a = float(np.exp(-h / tau))
@@ -130,7 +146,7 @@ class ModalBandDVS(LinearDVS):
     def __init__(self, taus: Sequence[float] = TAUS, alphas: Sequence[float] = ALPHAS, lags: int = 0,
                  derivative_time: float = DERIVATIVE_TIME, symmetric: bool = True,
                  output_filter: OutputFilter | None = OutputFilter(),
-                 fit_band: str | Sequence[str] = FIT_BAND) -> None:
+                 fit_band: str | Sequence[str] = FIT_BAND, stroke_level_time: float = STROKE_LEVEL_TIME) -> None:
         super().__init__(nu=lags, ny=lags, features="modal-band", alphas=alphas)
         bands = (fit_band,) if isinstance(fit_band, str) else tuple(fit_band)
         bad = [b for b in bands if b not in FIT_BANDS]
@@ -140,6 +156,7 @@ class ModalBandDVS(LinearDVS):
         self.taus = tuple(taus)
         self.lags = lags
         self.derivative_time = derivative_time
+        self.stroke_level_time = stroke_level_time
         self.symmetric = symmetric
         self.output_filter = output_filter
 
@@ -179,7 +196,8 @@ class ModalBandDVS(LinearDVS):
 
     def fit(self, dataset: Dataset, kind: SensorKind) -> ModalBandDVS:
         train, val = fit_split(dataset)
-        feats = band_features(kind, self.taus, train.sample_time, self.derivative_time)
+        feats = band_features(kind, self.taus, train.sample_time, self.derivative_time,
+                              stroke_level_time=self.stroke_level_time)
         front = Frontend.for_kind(kind, feats, self.lags, self.lags)
         nz = len(kind.z)
         bands = self._bands(nz)

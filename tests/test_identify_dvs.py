@@ -315,6 +315,38 @@ def test_feature_ops_and_their_errors():
         FeatureSet(("a",), (Feature("p", "product", ("a", "a")),))
 
 
+@pytest.mark.parametrize("weights", [(0.9, 1.0, -1.0), (0.6, 80.0, -80.0), (0.99, 0.005, 0.0), (-0.3, 0.4, 0.2)])
+def test_a_filter_starts_at_rest_or_in_the_steady_state_of_its_first_sample(weights):
+    """``f_t = a f_{t-1} + b0 g_t + b1 g_{t-1}``: from ``f_{-1} = g_{-1} = 0``, or (fourth weight 1) from
+    ``g_{-1} = g_0`` and ``f_{-1}`` its steady response: a high-pass or a derivative then reads 0 at
+    the first sample whatever the level of g, and a constant level changes nothing after it either."""
+    from vsensor.identify.features import Feature, FeatureSet
+    a, b0, b1 = weights
+    g = 0.03 + np.random.default_rng(2).normal(0.0, 1e-3, 200)
+    for start in (0.0, 1.0):
+        fs = FeatureSet(("g",), (Feature("g", "input", ("g",)),
+                                 Feature("f", "filter", ("g",), weights + (start,))))
+        got = fs.evaluate(g[:, None])[:, 1]
+        f_prev, g_prev = ((b0 + b1) / (1 - a) * g[0], g[0]) if start else (0.0, 0.0)
+        want = []
+        for v in g:
+            f_prev = a * f_prev + b0 * v + b1 * g_prev
+            g_prev = v
+            want.append(f_prev)
+        np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-15)
+    if b0 + b1 == 0:    # no gain at DC: with the steady start, a level added to g changes nothing
+        fs = FeatureSet(("g",), (Feature("g", "input", ("g",)), Feature("f", "filter", ("g",), weights + (1.0,))))
+        np.testing.assert_allclose(fs.evaluate(g[:, None] + 0.5)[:, 1], fs.evaluate(g[:, None])[:, 1], atol=1e-12)
+
+
+def test_a_filter_start_other_than_rest_or_steady_is_refused_naming_the_feature():
+    from vsensor.identify.features import Feature, FeatureError
+    with pytest.raises(FeatureError, match="feature 'f'.*optionally a fourth, its start"):
+        Feature("f", "filter", ("g",), (0.5, 1.0, -1.0, 0.5))
+    with pytest.raises(FeatureError, match="feature 'f'.*three weights"):
+        Feature("f", "filter", ("g",), (0.5, 1.0, -1.0, 1.0, 0.0))
+
+
 # ---- the reference offset read at standstill ---------------------------------------------------------
 
 def test_reference_offset_is_read_at_standstill_and_taken_from_z():

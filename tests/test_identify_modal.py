@@ -57,8 +57,26 @@ def test_band_features_are_the_ops_the_observer_runs():
     ops = {f.op for f in feats.features}
     assert ops <= {"input", "filter", "digressive", "abs", "product"}
     regressor = [f for f in feats.features if f.group != "s"]
-    # per corner: stroke, stroke rate and 6 sources x 5 time constants
+    # per corner: stroke (less its static level), stroke rate and 6 sources x 5 time constants
     assert len(regressor) == 4 * (2 + 6 * 5)
+    # nothing in the regressor reads a stroke's level: the stroke is high-passed and differentiated
+    # from the steady state of the first sample before anything else uses it
+    on_stroke = [f for f in feats.features if f.op == "filter" and f.args[0].startswith("stroke_")
+                 and f.args[0] in {p for p in feats.ports}]
+    assert len(on_stroke) == 8 and all(len(f.weights) == 4 and f.weights[3] == 1.0 for f in on_stroke)
+    assert all(f.group == "s" for f in feats.features if f.op == "input" and f.args[0].startswith("stroke_"))
+
+
+def test_an_offset_of_the_stroke_sensors_changes_no_estimate(fitted, campaign):
+    """A stroke sensor's zero (or the static stroke of a payload) is not body motion: strokes offset by
+    -8 to +25 mm give the same estimates from the first sample on."""
+    e = list(campaign.split("test"))[2]
+    shifted = e.data.copy()
+    for corner, offset in zip(("fl", "fr", "rl", "rr"), (0.025, -0.008, 0.012, 0.004)):
+        shifted[f"stroke_{corner}"] += offset
+    base = fitted.predict(e)
+    scale = np.abs(base).max(axis=0)
+    np.testing.assert_allclose(fitted.predict(shifted) / scale, base / scale, rtol=0, atol=1e-10)
 
 
 def _skyhook_band_score(predict, validation) -> float:

@@ -199,6 +199,24 @@ def test_bound_and_valid_outputs(case, observers, data):
         assert np.array_equal(v, ref) and not v[400:450].any()
 
 
+def test_the_modal_observer_fmu_ignores_the_strokes_static_level(observers, data):
+    """The FMU's estimates with every stroke offset (a sensor's zero, a payload's static stroke) are
+    those without, from the first step on: its filters start in the steady state of the first sample."""
+    spec, fmu, unzip = observers["linear-modal-band"]
+    names = [p.name for p in spec.inputs]
+    e = _test_experiments(data, spec)[0]
+    x = port_matrix(e, names, [p.column for p in spec.inputs])
+    shifted = x.copy()
+    for corner, offset in zip(("fl", "fr", "rl", "rr"), (0.02, -0.01, 0.015, 0.005)):
+        shifted[:, names.index(f"stroke_{corner}")] += offset
+    _, out, _ = run(fmu, x, spec.sample_time, 1, unzip=unzip)
+    _, moved, _ = run(fmu, shifted, spec.sample_time, 1, unzip=unzip)
+    n = len(spec.outputs)
+    scale = np.abs(out[:, :n]).max(axis=0)
+    assert np.all(scale > 0)
+    np.testing.assert_allclose(moved[:, :n] / scale, out[:, :n] / scale, rtol=0, atol=1e-9)
+
+
 def test_the_wheel_radius_correction_and_features_are_in_the_fmu(observers):
     ops = {f["op"] for f in observers["linear-modal-physics"][0].structure["features"]}
     assert {"filter", "digressive"} <= ops

@@ -48,13 +48,17 @@ static void wheel_radius(const ObsWheelRadius *c, long long *count, double *sf, 
     }
 }
 
-static double feature(const ObsFeature *f, const double *x, const double *fv, double *z)
+/* One feature at this sample; first: the first sample (a filter with start 1 begins in the steady
+ * state of its first input). */
+static double feature(const ObsFeature *f, const double *x, const double *fv, double *z, int first)
 {
     double acc = 0.0, den, v, y;
     uint32_t i;
     switch (f->op) {
     case OBS_OP_FILTER:   /* f_t = a f_{t-1} + b0 g_t + b1 g_{t-1}, as scipy.signal.lfilter from rest */
         v = fv[f->args[0]];
+        if (first && f->nweights == 4 && f->weights[3] == 1.0)   /* lfilter_zi: steady response to v */
+            *z = (f->weights[2] + f->weights[0] * f->weights[1]) / (1.0 - f->weights[0]) * v;
         y = f->weights[1] * v + *z;
         *z = v * f->weights[2] - y * -f->weights[0];
         return y;
@@ -112,7 +116,7 @@ void obs_sample(const ObsProgram *p, ObsState *s, const double *xin)
     }
     for (k = 0; k < p->n_corr; k++)
         wheel_radius(&p->corr[k].wr, &s->corr_count[k], s->corr_s[k], x);
-    for (j = 0; j < p->n_feat; j++) fv[j] = feature(&p->feat[j], x, fv, &s->filt_z[j]);
+    for (j = 0; j < p->n_feat; j++) fv[j] = feature(&p->feat[j], x, fv, &s->filt_z[j], first);
     /* ring of each feature, newest at ring_head; the first sample fills it */
     s->ring_head = first ? 0 : (int)((s->ring_head + 1) % R);
     for (j = 0; j < p->n_feat; j++) {

@@ -153,7 +153,7 @@ static int load_feature(ObsReader *r, ObsProgram *p, uint32_t j)
     }
     if (obs_u32_max(r, &f->nweights, 0, OBS_MAX_ARGS, "feature weight count")) return -1;
     if ((f->op == OBS_OP_LINEAR && f->nweights != f->nargs) || (f->op == OBS_OP_RATIO && f->nweights != 1) ||
-        (f->op == OBS_OP_FILTER && f->nweights != 3) || (f->op == OBS_OP_DIGRESSIVE && f->nweights != 2) ||
+        (f->op == OBS_OP_FILTER && f->nweights != 3 && f->nweights != 4) || (f->op == OBS_OP_DIGRESSIVE && f->nweights != 2) ||
         ((f->op == OBS_OP_INPUT || f->op == OBS_OP_PRODUCT || f->op == OBS_OP_ABS) && f->nweights != 0))
         return obs_fail(r, "feature %u: %u weights do not fit op %u", (unsigned)j, (unsigned)f->nweights,
                         (unsigned)f->op);
@@ -162,6 +162,9 @@ static int load_feature(ObsReader *r, ObsProgram *p, uint32_t j)
         return obs_fail(r, "feature %u: ratio floor %g must be > 0", (unsigned)j, f->weights[0]);
     if (f->op == OBS_OP_FILTER && !(fabs(f->weights[0]) < 1))
         return obs_fail(r, "feature %u: filter pole %g must lie inside (-1, 1)", (unsigned)j, f->weights[0]);
+    if (f->op == OBS_OP_FILTER && f->nweights == 4 && f->weights[3] != 0.0 && f->weights[3] != 1.0)
+        return obs_fail(r, "feature %u: filter start %g must be 0 (at rest) or 1 (steady state)", (unsigned)j,
+                        f->weights[3]);
     if (f->op == OBS_OP_DIGRESSIVE && !(f->weights[0] > 0 && f->weights[0] <= 1 && f->weights[1] > 0))
         return obs_fail(r, "feature %u: digressive needs digressivity in (0, 1] and knee > 0", (unsigned)j);
     if (obs_u32(r, &lag, "feature lag")) return -1;
