@@ -252,6 +252,10 @@ class ModalBandDVS(LinearDVS):
         self.validation_rms_ = np.full(nz, np.nan)
         self.outputs_ = tuple(q.name for q in kind.z)
         self.output_filter_ = self.output_filter
+        # the validity domain: every feature but the strokes themselves, whose level is no motion (a
+        # stroke sensor's zero, a payload: no estimate reads it, so the validity does not either)
+        levels = {f"stroke_{c}" for c in CORNERS}
+        self.domain_features_ = tuple(f.name for f in front.features.features if f.name not in levels)
         return self
 
     def predict(self, experiment: Experiment | pd.DataFrame) -> np.ndarray:

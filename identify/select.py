@@ -322,6 +322,10 @@ def identify(kind: SensorKind, dataset: Dataset, candidates: Sequence[Candidate]
     if hasattr(est, "feature_matrix"):
         names = [f["name"] for f in structure["features"]]
         values = np.vstack([est.feature_matrix(e) for e in train])  # type: ignore[attr-defined]
+        chosen = getattr(est, "domain_features_", None)     # the features whose range matters, if it says
+        if chosen is not None:
+            values = values[:, [names.index(n) for n in chosen]]
+            names = list(chosen)
         domain = Domain.of_values("features", names, values, margin)
     else:
         values = np.vstack([port_matrix(e, [p.name for p in inputs], [p.column for p in inputs]) for e in train])

@@ -342,7 +342,10 @@ def predict(spec: ObserverSpec, data: Experiment | pd.DataFrame, estimator: Esti
         if p.min is not None:
             valid &= (raw[:, i] >= p.min) & (raw[:, i] <= p.max)
     if spec.domain is not None:
-        values = est.feature_matrix(exp) if spec.domain.of == "features" else x  # type: ignore[attr-defined]
+        values = x
+        if spec.domain.of == "features":   # the named features (all of them, or those the estimator chose)
+            names = [f["name"] for f in spec.structure["features"]]
+            values = est.feature_matrix(exp)[:, [names.index(n) for n in spec.domain.names]]  # type: ignore[attr-defined]
         valid &= spec.domain.contains(values)
     if spec.bound is not None and spec.bound.type == "structure":
         bound = np.asarray(est.predict_bound(exp), float).reshape(len(x), -1)  # type: ignore[attr-defined]

@@ -201,16 +201,19 @@ def test_bound_and_valid_outputs(case, observers, data):
 
 def test_the_modal_observer_fmu_ignores_the_strokes_static_level(observers, data):
     """The FMU's estimates with every stroke offset (a sensor's zero, a payload's static stroke) are
-    those without, from the first step on: its filters start in the steady state of the first sample."""
+    those without, from the first step on (its filters start in the steady state of the first
+    sample), and so is its validity (the domain leaves the strokes' level out)."""
     spec, fmu, unzip = observers["linear-modal-band"]
     names = [p.name for p in spec.inputs]
     e = _test_experiments(data, spec)[0]
     x = port_matrix(e, names, [p.column for p in spec.inputs])
     shifted = x.copy()
-    for corner, offset in zip(("fl", "fr", "rl", "rr"), (0.02, -0.01, 0.015, 0.005)):
+    for corner, offset in zip(("fl", "fr", "rl", "rr"), (0.04, -0.03, 0.035, 0.02)):
         shifted[:, names.index(f"stroke_{corner}")] += offset
-    _, out, _ = run(fmu, x, spec.sample_time, 1, unzip=unzip)
-    _, moved, _ = run(fmu, shifted, spec.sample_time, 1, unzip=unzip)
+    _, out, valid = run(fmu, x, spec.sample_time, 1, unzip=unzip)
+    _, moved, moved_valid = run(fmu, shifted, spec.sample_time, 1, unzip=unzip)
+    np.testing.assert_array_equal(moved_valid, valid)
+    assert not {f"stroke_{c}" for c in ("fl", "fr", "rl", "rr")} & set(spec.domain.names)
     n = len(spec.outputs)
     scale = np.abs(out[:, :n]).max(axis=0)
     assert np.all(scale > 0)
