@@ -618,10 +618,6 @@
       description="Wheel speed below which brake and rolling-resistance torques fade linearly to zero (smooth stop, no reversing); widened to 0.8 T internal_step / wheel inertia for large torques T, to stay inside the RK4 stability region">
       <Real min="0" minExclusive="true" unit="rad/s" start="1.0"/>
     </ScalarVariable>
-    <ScalarVariable name="brake_hold" causality="parameter" variability="fixed"
-      description="The brakes' static friction: a wheel inside the brake fade speed (or whose spin crossed zero over the last step) is held at rest while its brake torque exceeds the torque on it (drive less tyre force times radius), and let go when it does not; false: the fade alone, which cannot hold a wheel against a torque (a car braked to a stop then rolls back as its pitch and tyres spring back)">
-      <Boolean start="true"/>
-    </ScalarVariable>
     <ScalarVariable name="damper_time_constant" causality="parameter" variability="fixed"
       description="First-order lag of the damper valve current">
       <Real min="0" unit="s" start="0.015"/>

@@ -590,33 +590,6 @@ def test_braking_to_a_stop_is_smooth_and_does_not_reverse(plant_fmu):
         assert r[f"wheel_angular_velocity_{c}"].min() > -0.1
 
 
-@pytest.mark.parametrize("hold", [True, False], ids=["held", "fade only"])
-def test_the_brakes_hold_the_stopped_car_and_let_go_under_drive(plant_fmu, hold):
-    """1000 N m per wheel from 50 km/h (a hard stop, the nose well down, the rear wheels locked):
-    with the brakes' static friction the wheels stop and stay at rest while the pitch springs back,
-    and the car moves back only by its tyres' longitudinal compliance (less than 15 mm, then stands:
-    |vx| < 1 mm/s a second later); with the fade alone (brake_hold false) the wheels creep and it
-    rolls back by more than 40 mm. Released, with 600 N m of drive torque, the held car drives off."""
-    p = start(plant_fmu, {"vx_start": 50 / 3.6, "brake_hold": hold})
-    outs = ["vx", "x", "pitch"] + [f"wheel_angular_velocity_{c}" for c in CORNERS]
-    brake = {f"brake_torque_{c}": 1000.0 for c in CORNERS}
-    t, r = p.run(6.0, outs, lambda t, q: brake)
-    stopped = np.argmax(np.abs(r["vx"]) < 0.05)
-    back = r["x"][stopped:].max() - r["x"][-1]
-    wheels = np.column_stack([r[f"wheel_angular_velocity_{c}"] for c in CORNERS])
-    print(f"brake_hold {hold}: stopped at {t[stopped]:.2f} s, rolled back {back * 1e3:.1f} mm, "
-          f"slowest wheel after {wheels[stopped + 200:].min():.4f} rad/s")
-    if hold:
-        assert back < 0.015
-        assert np.all(np.abs(r["vx"][t > t[stopped] + 1.5]) < 1e-3)
-        assert np.all(wheels[stopped + 200:] == 0.0)          # held: at rest, not creeping
-        t2, r2 = p.run(2.0, ["vx"], lambda t, q: {**{k: 0.0 for k in brake}, "drive_torque": 600.0})
-        assert r2["vx"][-1] > 0.5
-    else:
-        assert back > 0.04
-    p.close()
-
-
 def damper_map(p, current, v):
     """The documented map (vs_damper.h): shape(v) = v (r + (1 - r) / (1 + |v| / v_knee)),
     c = F_ref / shape(v_ref), F = shape(v) (c_soft + lambda (c_hard - c_soft))."""

@@ -274,7 +274,6 @@ static void read_inputs(VsInstance *c, PlantInputs *u, double t0, double h)
         u->road0[i] = M.road_prev[i];
         u->road_rate[i] = h > 0.0 ? (c->st.r[vr_road[i]] - M.road_prev[i]) / h : 0.0;
         u->mu_road[i] = vs_clamp(c->st.r[vr_mu[i]], 0.01, 3.0);
-        u->held[i] = M.held[i];
         u->i_cmd[i] = vs_clamp(c->st.r[vr_cur[i]], p->damper.current_min, p->damper.current_max);
     }
 }
@@ -433,7 +432,6 @@ static void initial_state(VsInstance *c)
         M.x[X_ID + i] = vs_clamp(c->st.r[vr_cur[i]], p->damper.current_min, p->damper.current_max);
         M.road_prev[i] = road[i];
         M.ws_filt[i] = M.x[X_OMEGA + i];
-        M.omega_prev[i] = M.x[X_OMEGA + i];
     }
     vs_rng_seed(&M.rng, (uint64_t)(int64_t)I(seed));
 }
@@ -454,39 +452,6 @@ fmi2Status model_initialize(VsInstance *c)
     return fmi2OK;
 }
 
-/* The brakes' static friction: below the fade speed omega_reg the brake torque fades (a smooth
- * stop that never reverses the wheel), which alone cannot hold a wheel against a torque: the wheel
- * creeps at omega_reg times that torque over the brake's, and a car braked to a stop rolled back
- * as its pitch and its tyres sprang back.  So with brake_hold a wheel inside the fade speed, or
- * whose spin crossed zero over the last step, is held at rest while its brake torque exceeds the
- * torque on it (drive torque less the tyre's longitudinal force times the radius), and let go at
- * the first step it does not (the driver releases the brake, the drive torque or the tyre's pull
- * exceeds it). */
-static void brake_hold(VsInstance *c, PlantInputs *u)
-{
-    const PlantParams *p = &c->res.p;
-    PlantAux aux;
-    double dx[PX_N], w[4];
-    int i;
-    for (i = 0; i < 4; i++) {
-        w[i] = M.x[X_OMEGA + i];
-        u->held[i] = M.held[i];
-    }
-    if (!B(brake_hold)) {
-        for (i = 0; i < 4; i++) M.held[i] = u->held[i] = 0;
-        return;
-    }
-    plant_eval(p, u, u->t0, M.x, dx, &aux);
-    for (i = 0; i < 4; i++) {
-        const double need = u->drive[i] - p->rad[i] * aux.fxw[i];
-        const int crossed = w[i] * M.omega_prev[i] < 0.0 || w[i] == 0.0;
-        const int can = u->brake[i] > fabs(need);
-        M.held[i] = can && (M.held[i] || crossed || fabs(w[i]) < u->omega_reg[i]);
-        u->held[i] = M.held[i];
-        if (M.held[i]) M.x[X_OMEGA + i] = 0.0;
-    }
-}
-
 fmi2Status model_do_step(VsInstance *c, fmi2Real h)
 {
     static const int vr_road[4] = CORNER_VRS(road_height);
@@ -497,11 +462,9 @@ fmi2Status model_do_step(VsInstance *c, fmi2Real h)
         return vs_error(c, "communication step %g s is more than %d internal steps of %g s", h,
                         VS_MAX_SUBSTEPS, R(internal_step));
     read_inputs(c, &u, c->st.time, h);
-    brake_hold(c, &u);
     ctx.p = &c->res.p;
     ctx.u = &u;
     vs_integrate(plant_deriv, &ctx, c->st.time, h, R(internal_step), M.x, PX_N);
-    for (j = 0; j < 4; j++) M.omega_prev[j] = M.x[X_OMEGA + j];
     for (j = 0; j < PX_N; j++)
         if (!isfinite(M.x[j]))
             return vs_error(c, "the vehicle state diverged (state %d) in the step from t = %g", j, c->st.time);

@@ -15,8 +15,6 @@ typedef struct {
     double road_prev[4];      /* road heights at the last communication point */
     double ws_filt[4];        /* wheel-speed sensor filter states (rad/s) */
     VsRng rng;                /* sensor noise */
-    int held[4];              /* the brake holds the wheel at rest (see brake_hold in model.c) */
-    double omega_prev[4];     /* wheel spins at the last communication point */
 } ModelState;
 
 /* Derived from the parameters at initialisation. */

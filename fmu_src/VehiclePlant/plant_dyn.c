@@ -119,7 +119,7 @@ static void corner_tyre(const PlantParams *p, const PlantInputs *u, int i, const
     fade = omega / u->omega_reg[i];
     fade = fade > 1.0 ? 1.0 : (fade < -1.0 ? -1.0 : fade);
     torque = u->drive[i] - (u->brake[i] + p->f_roll * k->fz * p->rad[i]) * fade;
-    k->domega = u->held[i] ? 0.0 : (torque - p->rad[i] * k->fxw) / p->iw[i];
+    k->domega = (torque - p->rad[i] * k->fxw) / p->iw[i];
     dx[X_OMEGA + i] = k->domega;
     if (aux) {   /* the transient slips (the states), without the low-speed damping term */
         aux->kappa[i] = kappa;

@@ -113,7 +113,6 @@ typedef struct {
     double mu_road[4];
     double i_cmd[4];              /* damper current command (clipped) */
     double sin_bank, cos_bank;    /* road bank (cross-slope) angle, left edge higher positive */
-    int held[4];                  /* the brake holds the wheel at rest over this step */
 } PlantInputs;
 
 /* By-products of an evaluation, for the outputs. */
