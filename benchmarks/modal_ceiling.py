@@ -16,7 +16,8 @@ a sum of first-order filters of the forces), for two sets of terms:
   moment of the lateral forces about the roll axis) and which no stroke or current measures.
 
 Each experiment is weighted by the inverse energy of its target (the bumps count as much as the
-long roads), as ``ModalBandDVS`` fits. Printed: the mean fit [%] of each output on the held-out
+long roads) and an output that hardly moves in an experiment is left out of it, as ``ModalBandDVS``
+fits. Printed: the mean fit [%] of each output on the held-out
 test experiments, scored as ``vsensor evaluate`` scores modal fits (both signals high-passed at
 0.2 Hz, zero-phase), per feature set, and per test experiment (CSV in --out).
 
@@ -40,7 +41,7 @@ from vsensor.cosim.master import simulate
 from vsensor.cosim.vehicle import PLANT, vehicle_system
 from vsensor.identify import collect
 from vsensor.identify.design import ExperimentSpec, default_design
-from vsensor.identify.modal import TAUS
+from vsensor.identify.modal import QUIET, TAUS
 from vsensor.identify.scores import highpass, score
 
 MODELS = ("VehiclePlant", "Driver", "EspController", "SkyhookController", "FaultInjector")
@@ -103,9 +104,15 @@ def main() -> None:
         gain = {e.name: mass[e.name] if known else 1.0 for e in design}
         for out in OUTPUTS:
             z = {e.name: highpass(runs[e.name][out].to_numpy(float), h) * gain[e.name] for e in design}
+            # ModalBandDVS's weights: each experiment by the inverse of its target's energy (rows by
+            # 1 / (RMS sqrt(n))), an output that hardly moves in it (below QUIET times the median RMS) left out
+            rms = {e.name: float(np.sqrt(np.mean(z[e.name][k0:] ** 2))) for e in fitted}
+            floor = QUIET * float(np.median(list(rms.values())))
             A, b = [], []
             for e in fitted:
-                w = 1.0 / max(float(np.sqrt(np.mean(z[e.name][k0:] ** 2))), 1e-12)
+                if rms[e.name] < floor or rms[e.name] == 0.0:
+                    continue
+                w = 1.0 / (rms[e.name] * np.sqrt(len(z[e.name]) - k0))
                 A.append(x[e.name][k0:] * w)
                 b.append(z[e.name][k0:] * w)
             A_all = np.vstack(A)

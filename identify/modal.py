@@ -35,10 +35,10 @@ What makes it generalise (``ModalBandDVS.fit``):
   with "output"), so "output" stays the default;
 - what is left to the fit as scored is small: fed the plant's true suspension forces (ideal strokes
   and the true damper forces, the same bank of integrals), a least-squares fit on the campaign's
-  modal experiments reaches 89.2 / 53.8 / 85.6 % on the held-out ones (``benchmarks/modal_ceiling.py``).
+  modal experiments reaches 89.0 / 60.9 / 84.8 % on the held-out ones (``benchmarks/modal_ceiling.py``).
   Roll and pitch are also moved by the tyre forces through the suspension's geometry (roll-centre
-  and anti-dive / anti-squat jacking: 90.0 / 85.6 / 88.8 % with them), heave by the payload
-  (96.0 % with each experiment's mass known); neither is seen by a stroke or a current, and the
+  and anti-dive / anti-squat jacking: 89.6 / 85.7 / 88.9 % with them), heave by the payload
+  (95.8 % with each experiment's mass known); neither is seen by a stroke or a current, and the
   plant's strokes read from the loaded ride height, so they do not show the payload either;
 - each experiment (and output) is weighted by the inverse of its reference's energy, so the short
   bumps count as much as the long roads (the fit maximises the mean fit, not the pooled one); an

@@ -244,6 +244,11 @@ class ObserverSpec:
                    corrections, domain, bound, _object(d.get("training", {}), "training"),
                    _object(d.get("selection", {}), "selection"), out_filter)
         spec.estimator()   # the structure must load
+        if domain is not None and domain.of == "features":
+            names = {f.get("name") for f in structure.get("features", []) if isinstance(f, Mapping)}
+            unknown = [n for n in domain.names if n not in names]
+            if unknown:
+                raise SpecError(f"domain.names: {', '.join(map(repr, unknown))} are not features of the structure")
         return spec
 
     @classmethod

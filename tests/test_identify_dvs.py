@@ -216,6 +216,7 @@ def test_predict_reads_port_names_or_columns_and_names_a_missing_one(small_spec)
     (("structure", "features", 0, "op"), "eval", "op 'eval'"),
     (("structure", "normalisation", "scale"), [0.0], "structure.normalisation.scale"),
     (("domain", "min"), [0.0], "domain.min"),
+    (("domain", "names", 0), "no_such_feature", "domain.names: 'no_such_feature'"),
     (("bound", "value"), [-1.0], "bound.value"),
 ])
 def test_malformed_spec_errors_name_the_field(small_spec, path, value, message):

@@ -499,6 +499,21 @@ def test_inconsistent_resources_are_refused(observers, tmp_path, log_recorder):
     assert not ok and "oversized" in text, text
 
 
+def test_a_filter_start_other_than_rest_or_steady_is_refused_by_the_loader(observers, tmp_path, log_recorder):
+    """The modal observer's stroke high-passes start in the steady state (fourth weight 1); the C
+    loader refuses any other start than 0 or 1, naming the feature."""
+    spec, _, unzip = observers["linear-modal-band"]
+    blob = (Path(unzip) / "resources" / "observer.bin").read_bytes()
+    feature = next(f for f in spec.structure["features"] if f["name"] == "stroke_motion_fl")
+    weights = struct.pack("<I", 4) + struct.pack("<4d", *feature["weights"])
+    assert blob.count(weights) == 4            # the four corners' stroke high-passes
+    at = blob.index(weights) + 4 + 3 * 8
+    b = bytearray(blob)
+    b[at:at + 8] = struct.pack("<d", 0.5)
+    ok, text = _instantiate_with(observers, tmp_path, _recrc(b), log_recorder, case="linear-modal-band")
+    assert not ok and "filter start 0.5" in text, text
+
+
 def test_missing_resource_is_refused(observers, tmp_path, log_recorder):
     spec, fmu, _ = observers["linear-yaw"]
     d = tmp_path / "m"

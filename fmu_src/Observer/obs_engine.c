@@ -55,7 +55,8 @@ static double feature(const ObsFeature *f, const double *x, const double *fv, do
     double acc = 0.0, den, v, y;
     uint32_t i;
     switch (f->op) {
-    case OBS_OP_FILTER:   /* f_t = a f_{t-1} + b0 g_t + b1 g_{t-1}, as scipy.signal.lfilter from rest */
+    case OBS_OP_FILTER:   /* f_t = a f_{t-1} + b0 g_t + b1 g_{t-1}, as scipy.signal.lfilter (from rest,
+                           * or with start 1 from lfilter_zi times the first sample) */
         v = fv[f->args[0]];
         if (first && f->nweights == 4 && f->weights[3] == 1.0)   /* lfilter_zi: steady response to v */
             *z = (f->weights[2] + f->weights[0] * f->weights[1]) / (1.0 - f->weights[0]) * v;
