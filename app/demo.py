@@ -20,8 +20,8 @@ from vsensor.cosim.run_scenario import RunResult, characteristic_amplitude, run_
 from vsensor.cosim.scenarios.catalog import DEG, RunOptions
 from vsensor.cosim.vehicle import SkyhookMode, VehicleSetup
 
-from .demo_sections import comfort_section, esp_virtual_section, identification_section, limp_home_section, \
-    package_observers
+from .demo_sections import ceiling_section, comfort_section, esp_virtual_section, identification_section, \
+    limp_home_section, package_observers
 from .report import Report
 from .stages import Stages
 
@@ -103,8 +103,8 @@ def _run(out: Path, quick: bool, stages: Stages, report: Report, lines: list[str
             lines.append(f"| {mode.name.lower()} | {aw:.3f} | {load:.0f} |")
             print(f"ride class C 80 km/h, {mode.name.lower()}: a_w = {aw:.3f} m/s2, dynamic tyre load = {load:.0f} N")
 
-    from vsensor.identify.pipeline import ChainResult, collect_stage, evaluate_stage, identify_stage, summary_json, \
-        summary_lines
+    from vsensor.identify.pipeline import ChainResult, ceiling_stage, collect_stage, evaluate_stage, identify_stage, \
+        summary_json, summary_lines
     with stages("collect", "the identification campaign" + (" (quick)" if quick else "")):
         dataset = collect_stage(out, fmus, quick)
     with stages("identify", "yaw rate with and without ay, modal velocities"):
@@ -117,6 +117,7 @@ def _run(out: Path, quick: bool, stages: Stages, report: Report, lines: list[str
         lines += ["", *summary_lines(chain)]
         summary["identification"] = summary_json(chain)
         identification_section(report, chain, out)
+        ceiling_section(report, ceiling_stage(out, fmus, quick))
     with stages("package", "the identified specs as observer FMUs"):
         observers = package_observers(report, specs, fmus)
     with stages("esp-virtual", "the ESP on the virtual yaw rate against the ESP on the sensor"):

@@ -224,6 +224,28 @@ def identification_section(report: Report, chain, out: Path) -> None:  # noqa: A
                                    bool(row["fit_min"] >= MODAL_FIT), "Identification"))
 
 
+def ceiling_section(report: Report, table: pd.DataFrame) -> None:
+    """The modal sensor's ceiling (``vsensor.identify.ceiling``): the held-out fits of each body velocity
+    fitted to the plant's true forces, with ideal sensors."""
+    from vsensor.identify.ceiling import mean_fits
+    report.heading("How far four strokes and four currents can take the modal sensor", 3)
+    report.paragraph(
+        "The campaign's modal experiments again with the plant's ideal sensors, each body velocity fitted by "
+        "least squares on the training and validation experiments to the modal sensor's bank of integrals of "
+        "the plant's true suspension forces (ideal strokes, true damper forces: what the sensor's inputs can "
+        "tell at best), then with the tyres' longitudinal and lateral forces too (they act on the body through "
+        "the suspension's geometry and no stroke or current sees them), then with each experiment's mass known. "
+        "Mean fit on the held-out test experiments, scored as above.")
+    means = mean_fits(table)
+    report.table("modal_ceiling", means.reset_index(), "mean fit [%] on the held-out test experiments", digits=1)
+    if "suspension" in means.index:
+        row = means.loc["suspension"]
+        report.claim(Claim("... what four strokes and currents can give at best in this plant (its true "
+                           "suspension forces, ideal sensors)", "(a ceiling, no target)",
+                           " / ".join(f"{v:.1f}" for v in row) + " % (heave / roll / pitch)", None,
+                           "Identification"))
+
+
 def package_observers(report: Report, specs: dict[str, Path], fmus: Path) -> dict[str, Path]:
     """Each spec as its observer FMU: the yaw-rate sensor with ay and the modal sensor into ``fmus``,
     the y = [] yaw-rate sensor (same model name, no ay input) into ``fmus/no_ay``."""

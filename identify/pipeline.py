@@ -16,7 +16,7 @@ import pandas as pd
 from tqdm import tqdm
 
 from . import forked
-from .collect import collect
+from .collect import collect, fmu_signature
 from .dataset import INDEX, Dataset
 from .design import default_design
 from .evaluate import comparison, to_markdown
@@ -131,6 +131,27 @@ def evaluate_stage(out: Path, dataset: Dataset, specs: dict[str, Path], two_step
         comps[name] = comparison(table, "truth")
         record.write_text(stamp)
     return comps
+
+
+def ceiling_stage(out: Path, fmu_dir: Path, quick: bool = False, log=print) -> pd.DataFrame:  # noqa: ANN001
+    """The modal sensor's ceiling (:func:`.ceiling.modal_ceiling`) on the default (or quick) design's
+    modal experiments into OUT/identify/modal_ceiling.csv, reused while the loop's FMUs, the design
+    and the identify code are unchanged."""
+    from .ceiling import modal_ceiling
+    folder = out / "identify"
+    folder.mkdir(parents=True, exist_ok=True)
+    design = [e for e in default_design(quick=quick) if "modal" in e.sensors]
+    stamp = "-".join([fmu_signature(fmu_dir), hashlib.sha256("".join(e.digest() for e in design).encode())
+                      .hexdigest()[:16], _code_digest()])
+    record, table_csv = folder / "modal_ceiling.digest", folder / "modal_ceiling.csv"
+    if record.is_file() and table_csv.is_file() and record.read_text() == stamp:
+        log(f"modal ceiling: reused {table_csv}")
+        return pd.read_csv(table_csv)
+    record.unlink(missing_ok=True)
+    table = modal_ceiling(fmu_dir, design)
+    table.to_csv(table_csv, index=False)
+    record.write_text(stamp)
+    return table
 
 
 def dataset_line(dataset: Dataset) -> str:

@@ -178,3 +178,25 @@ def test_spec_predict_equals_the_estimator(fitted, campaign):
     e = list(campaign.split("test"))[0]
     out = predict(back, e)[[p.name for p in outputs]].to_numpy()
     np.testing.assert_allclose(out, fitted.predict(e), rtol=1e-12, atol=1e-12)
+
+
+def test_the_modal_ceiling_fits_the_plants_own_forces(fmu_dir):
+    """``identify.ceiling`` on three short rides with ideal sensors: one row per set of terms, output
+    and test experiment; with the suspension forces alone heave is fitted well on a road like the
+    training ones; every variant has the same mass here, so knowing it changes nothing."""
+    from vsensor.identify.ceiling import OUTPUTS, SETS, mean_fits, modal_ceiling
+    from vsensor.identify.design import Dampers, ExperimentSpec
+
+    def ride(name, split, seed, speed):
+        return ExperimentSpec(name, "ride", (("duration", 6.0), ("road_class", "C"), ("seed", seed),
+                                             ("speed", speed)), split, ("modal",), ("road",),
+                              dampers=Dampers("random", 0.9, 0.4, seed))
+
+    table = modal_ceiling(fmu_dir, [ride("a", "train", 1, 15.0), ride("b", "validation", 2, 25.0),
+                                    ride("t", "test", 3, 20.0)], progress=False)
+    assert len(table) == len(SETS) * len(OUTPUTS)
+    means = mean_fits(table)
+    print(means.round(1).to_string())
+    assert means.loc["suspension", "heave_velocity"] > 80.0
+    np.testing.assert_allclose(means.loc["suspension + tyre forces, mass known"].to_numpy(),
+                               means.loc["suspension + tyre forces"].to_numpy(), rtol=1e-9)
