@@ -96,8 +96,11 @@ def modal_ceiling(fmu_dir: str | Path, design: Sequence[ExperimentSpec] | None =
     mass = {e.name: e.variant.plant_parameters(defaults).get("mass", defaults["mass"]) / defaults["mass"]
             for e in modal}
     rows = []
+    banks: dict[tuple[str, ...], dict[str, np.ndarray]] = {}    # sets that share their terms share their columns
     for label, (terms, known) in SETS.items():
-        x = {e.name: columns(runs[e.name], terms, h) for e in modal}
+        if terms not in banks:
+            banks[terms] = {e.name: columns(runs[e.name], terms, h) for e in modal}
+        x = banks[terms]
         gain = {e.name: mass[e.name] if known else 1.0 for e in modal}
         for out in OUTPUTS:
             z = {e.name: highpass(runs[e.name][out].to_numpy(float), h) * gain[e.name] for e in modal}

@@ -2,14 +2,16 @@
 spring and damper forces over the sprung mass and inertias, so the regressor holds, per corner, a
 bank of causal leaky integrals (time constants ``taus``) of the stroke and of the damper map's terms
 (digressive shape of the stroke rate, its magnitude, both times the valve current, and the valve
-current itself), plus the stroke and its rate. The stroke enters less its static level (a slow
-high-pass, ``STROKE_LEVEL_TIME``), and that high-pass and the stroke rate start in the steady state
-of the first sample: no estimate depends on a stroke's level, so a stroke sensor's zero or a
-payload's static stroke gives no start-up transient (with filters started at rest, strokes 10 mm
-off took the heave fit on a class B road from 59 to 37 %, 20 mm to -3 %). A linear map of the bank is a sum of first-order
+current itself), plus the stroke and its rate. A linear map of the bank is a sum of first-order
 filters of the forces (an output-error model with fixed poles), which covers every corner
 combination (heave = sum, roll = left - right, pitch = front - rear) and the damper map's current
 dependence, so the fit stays a ridge regression.
+
+The stroke enters less its static level (a slow high-pass, ``STROKE_LEVEL_TIME``), and that
+high-pass and the stroke rate start in the steady state of the first sample: no estimate depends on
+a stroke's level, so a stroke sensor's zero or a payload's static stroke gives no start-up transient
+(with filters started at rest, strokes 10 mm off took the heave fit on a class B road from 59 to
+37 %, 20 mm to -3 %).
 
 What makes it generalise (``ModalBandDVS.fit``):
 

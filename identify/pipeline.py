@@ -44,6 +44,11 @@ def _data_digest(data_dir: Path) -> str:
     return h.hexdigest()[:16]
 
 
+def _up_to_date(product: Path, record: Path, stamp: str) -> bool:
+    """Whether ``product`` exists and ``record`` holds the ``stamp`` it was made with."""
+    return product.is_file() and record.is_file() and record.read_text() == stamp
+
+
 def collect_stage(out: Path, fmu_dir: Path, quick: bool = False, log=print) -> Dataset:  # noqa: ANN001
     """Collect the default (or quick) campaign into OUT/data, reusing the experiments up to date."""
     data_dir = out / "data"
@@ -75,7 +80,7 @@ def identify_stage(out: Path, dataset: Dataset, log=print, workers: int = forked
     todo = []
     for kind in SENSORS:
         path, stamp = paths[kind.name], spec_dir / f"{kind.name}.data-digest"
-        if path.exists() and stamp.exists() and stamp.read_text() == digest:
+        if _up_to_date(path, stamp, digest):
             log(f"identify {kind.name}: reused {path}")
         else:
             todo.append(kind)
@@ -122,7 +127,7 @@ def evaluate_stage(out: Path, dataset: Dataset, specs: dict[str, Path], two_step
         folder = out / "identify" / name
         stamp = hashlib.sha256(path.read_bytes()).hexdigest()[:16] + f"-{data}-{baselines}-{_code_digest()}"
         record, table_csv = folder / "scores.digest", folder / "comparison_truth.csv"
-        if record.is_file() and table_csv.is_file() and record.read_text() == stamp:
+        if _up_to_date(table_csv, record, stamp):
             log(f"evaluate {name}: reused {table_csv}")
             comps[name] = pd.read_csv(table_csv)
             continue
@@ -144,7 +149,7 @@ def ceiling_stage(out: Path, fmu_dir: Path, quick: bool = False, log=print) -> p
     stamp = "-".join([fmu_signature(fmu_dir), hashlib.sha256("".join(e.digest() for e in design).encode())
                       .hexdigest()[:16], _code_digest()])
     record, table_csv = folder / "modal_ceiling.digest", folder / "modal_ceiling.csv"
-    if record.is_file() and table_csv.is_file() and record.read_text() == stamp:
+    if _up_to_date(table_csv, record, stamp):
         log(f"modal ceiling: reused {table_csv}")
         return pd.read_csv(table_csv)
     record.unlink(missing_ok=True)
