@@ -53,13 +53,19 @@ def main() -> None:
                         "skyhook on the modal virtual sensor")
     args = parser.parse_args()
 
-    def parse(items: list[str], flag: str) -> dict[str, float]:
-        out = {}
+    def parse(items: list[str], flag: str) -> dict[str, float | bool]:
+        out: dict[str, float | bool] = {}
         for item in items:
             name, sep, value = item.partition("=")
             if not sep:
                 parser.error(f"{flag} {item!r}: expected NAME=VALUE")
-            out[name] = float(value)
+            if value.lower() in ("true", "false"):       # a Boolean parameter (external_highpass)
+                out[name] = value.lower() == "true"
+                continue
+            try:
+                out[name] = float(value)
+            except ValueError:
+                parser.error(f"{flag} {item!r}: VALUE must be a number, true or false")
         return out
     params = parse(args.set, "--set")
     virtual = {**params, **parse(args.set_virtual, "--set-virtual")}

@@ -15,26 +15,32 @@ a stroke's level, so a stroke sensor's zero or a payload's static stroke gives n
 
 What makes it generalise (``ModalBandDVS.fit``):
 
-- the fit is made in the band the skyhook uses, with the observer's causal output stage in the loop
-  (``output_filter``, :mod:`.output_filter`; by default the first-order high-pass of the skyhook's
-  own leaky integrators): the regressor columns and the targets pass through that filter per
-  experiment, and the spec carries it, so the estimate the controller receives is the fitted one and
-  has no low-frequency offset or drift (the fit leaves those free, a closed loop does not). Without
-  an output filter the columns and targets are high-passed at ``MODAL_HIGHPASS`` (zero-phase, as
-  ``vsensor evaluate`` scores) and the observer runs the plain causal features;
-- ``fit_band`` (one for every output, or one per output) says where each output is fitted:
-  "output" (the default, above), "scored" (columns and targets zero-phase high-passed as evaluate
-  scores, the output filter then applied to the estimate only) or "target" (the columns through
-  the output filter, the targets as scored). On the default campaign's held-out test roads and
-  bumps (mean fit as scored, heave / roll / pitch; measured before the plant's low-speed tyre
-  damping, with which "output" gives 66.6 / 42.1 / 64.8 %, and 66.7 / 42.2 / 64.5 % with the
-  strokes' levels taken away), "output" gives 66.9 / 43.0 / 65.1 %, "scored"
-  for all three 75.1 / 54.6 / 79.5 %, heave alone "scored" 75.1 / 44.1 / 65.1 %, no output
-  filter at all 84.4 / 56.3 / 83.1 % (the causal high-pass's phase lead costs the rest). In closed
-  loop (``benchmarks/ride_study.py``) the "scored" fit lets 0.05 to 0.2 Hz errors reach the skyhook:
-  with all three, pitch rate and Wk comfort are up to 18 % and 17 % worse than the accelerometer
-  skyhook on class B and C roads; with heave alone, comfort on class C is 4 to 6 % worse (0.99
-  with "output"), so "output" stays the default;
+- the observer delivers the modal velocities themselves, not a controller's band of them: its own
+  causal output stage (``output_filter``, :mod:`.output_filter`) is a first-order high-pass at
+  ``DRIFT_CUTOFF`` (0.02 Hz) that only takes away a constant offset and drift, which no stroke or
+  current tells. The band a controller uses is the controller's business: the SkyhookController
+  passes external velocities through the same leaky integrators as its accelerometer estimate
+  (``external_highpass``, a first-order high-pass at 0.2 Hz, ``loop_filter`` here), so the control
+  law sees either source in one band;
+- the fit (``fit_band``, one for every output or one per output) is made by default on both
+  criteria at once ("joint"): the rows as ``vsensor evaluate`` scores (columns and targets high-passed
+  at ``MODAL_HIGHPASS``, zero-phase) and the rows the skyhook's law sees (columns and targets through
+  the output filter and the controller's band, causal), the second block weighted by ``loop_weight``
+  after scaling each experiment's blocks to the same energy. The scored band alone leaves the 0.05
+  to 0.2 Hz band free, which the controller's first-order high-pass still passes (by half at
+  0.1 Hz): with ``loop_weight`` 0 the fit in the controller's band is -120 / -44 / -43 % on the
+  validation experiments (heave / roll / pitch). ``LOOP_WEIGHT`` 1 is the smallest of 3, 1, 0.3,
+  0.1, 0.03 and 0.01 that keeps the fit in the controller's band on the validation experiments where
+  the controller's band alone puts it (72.9 / 40.9 / 64.8 against 73.2 / 40.4 / 64.5 %), while the
+  scored fit there rises from 76.3 to 78.3 % (heave) and 62.8 to 64.4 % (pitch); 0.3 costs 2.2
+  points of heave in the controller's band. "output" fits the controller's band alone, "scored"
+  the scored band alone, "target" the columns as "output" and the targets as scored;
+- before the skyhook high-passed external velocities itself, the observer shipped the controller's
+  band as its output stage (a first-order high-pass at 0.2 Hz) and scored 66.7 / 42.2 / 64.5 % on the
+  held-out tests: a causal high-pass's phase lead at 0.2 to 1 Hz is an error of the zero-phase
+  score, so much that the skyhook's own accelerometer estimate, the truth through that filter,
+  scores 79.9 / 90.0 / 89.8 % there. The same estimate without the output stage scores 77.7 / 44.6 /
+  67.5 % and gives the skyhook the same velocities;
 - what is left to the fit as scored is small: fed the plant's true suspension forces (ideal strokes
   and the true damper forces, the same bank of integrals), a least-squares fit on the campaign's
   modal experiments reaches 89.0 / 60.9 / 84.8 % on the held-out ones (``benchmarks/modal_ceiling.py``).
@@ -48,7 +54,8 @@ What makes it generalise (``ModalBandDVS.fit``):
 - the car is left-right symmetric: heave and pitch weigh the left and right corner of an axle alike,
   roll with opposite signs (``symmetric``: half the coefficients, and no heave or pitch read from a
   one-sided roll of the features);
-- the ridge parameter is chosen on the validation experiments by the same mean fit.
+- the ridge parameter is chosen on the validation experiments by the same mean fit (for "joint", on
+  both blocks of rows).
 
 The spec it writes is a plain ``linear`` structure: ``predict`` and the observer FMU run it with
 the ``filter``, ``digressive``, ``abs`` and ``product`` feature ops, then the spec's ``output_filter``
@@ -87,12 +94,21 @@ SETTLE = 0.5
 QUIET = 0.05
 """An output is left out of an experiment's weight when its RMS is below this fraction of the median
 RMS of that output over the training experiments (roll over a symmetric bump)."""
-FIT_BANDS = ("output", "scored", "target")
-"""Where the fit is made: through the output filter ("output"), or in the band ``vsensor evaluate``
-scores (zero-phase high-pass at ``MODAL_HIGHPASS``, "scored"), the output filter then applied only to
-the estimates."""
-FIT_BAND = "output"
+FIT_BANDS = ("output", "scored", "target", "joint")
+"""Where the fit is made: in the band the controller sees, through the observer's output filter and
+the consumer's band (``loop_filter``) ("output"); in the band ``vsensor evaluate`` scores
+(zero-phase high-pass at ``MODAL_HIGHPASS``, "scored"); the columns as "output" and the targets as
+scored ("target"); or both criteria together, the controller's band weighted by ``loop_weight``
+("joint")."""
+FIT_BAND = "joint"
 """The default fit band (one for every output, or one per output)."""
+LOOP_WEIGHT = 1.0
+"""Weight of the controller's band against the scored band in the "joint" fit (per experiment, both
+blocks scaled to the same reference energy first)."""
+DRIFT_CUTOFF = 0.02
+"""Corner [Hz] of the observer's own output stage: a first-order high-pass that takes away what no
+stroke or current tells, a constant offset and drift slower than 8 s (its phase lead at the body's
+modes, 1 to 2 Hz, is below 1.2 degrees)."""
 CORNERS = ("fl", "fr", "rl", "rr")
 ODD = (False, True, False)
 """Per output (heave, roll, pitch): whether it is odd under the left-right mirror."""
@@ -147,8 +163,9 @@ class ModalBandDVS(LinearDVS):
 
     def __init__(self, taus: Sequence[float] = TAUS, alphas: Sequence[float] = ALPHAS, lags: int = 0,
                  derivative_time: float = DERIVATIVE_TIME, symmetric: bool = True,
-                 output_filter: OutputFilter | None = OutputFilter(),
-                 fit_band: str | Sequence[str] = FIT_BAND, stroke_level_time: float = STROKE_LEVEL_TIME) -> None:
+                 output_filter: OutputFilter | None = OutputFilter(cutoff=DRIFT_CUTOFF),
+                 fit_band: str | Sequence[str] = FIT_BAND, stroke_level_time: float = STROKE_LEVEL_TIME,
+                 loop_filter: OutputFilter | None = OutputFilter(), loop_weight: float = LOOP_WEIGHT) -> None:
         super().__init__(nu=lags, ny=lags, features="modal-band", alphas=alphas)
         bands = (fit_band,) if isinstance(fit_band, str) else tuple(fit_band)
         bad = [b for b in bands if b not in FIT_BANDS]
@@ -161,6 +178,10 @@ class ModalBandDVS(LinearDVS):
         self.stroke_level_time = stroke_level_time
         self.symmetric = symmetric
         self.output_filter = output_filter
+        self.loop_filter = loop_filter
+        if not (np.isfinite(loop_weight) and loop_weight >= 0):
+            raise ValueError(f"ModalBandDVS: loop_weight = {loop_weight!r}: a number >= 0")
+        self.loop_weight = float(loop_weight)
 
     def _bands(self, nz: int) -> tuple[str, ...]:
         """The fit band of each of the ``nz`` outputs."""
@@ -171,29 +192,46 @@ class ModalBandDVS(LinearDVS):
             raise ValueError(f"ModalBandDVS: fit_band has {len(bands)} entries for {nz} outputs")
         return bands
 
+    def _loop(self, x: np.ndarray, sample_time: float) -> np.ndarray:
+        """``x`` as the controller sees it: through the output filter, then the consumer's band."""
+        for f in (self.output_filter, self.loop_filter):
+            if f is not None:
+                x = f.apply(x, sample_time)
+        return x
+
+    def _in_loop(self) -> bool:
+        return self.output_filter is not None or self.loop_filter is not None
+
     def _columns(self, x: np.ndarray, sample_time: float, band: str) -> np.ndarray:
-        """The regressor columns as the fit sees them: through the output filter (causal, as the
-        observer's estimate is made) unless ``band`` is "scored" or there is none."""
-        if self.output_filter is not None and band != "scored":
-            return self.output_filter.apply(x, sample_time)
+        """The regressor columns as the fit sees them: in the controller's band (causal, as the
+        estimate reaches it) unless ``band`` is "scored" or there are no filters."""
+        if self._in_loop() and band in ("output", "target"):
+            return self._loop(x, sample_time)
         return _band(x, sample_time)
 
     def _targets(self, z: np.ndarray, sample_time: float, band: str) -> np.ndarray:
-        """The targets as the fit sees them: through the output filter (``band`` "output"), or as
+        """The targets as the fit sees them: in the controller's band (``band`` "output"), or as
         ``vsensor evaluate`` scores them."""
-        if self.output_filter is not None and band == "output":
-            return self.output_filter.apply(z, sample_time)
+        if self._in_loop() and band == "output":
+            return self._loop(z, sample_time)
         return _band(z, sample_time)
 
     def _parts(self, front: Frontend, data: Dataset, kind: SensorKind,
                band: str) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-        """Per experiment: raw regressor, band-passed regressor and targets (after the settling time)."""
+        """Per experiment: raw regressor, band-passed regressor and targets (after the settling time);
+        "joint": the rows as scored, then the rows in the controller's band scaled to the scored
+        rows' energy times ``sqrt(loop_weight)``."""
         out = []
         for e in data:
             k = int(round(SETTLE / e.sample_time))
-            w = front.raw(e)
-            out.append((w[k:], self._columns(w, e.sample_time, band)[k:],
-                        self._targets(target(e, kind), e.sample_time, band)[k:]))
+            w, z, h = front.raw(e), target(e, kind), e.sample_time
+            if band == "joint" and self._in_loop():
+                ws, zs = _band(w, h)[k:], _band(z, h)[k:]
+                wo, zo = self._loop(w, h)[k:], self._loop(z, h)[k:]
+                g = np.sqrt(self.loop_weight) * np.sqrt(np.mean(zs ** 2)) / max(np.sqrt(np.mean(zo ** 2)), 1e-300)
+                out.append((w[k:], np.vstack([ws, g * wo]), np.vstack([zs, g * zo])))
+            else:
+                out.append((w[k:], self._columns(w, h, band)[k:], self._targets(z, h, band)[k:]))
         return out
 
     def fit(self, dataset: Dataset, kind: SensorKind) -> ModalBandDVS:

@@ -1,7 +1,9 @@
-"""The observer's causal output stage: a Butterworth high-pass applied to each estimate, so that the
-virtual sensor delivers the band a controller uses (the skyhook integrates its accelerometers with
-leaky integrators, a first-order high-pass at ``1 / (2 pi integrator_time_constant)``) instead of
-the low-frequency offsets and drift a fit in that band leaves free.
+"""The observer's causal output stage: a Butterworth high-pass applied to each estimate, taking away
+what the inputs cannot tell (a constant offset, slow drift). The modal sensor ships a first-order
+0.02 Hz one (``identify.modal.DRIFT_CUTOFF``); the band a controller uses is the controller's own
+(the SkyhookController passes external velocities through the first-order high-pass of its leaky
+integrators, at ``1 / (2 pi integrator_time_constant)``, ``SKYHOOK_CUTOFF`` here), and the modal
+fit sees both stages (``identify.modal.ModalBandDVS``'s ``loop_filter``).
 
 The filter is designed by scipy (``signal.butter(order, cutoff, "highpass", fs=1/sample_time,
 output="sos")``) and run as a cascade of second-order sections (transposed direct form II, as
@@ -20,7 +22,8 @@ import numpy as np
 from scipy import signal
 
 SKYHOOK_INTEGRATOR_TIME = 0.8
-"""SkyhookController's integrator_time_constant [s] (its default): the band its own estimate has."""
+"""SkyhookController's integrator_time_constant [s] (its default): the band its own estimate has, and the
+band it gives external velocities (``external_highpass``)."""
 SKYHOOK_CUTOFF = 1.0 / (2.0 * np.pi * SKYHOOK_INTEGRATOR_TIME)
 """The corner [Hz] of the skyhook's leaky integrators (0.199 Hz)."""
 TYPES = ("highpass",)

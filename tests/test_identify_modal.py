@@ -12,7 +12,7 @@ from vsensor.identify.collect import collect
 from vsensor.identify.design import default_design
 from vsensor.identify.evaluate import score_table
 from vsensor.identify.linear import LinearDVS
-from vsensor.identify.modal import ModalBandDVS, band_features
+from vsensor.identify.modal import DRIFT_CUTOFF, ModalBandDVS, band_features
 from vsensor.identify.output_filter import OutputFilter
 from vsensor.identify.signals import MODAL
 from vsensor.identify.spec import ObserverSpec, ports_of, predict
@@ -22,11 +22,12 @@ TARGET = 90.0
 """The issue's target: fit >= 90 % for each output on held-out roads and bumps."""
 #: what the structure reaches on the campaign's test experiments (mean over them), less a margin:
 #: a regression of the estimator fails here. Scored as evaluate scores (both signals zero-phase
-#: high-passed at 0.2 Hz), the estimate with its causal output filter (67, 43, 65 %) is below the
-#: fit without it (84, 56, 83 %), which left the low-frequency band free (offsets and drift of up to
-#: 18 deg/s the skyhook cannot use): the fit now spends coefficients on that band too
-FLOOR = {"heave_velocity_virtual": 62.0, "roll_rate_virtual": 38.0, "pitch_rate_virtual": 60.0}
-#: the same in the skyhook's band: the estimate against the truth through the same output filter
+#: high-passed at 0.2 Hz): 79, 47, 70 % with the observer's 0.02 Hz output stage (the skyhook's
+#: 0.2 Hz band, once the observer's output stage, scored 67, 42, 65 %: the phase lead of a causal
+#: high-pass is an error of the zero-phase score)
+FLOOR = {"heave_velocity_virtual": 74.0, "roll_rate_virtual": 42.0, "pitch_rate_virtual": 65.0}
+#: the same in the skyhook's band: the estimate through the skyhook's high-pass against the truth
+#: through the observer's output stage and that high-pass
 STILL = 1e-3
 """RMS [m/s, rad/s] below which an experiment does not excite an output (as the ride study's ``Targets.still``)."""
 BAND_FLOOR = {"heave_velocity_virtual": 69.0, "roll_rate_virtual": 35.0, "pitch_rate_virtual": 63.0}
@@ -41,6 +42,12 @@ def campaign(fmu_dir, tmp_path_factory):
 @pytest.fixture(scope="module")
 def fitted(campaign):
     return ModalBandDVS().fit(campaign.split("train", "validation"), MODAL)
+
+
+@pytest.fixture(scope="module")
+def loop_fitted(campaign):
+    """Fitted in the skyhook's band alone."""
+    return ModalBandDVS(fit_band="output").fit(campaign.split("train", "validation"), MODAL)
 
 
 @pytest.fixture(scope="module")
@@ -79,27 +86,26 @@ def test_an_offset_of_the_stroke_sensors_changes_no_estimate(fitted, campaign):
     np.testing.assert_allclose(fitted.predict(shifted) / scale, base / scale, rtol=0, atol=1e-10)
 
 
-def _skyhook_band_score(predict, validation) -> float:
+def _skyhook_band_score(predict, validation, f) -> float:
     """Mean over outputs of the validation RMS error in the skyhook's band (estimate and truth through
-    the output filter, as the skyhook receives them) over the RMS of z."""
-    f = OutputFilter()
+    ``f``, the observer's output stage and the skyhook's high-pass) over the RMS of z."""
     errs, zs = [], []
     for e in validation:
         k = int(round(select.SETTLE / e.sample_time))
         z = e.data[[p.column for p in MODAL.z]].to_numpy()
-        errs.append((f.apply(z, e.sample_time) - predict(e))[k:])
+        errs.append((f(z, e.sample_time) - f(predict(e), e.sample_time))[k:])
         zs.append(z)
     err, z = np.vstack(errs), np.vstack(zs)
     return float(np.mean(np.sqrt(np.mean(err ** 2, axis=0)) / z.std(axis=0)))
 
 
 def test_beats_the_plain_linear_form_on_validation(fitted, campaign):
-    """In the skyhook's band: the plain form's estimate through the same output filter."""
+    """In the skyhook's band: the plain form's estimate through the same filters."""
     data = campaign.split("train", "validation")
     val = data.split("validation")
     plain = LinearDVS(10, 10, "raw", stride=2).fit(data, MODAL)
-    band = _skyhook_band_score(fitted.predict, val)
-    raw = _skyhook_band_score(lambda e: OutputFilter().apply(plain.predict(e), e.sample_time), val)
+    band = _skyhook_band_score(fitted.predict, val, fitted.loop_filter.apply)
+    raw = _skyhook_band_score(plain.predict, val, fitted._loop)
     print("validation score band", band, "plain", raw, "validation fit per output", fitted.validation_fit_)
     assert band < 0.6 * raw
 
@@ -114,13 +120,13 @@ def test_test_fit_stays_above_its_floor(test_fits):
 def test_fit_in_the_skyhooks_band_stays_above_its_floor(fitted, campaign):
     """Against the truth through the output filter (what the skyhook's own estimate is), after the
     first settle seconds; an output the experiment hardly moves (the symmetric bump's roll) left out."""
-    f = fitted.output_filter_
+    loop = fitted.loop_filter
     fits: dict[str, list[float]] = {p.name: [] for p in MODAL.z}
     for e in campaign.split("test"):
         k = int(round(select.SETTLE / e.sample_time))
-        zhat = fitted.predict(e)[k:]
+        zhat = loop.apply(fitted.predict(e), e.sample_time)[k:]
         for j, p in enumerate(MODAL.z):
-            z = f.apply(e.data[p.column].to_numpy(), e.sample_time)[k:]
+            z = loop.apply(fitted.output_filter_.apply(e.data[p.column].to_numpy(), e.sample_time), e.sample_time)[k:]
             if np.std(z) < STILL:
                 continue
             fits[p.name].append(100.0 * (1.0 - np.linalg.norm(zhat[:, j] - z) / np.linalg.norm(z - z.mean())))
@@ -130,22 +136,40 @@ def test_fit_in_the_skyhooks_band_stays_above_its_floor(fitted, campaign):
         assert mean[output] >= floor, (output, mean[output])
 
 
-def test_a_heave_fit_in_the_scored_band_scores_higher_and_leaves_the_other_outputs_to_theirs(fitted, campaign,
-                                                                                          test_fits):
+def test_a_heave_fit_in_the_scored_band_scores_higher_and_leaves_the_other_outputs_to_theirs(campaign, loop_fitted):
     """fit_band per output: heave fitted in the band evaluate scores (zero-phase) scores higher there
-    than the default fit through the output filter; roll and pitch, fitted as before, stay close."""
-    mixed = ModalBandDVS(fit_band=("scored", "output", "output")).fit(campaign.split("train", "validation"), MODAL)
-    table = score_table({"mixed": mixed.predict}, campaign.split("test"), MODAL)
-    fits = table[table["reference"] == "truth"].pivot(index="experiment", columns="output", values="fit").mean()
-    base = test_fits.mean()
-    print("mean test fit, heave in the scored band", fits.round(1).to_dict(), "default", base.round(1).to_dict())
-    assert fits["heave_velocity_virtual"] > base["heave_velocity_virtual"] + 4.0
+    than a fit in the skyhook's band alone; roll and pitch, fitted in the skyhook's band in both, stay
+    close."""
+    data = campaign.split("train", "validation")
+    loop = loop_fitted
+    mixed = ModalBandDVS(fit_band=("scored", "output", "output")).fit(data, MODAL)
+    table = score_table({"mixed": mixed.predict, "loop": loop.predict}, campaign.split("test"), MODAL)
+    fits = table[table["reference"] == "truth"].pivot_table(index="estimator", columns="output", values="fit")
+    print("mean test fit, heave in the scored band, and all in the skyhook's band", fits.round(1).to_string())
+    assert fits.loc["mixed", "heave_velocity_virtual"] > fits.loc["loop", "heave_velocity_virtual"] + 4.0
     for output in ("roll_rate_virtual", "pitch_rate_virtual"):
-        assert abs(fits[output] - base[output]) < 3.0, output
+        assert abs(fits.loc["mixed", output] - fits.loc["loop", output]) < 3.0, output
     with pytest.raises(ValueError, match="fit_band"):
         ModalBandDVS(fit_band="zero-phase")
+    with pytest.raises(ValueError, match="loop_weight"):
+        ModalBandDVS(loop_weight=-1.0)
     with pytest.raises(ValueError, match="2 entries for 3 outputs"):
-        ModalBandDVS(fit_band=("scored", "output")).fit(campaign.split("train", "validation"), MODAL)
+        ModalBandDVS(fit_band=("scored", "output")).fit(data, MODAL)
+
+
+def test_the_joint_fit_keeps_the_skyhooks_band_and_gains_the_scored_one(fitted, campaign, loop_fitted):
+    """The default ("joint") against the fit in the skyhook's band alone, on the validation
+    experiments: in the skyhook's band no worse (1 point), as scored better on heave and pitch."""
+    loop = loop_fitted
+    val = campaign.split("validation")
+    joint_band = _skyhook_band_score(fitted.predict, val, fitted.loop_filter.apply)
+    loop_band = _skyhook_band_score(loop.predict, val, fitted.loop_filter.apply)
+    table = score_table({"joint": fitted.predict, "loop": loop.predict}, val, MODAL)
+    fits = table[table["reference"] == "truth"].pivot_table(index="estimator", columns="output", values="fit")
+    print("validation: skyhook-band score joint", joint_band, "loop", loop_band, "\n", fits.round(1).to_string())
+    assert joint_band < loop_band * 1.02
+    for output in ("heave_velocity_virtual", "pitch_rate_virtual"):
+        assert fits.loc["joint", output] > fits.loc["loop", output] + 0.5, output
 
 
 def test_a_malformed_output_filter_is_refused_naming_the_field(fitted, campaign):
@@ -174,7 +198,7 @@ def test_spec_predict_equals_the_estimator(fitted, campaign):
                         output_filter=fitted.output_filter_)
     back = ObserverSpec.from_json(spec.to_json())
     assert back.structure["type"] == "linear"
-    assert back.output_filter == OutputFilter()          # the skyhook's first-order 0.2 Hz high-pass
+    assert back.output_filter == OutputFilter(cutoff=DRIFT_CUTOFF)   # first-order 0.02 Hz: offset and drift
     e = list(campaign.split("test"))[0]
     out = predict(back, e)[[p.name for p in outputs]].to_numpy()
     np.testing.assert_allclose(out, fitted.predict(e), rtol=1e-12, atol=1e-12)

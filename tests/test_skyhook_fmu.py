@@ -20,10 +20,11 @@ X = np.array([LF, LF, -LR, -LR])
 Y = np.array([TF / 2, -TF / 2, TR / 2, -TR / 2])
 GAINS = np.array([8000.0, 3000.0, 12000.0])      # c_heave, c_roll, c_pitch
 #: the plain clipped modal skyhook these tests check (the tuned defaults add a lead, an envelope
-#: and a velocity filter, tested below and in closed loop in test_skyhook_comfort.py)
+#: and a velocity filter, tested below and in closed loop in test_skyhook_comfort.py; mode 2's
+#: external velocities as they come: their default high-pass has its own test)
 PLAIN = {"c_heave": GAINS[0], "c_roll": GAINS[1], "c_pitch": GAINS[2], "current_rate_max": 100.0,
          "stroke_velocity_lead": 0.0, "stroke_velocity_envelope_time_constant": 0.0,
-         "velocity_filter_time_constant": 0.0}
+         "velocity_filter_time_constant": 0.0, "external_highpass": False}
 I_MIN, I_MAX = 0.3, 1.6
 TAU = 0.8                                         # integrator_time_constant
 INPUTS = ("heave_velocity_in", "roll_rate_in", "pitch_rate_in", "body_accel_fl", "body_accel_fr",
@@ -125,6 +126,38 @@ def test_mode2_roll_and_pitch_signs(fmu, mode, rate, rates, sign):
     hi = np.maximum(damper_force(I_MIN, np.array(rates)), damper_force(I_MAX, np.array(rates)))
     np.testing.assert_allclose(force, np.clip(wanted, lo, hi), rtol=1e-9)
     np.testing.assert_allclose(damper_force(current, np.array(rates)), force, rtol=1e-6)
+
+
+def test_mode2_external_highpass_is_the_accelerometer_band(fmu):
+    # external velocities: an offset plus a 1.5 Hz sine; with external_highpass (the default) they
+    # reach the law through the leaky integrators of the accelerometer estimate fed with their
+    # difference quotient, started at rest: the offset never shows, the sine passes with the
+    # integrators' gain and phase
+    stop, f = 4.0, 1.5
+    def heave(t):
+        return 0.3 + 0.05 * np.sin(2 * np.pi * f * t)
+    def roll(t):
+        return -0.2 + 0.0 * t
+    res = run(fmu, stop=stop, params={"mode": 2, "external_highpass": True}, heave_velocity_in=heave,
+              roll_rate_in=roll)
+    used = res["heave_velocity_used"]
+    # recursion written again: the input at t - H drives the output recorded at t
+    x = heave(res["time"] - H)
+    x[0] = heave(0.0)
+    a = np.exp(-H / TAU)
+    want = np.zeros_like(x)
+    for k in range(1, x.size):
+        want[k] = want[k - 1] * a + (1 - a) * TAU * (x[k] - x[k - 1]) / H
+    np.testing.assert_allclose(used, want, atol=1e-9)
+    np.testing.assert_allclose(res["roll_rate_used"], 0.0, atol=1e-12)      # a constant: nothing
+    late = res["time"] > 2.0
+    gain = np.std(used[late]) / np.std(0.05 * np.sin(2 * np.pi * f * res["time"][late]))
+    corner = 1 / (2 * np.pi * TAU)
+    assert abs(gain - f / np.hypot(f, corner)) < 0.01
+    assert abs(np.mean(used[late])) < 0.01                                # the offset is gone
+    # off: as they come
+    res = run(fmu, stop=0.1, params={"mode": 2}, heave_velocity_in=heave)
+    np.testing.assert_allclose(res["heave_velocity_used"][1:], heave(res["time"][1:] - H), atol=1e-12)
 
 
 def test_clipping_to_the_semi_active_band(fmu):

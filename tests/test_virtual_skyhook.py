@@ -6,9 +6,10 @@ mode external the skyhook runs with its calibration (cosim.vehicle.EXTERNAL_SKYH
 velocities by the alpha-beta tracker); without it the heave over the one-sided pothole is not within.
 
 The observer is identified here from the modal experiments of the quick campaign (collected on the
-plant; train and validation splits) with the modal-band structure, once with its output filter (the
-skyhook's 0.2 Hz first-order high-pass, the default) and once without it: the latter's low-frequency
-offsets and drift reach the skyhook and leave the band, which shows the test can fail."""
+plant; train and validation splits) with the modal-band structure. The skyhook passes the external
+velocities through its leaky integrators' 0.2 Hz high-pass (external_highpass, the default), as its
+accelerometer estimate; without it the observer's low-frequency error (the fit leaves it to that
+high-pass) reaches the law and the virtual skyhook leaves the band, which shows the test can fail."""
 
 from __future__ import annotations
 
@@ -24,27 +25,24 @@ TOLERANCE = 0.05
 CASES = {"C 80": lambda: rs.road_case("C", 80.0), "pothole": rs.pothole_case}
 
 
-def _observer(data, out: Path, output_filter: bool) -> Observers:
+def _observer(data, out: Path) -> Observers:
     from vsensor.cosim.observer_fmu import package
     from vsensor.identify.modal import ModalBandDVS
     from vsensor.identify.select import Candidate, identify
     from vsensor.identify.signals import MODAL
-    kw = {} if output_filter else {"output_filter": None}
-    cand = Candidate("linear modal-band", "linear", {}, lambda: ModalBandDVS(**kw))
+    cand = Candidate("linear modal-band", "linear", {}, ModalBandDVS)
     spec = identify(MODAL, data, candidates=[cand], progress=False)
-    assert (spec.output_filter is not None) == output_filter
     package(spec, out / "ModalVelocityObserver.fmu")
     return Observers.from_dir(out)
 
 
 @pytest.fixture(scope="module")
-def observers(loop_fmus, tmp_path_factory) -> dict[str, Observers]:
+def observers(loop_fmus, tmp_path_factory) -> Observers:
     from vsensor.identify.collect import collect
     from vsensor.identify.design import default_design
     design = [e for e in default_design(quick=True) if "modal" in e.sensors and e.split != "test"]
     data = collect(tmp_path_factory.mktemp("modal_data"), loop_fmus, design, progress=False).dataset
-    return {name: _observer(data, tmp_path_factory.mktemp(name), flag)
-            for name, flag in (("filtered", True), ("unfiltered", False))}
+    return _observer(data, tmp_path_factory.mktemp("observer"))
 
 
 def _agreement(case: rs.RideCase, loop_fmus: Path, tmp_path: Path, observers: Observers,
@@ -59,21 +57,23 @@ def _agreement(case: rs.RideCase, loop_fmus: Path, tmp_path: Path, observers: Ob
 
 @pytest.mark.parametrize("name", list(CASES))
 def test_virtual_skyhook_within_5_percent_of_the_accelerometer_skyhook(name, loop_fmus, observers, tmp_path):
-    agree = _agreement(CASES[name](), loop_fmus, tmp_path, observers["filtered"], TOLERANCE)
+    agree = _agreement(CASES[name](), loop_fmus, tmp_path, observers, TOLERANCE)
     assert agree["within"].all(), agree.to_dict("records")
 
 
 def test_without_its_calibration_the_virtual_skyhook_leaves_the_band_over_the_pothole(loop_fmus, observers, tmp_path):
     """Mode external with the accelerometer skyhook's stroke velocities (the filtered difference)."""
-    agree = _agreement(CASES["pothole"](), loop_fmus, tmp_path, observers["filtered"], TOLERANCE,
+    agree = _agreement(CASES["pothole"](), loop_fmus, tmp_path, observers, TOLERANCE,
                        {"stroke_tracker_acceleration": 0.0})
     assert not agree["within"].all()
     assert agree["heave_velocity_ratio"].iloc[0] > 1.0 + TOLERANCE
 
 
-def test_without_the_output_filter_the_virtual_skyhook_leaves_the_band(loop_fmus, observers, tmp_path):
-    """The same observer without its output stage: its low-frequency error reaches the skyhook."""
-    agree = _agreement(CASES["C 80"](), loop_fmus, tmp_path, observers["unfiltered"], TOLERANCE)
+def test_without_the_skyhooks_high_pass_the_virtual_skyhook_leaves_the_band(loop_fmus, observers, tmp_path):
+    """The same observer, the external velocities used as they come: its low-frequency error reaches
+    the skyhook's law."""
+    agree = _agreement(CASES["C 80"](), loop_fmus, tmp_path, observers, TOLERANCE, {"external_highpass": False})
+    print(agree.to_dict("records"))
     assert not agree["within"].all()
 
 

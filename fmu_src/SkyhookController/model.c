@@ -5,7 +5,10 @@
  * theta'' + y_i phi'', corner i at x_i forward, y_i left of the body centre
  * of gravity; roll positive left side up, pitch positive nose down) and
  * integrated by leaky integrators v' = a - v / integrator_time_constant (a
- * high-pass against drift); in mode 2 the external inputs *_in.
+ * high-pass against drift); in mode 2 the external inputs *_in, with
+ * external_highpass through the same leaky integrators fed with their
+ * difference quotient over the step (the band of the accelerometer estimate,
+ * started at rest on the first value).
  *
  * Stroke velocities: the backward difference of each stroke over the step,
  * low-passed (time constant stroke_derivative_time_constant), or with
@@ -241,13 +244,26 @@ static void stroke_velocities(VsInstance *c, double h, const double a[3], double
     }
 }
 
-/* Stage 3: the modal velocities the controller uses: external (mode 2) or the estimate. */
-static void modal_velocities(VsInstance *c, double vel[3])
+/* Stage 3: the modal velocities the controller uses: external (mode 2; with external_highpass in the
+ * band of the estimate) or the estimate. */
+static void modal_velocities(VsInstance *c, double h, double vel[3])
 {
     if (I(mode) == SKYHOOK_MODE_EXTERNAL) {
         vel[0] = finite_or_zero(R(heave_velocity_in));
         vel[1] = finite_or_zero(R(roll_rate_in));
         vel[2] = finite_or_zero(R(pitch_rate_in));
+        if (B(external_highpass)) {
+            const double tau = R(integrator_time_constant);
+            int k;
+            for (k = 0; k < 3; k++) {
+                if (h > 0.0)
+                    M.external_band[k] = vs_lag(M.external_band[k], (vel[k] - M.external_prev[k]) / h * tau, tau, h);
+                else
+                    M.external_band[k] = 0.0;
+                M.external_prev[k] = vel[k];
+                vel[k] = M.external_band[k];
+            }
+        }
     } else {
         vel[0] = M.heave_vel;
         vel[1] = M.roll_rate;
@@ -312,7 +328,7 @@ static void update(VsInstance *c, double h)
     corners(c, x, y);
     accelerometer_estimate(c, h, a, x, y);
     stroke_velocities(c, h, a, v);
-    modal_velocities(c, vel);
+    modal_velocities(c, h, vel);
     corner_currents(c, h, vel, v, x, y, target);
     write_outputs(c, v, target);
 }

@@ -18,6 +18,8 @@ typedef struct {
                                                  (F_heave, M_roll, M_pitch) */
     double current_lo, current_hi;            /* command limits */
     double heave_vel, roll_rate, pitch_rate; /* five-accelerometer estimate (leaky integrators) */
+    double external_prev[3];                  /* mode 2: external velocities at the previous update */
+    double external_band[3];                  /* mode 2: them high-passed (external_highpass) */
     double stroke_prev[4];                    /* strokes at the previous update */
     double stroke_vel[4];                     /* filtered derivative of the strokes, or the tracker's */
     double stroke_est[4];                     /* the tracker's strokes */
