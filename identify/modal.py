@@ -25,14 +25,16 @@ What makes it generalise (``ModalBandDVS.fit``):
 - the fit (``fit_band``, one for every output or one per output) is made by default on both
   criteria at once ("joint"): the rows as ``vsensor evaluate`` scores (columns and targets high-passed
   at ``MODAL_HIGHPASS``, zero-phase) and the rows the skyhook's law sees (columns and targets through
-  the output filter and the controller's band, causal), the second block weighted by ``loop_weight``
-  after scaling each experiment's blocks to the same energy. The scored band alone leaves the 0.05
+  the output filter and the controller's band, causal), the second block scaled, per experiment and
+  output, to the first block's energy and weighted by ``loop_weight``; the skyhook's own low-pass on
+  the velocities (8 Hz) is left out of that band, and ``loop_filter`` is the skyhook's high-pass at
+  its default ``integrator_time_constant`` (pass another for another calibration). The scored band alone leaves the 0.05
   to 0.2 Hz band free, which the controller's first-order high-pass still passes (by half at
   0.1 Hz): with ``loop_weight`` 0 the fit in the controller's band is -120 / -44 / -43 % on the
   validation experiments (heave / roll / pitch). ``LOOP_WEIGHT`` 1 is the smallest of 3, 1, 0.3,
   0.1, 0.03 and 0.01 that keeps the fit in the controller's band on the validation experiments where
-  the controller's band alone puts it (72.9 / 40.9 / 64.8 against 73.2 / 40.4 / 64.5 %), while the
-  scored fit there rises from 76.3 to 78.3 % (heave) and 62.8 to 64.4 % (pitch); 0.3 costs 2.2
+  the controller's band alone puts it (72.9 / 41.1 / 64.7 against 73.2 / 40.4 / 64.5 %), while the
+  scored fit there rises from 76.3 to 78.3 % (heave) and 62.8 to 64.3 % (pitch); 0.3 costs 2.2
   points of heave in the controller's band. "output" fits the controller's band alone, "scored"
   the scored band alone, "target" the columns as "output" and the targets as scored;
 - before the skyhook high-passed external velocities itself, the observer shipped the controller's
@@ -110,6 +112,10 @@ DRIFT_CUTOFF = 0.02
 stroke or current tells, a constant offset and drift slower than 8 s (its phase lead at the body's
 modes, 1 to 2 Hz, is below 1.2 degrees)."""
 CORNERS = ("fl", "fr", "rl", "rr")
+Blocks = tuple[tuple[np.ndarray, np.ndarray], ...]
+"""Blocks of rows of one experiment, each (regressor columns, targets)."""
+Part = tuple[np.ndarray, Blocks]
+"""One experiment as the fit sees it: its raw regressor and its blocks of rows."""
 ODD = (False, True, False)
 """Per output (heave, roll, pitch): whether it is odd under the left-right mirror."""
 
@@ -157,7 +163,7 @@ def _band(x: np.ndarray, sample_time: float) -> np.ndarray:
 
 
 class ModalBandDVS(LinearDVS):
-    """Linear DVS on :func:`band_features`, fitted in the skyhook's band with every experiment
+    """Linear DVS on :func:`band_features`, fitted as scored and in the skyhook's band with every experiment
     weighted alike (see the module docstring); writes a ``linear`` structure and the output filter
     (``output_filter_``, ``None`` for none) that the spec applies to its estimates."""
 
@@ -216,23 +222,29 @@ class ModalBandDVS(LinearDVS):
             return self._loop(z, sample_time)
         return _band(z, sample_time)
 
-    def _parts(self, front: Frontend, data: Dataset, kind: SensorKind,
-               band: str) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
-        """Per experiment: raw regressor, band-passed regressor and targets (after the settling time);
-        "joint": the rows as scored, then the rows in the controller's band scaled to the scored
-        rows' energy times ``sqrt(loop_weight)``."""
+    def _parts(self, front: Frontend, data: Dataset, kind: SensorKind, band: str) -> list[Part]:
+        """Per experiment (after the settling time): the raw regressor and the blocks of rows the fit
+        sees, each (columns, targets): one block, or for "joint" the rows as scored and the rows in
+        the controller's band."""
         out = []
         for e in data:
             k = int(round(SETTLE / e.sample_time))
             w, z, h = front.raw(e), target(e, kind), e.sample_time
             if band == "joint" and self._in_loop():
-                ws, zs = _band(w, h)[k:], _band(z, h)[k:]
-                wo, zo = self._loop(w, h)[k:], self._loop(z, h)[k:]
-                g = np.sqrt(self.loop_weight) * np.sqrt(np.mean(zs ** 2)) / max(np.sqrt(np.mean(zo ** 2)), 1e-300)
-                out.append((w[k:], np.vstack([ws, g * wo]), np.vstack([zs, g * zo])))
+                blocks = ((_band(w, h)[k:], _band(z, h)[k:]), (self._loop(w, h)[k:], self._loop(z, h)[k:]))
             else:
-                out.append((w[k:], self._columns(w, h, band)[k:], self._targets(z, h, band)[k:]))
+                blocks = ((self._columns(w, h, band)[k:], self._targets(z, h, band)[k:]),)
+            out.append((w[k:], blocks))
         return out
+
+    def _gains(self, blocks: Blocks, j: int) -> tuple[float, ...]:
+        """Weight of each block of rows for output ``j`` relative to the first: the controller's band
+        scaled to the first block's energy of that output, times ``loop_weight``."""
+        if len(blocks) == 1:
+            return (1.0,)
+        e0 = float(np.mean(blocks[0][1][:, j] ** 2))
+        e1 = float(np.mean(blocks[1][1][:, j] ** 2))
+        return 1.0, self.loop_weight * e0 / e1 if e1 > 0 else 0.0
 
     def fit(self, dataset: Dataset, kind: SensorKind) -> ModalBandDVS:
         train, val = fit_split(dataset)
@@ -244,12 +256,12 @@ class ModalBandDVS(LinearDVS):
         parts = {b: (self._parts(front, train, kind, b), self._parts(front, val, kind, b) if val else [])
                  for b in dict.fromkeys(bands)}
         # one normalisation for the frontend (the spec has one per regressor column): the scale of the
-        # first output's band; an output fitted in another band sees its columns scaled a little
+        # first output's first block; an output fitted in another band sees its columns scaled a little
         # differently, which reweights only its ridge penalty (its own alpha is picked on validation)
         tr0 = parts[bands[0]][0]
-        raw = np.vstack([w for w, _, _ in tr0])
+        raw = np.vstack([w for w, _ in tr0])
         mean = raw.mean(axis=0)
-        scale = np.vstack([wb for _, wb, _ in tr0]).std(axis=0)
+        scale = np.vstack([blocks[0][0] for _, blocks in tr0]).std(axis=0)
         ties = [mirror_map(front.width, ODD[j] if j < len(ODD) else False) if self.symmetric else np.eye(front.width)
                 for j in range(nz)]
         if self.symmetric:     # mirrored columns share a scale: tied standardised coefficients stay tied
@@ -257,35 +269,41 @@ class ModalBandDVS(LinearDVS):
         self.frontend_ = front = front.with_normalisation(mean, scale)
         sc = front.scale
         p = front.width
-        grams = {b: [(wb / sc).T @ (wb / sc) for _, wb, _ in tr] for b, (tr, _) in parts.items()}
+        grams = {b: [[(wb / sc).T @ (wb / sc) for wb, _ in blocks] for _, blocks in tr]
+                 for b, (tr, _) in parts.items()}
         coef = np.zeros((nz, p))
         alpha = np.zeros(nz)
         self.validation_fit_ = np.full(nz, np.nan)
+        self.validation_fit_loop_ = np.full(nz, np.nan)
         for j in range(nz):
             tr, va = parts[bands[j]]
-            rms = np.array([np.sqrt(np.mean(zb[:, j] ** 2)) for _, _, zb in tr])
+            # the experiment's weight and the quiet floor from its first block (as scored for "joint")
+            rms = np.array([np.sqrt(np.mean(blocks[0][1][:, j] ** 2)) for _, blocks in tr])
             floor = QUIET * np.median(rms)
             A = np.zeros((p, p))
             b = np.zeros(p)
-            for (_, wb, zb), r, g in zip(tr, rms, grams[bands[j]]):
+            for (_, blocks), r, gs in zip(tr, rms, grams[bands[j]]):
                 if r < floor:
                     continue
-                wgt = 1.0 / (r * r * len(zb))
-                A += wgt * g
-                b += wgt * ((wb / sc).T @ zb[:, j])
+                wgt = 1.0 / (r * r * len(blocks[0][1]))
+                for (wb, zb), g, gain in zip(blocks, gs, self._gains(blocks, j)):
+                    A += wgt * gain * g
+                    b += wgt * gain * ((wb / sc).T @ zb[:, j])
             tie = ties[j]
             A, b = tie.T @ A @ tie, tie.T @ b
             norm = len(b) / np.trace(A)
             A, b = A * norm, b * norm
-            best = (-np.inf, None, self.alphas[0])
+            best = (-np.inf, None, self.alphas[0], (np.nan, np.nan))
             for a in self.alphas:
                 theta = tie @ np.linalg.solve(A + a * np.eye(len(b)), b)
-                score = _mean_fit(theta, sc, va, j, floor) if va else 0.0
+                fits = [_mean_fit(theta, sc, va, j, floor, k) for k in range(len(va[0][1]))] if va else [0.0]
+                # joint: the validation fits of both blocks, weighted as the fit weighs them
+                score = fits[0] if len(fits) == 1 else (fits[0] + self.loop_weight * fits[1]) / (1.0 + self.loop_weight)
                 if score > best[0] or best[1] is None:
-                    best = (score, theta, a)
+                    best = (score, theta, a, (fits[0], fits[1] if len(fits) > 1 else np.nan))
                 if not va:
                     break
-            self.validation_fit_[j], coef[j], alpha[j] = best
+            _, coef[j], alpha[j], (self.validation_fit_[j], self.validation_fit_loop_[j]) = best
         self.coef_ = coef
         self.intercept_ = np.array([np.mean(np.concatenate([target(e, kind)[:, j] for e in train])) for j in range(nz)])
         self.alpha_ = alpha
@@ -325,14 +343,16 @@ def mirror_map(width: int, odd: bool) -> np.ndarray:
     return m
 
 
-def _mean_fit(theta: np.ndarray, scale: np.ndarray, parts: list[tuple[np.ndarray, np.ndarray, np.ndarray]],
-              j: int, floor: float) -> float:
-    """Mean fit [%] of output ``j`` over the validation parts (band-passed, as scored)."""
+def _mean_fit(theta: np.ndarray, scale: np.ndarray, parts: list[Part], j: int, floor: float, block: int = 0) -> float:
+    """Mean fit [%] of output ``j`` over the validation parts, in their rows ``block`` (0: the band the
+    fit is made in, or as scored for "joint"; 1: the controller's band of "joint"); an experiment
+    whose first block hardly moves output ``j`` (below ``floor``) is left out."""
     fits = []
-    for _, wb, zb in parts:
+    for _, blocks in parts:
+        wb, zb = blocks[block]
         z = zb[:, j]
         den = np.linalg.norm(z - z.mean())
-        if np.sqrt(np.mean(z ** 2)) < floor or den == 0:
+        if np.sqrt(np.mean(blocks[0][1][:, j] ** 2)) < floor or den == 0:
             continue
         fits.append(100.0 * (1.0 - np.linalg.norm(z - (wb / scale) @ theta) / den))
     return float(np.mean(fits)) if fits else 0.0

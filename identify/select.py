@@ -105,7 +105,7 @@ AXLE_SLIP_KNOTS = (-0.1, 0.0, 0.1)
 
 
 def default_candidates(kind: SensorKind) -> list[Candidate]:
-    """The default search: the modal sensor from the suspension forces fitted in the skyhook's band,
+    """The default search: the modal sensor from the suspension forces fitted as scored and in the skyhook's band,
     beside a plain linear form and the physics features of :func:`.features.modal_features` (modal;
     the recursive forms cost minutes to fit on the campaign and scored no better: pass
     :func:`recursive_candidates` to include them); with the turn kinematics (yaw rate) the linear

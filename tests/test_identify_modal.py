@@ -26,10 +26,10 @@ TARGET = 90.0
 #: 0.2 Hz band, once the observer's output stage, scored 67, 42, 65 %: the phase lead of a causal
 #: high-pass is an error of the zero-phase score)
 FLOOR = {"heave_velocity_virtual": 74.0, "roll_rate_virtual": 42.0, "pitch_rate_virtual": 65.0}
-#: the same in the skyhook's band: the estimate through the skyhook's high-pass against the truth
-#: through the observer's output stage and that high-pass
 STILL = 1e-3
 """RMS [m/s, rad/s] below which an experiment does not excite an output (as the ride study's ``Targets.still``)."""
+#: the same in the skyhook's band: the estimate through the skyhook's high-pass against the truth
+#: through the observer's output stage and that high-pass (74, 41, 68 %)
 BAND_FLOOR = {"heave_velocity_virtual": 69.0, "roll_rate_virtual": 35.0, "pitch_rate_virtual": 63.0}
 
 
@@ -86,26 +86,27 @@ def test_an_offset_of_the_stroke_sensors_changes_no_estimate(fitted, campaign):
     np.testing.assert_allclose(fitted.predict(shifted) / scale, base / scale, rtol=0, atol=1e-10)
 
 
-def _skyhook_band_score(predict, validation, f) -> float:
-    """Mean over outputs of the validation RMS error in the skyhook's band (estimate and truth through
-    ``f``, the observer's output stage and the skyhook's high-pass) over the RMS of z."""
+def _skyhook_band_score(predict, validation, fitted) -> float:
+    """Mean over outputs of the validation RMS error in the skyhook's band over the RMS of z: the
+    estimate of ``predict`` (the observer's output, its output stage included) through the skyhook's
+    high-pass, the truth through the observer's output stage and that high-pass."""
     errs, zs = [], []
     for e in validation:
         k = int(round(select.SETTLE / e.sample_time))
         z = e.data[[p.column for p in MODAL.z]].to_numpy()
-        errs.append((f(z, e.sample_time) - f(predict(e), e.sample_time))[k:])
+        errs.append((fitted._loop(z, e.sample_time) - fitted.loop_filter.apply(predict(e), e.sample_time))[k:])
         zs.append(z)
     err, z = np.vstack(errs), np.vstack(zs)
     return float(np.mean(np.sqrt(np.mean(err ** 2, axis=0)) / z.std(axis=0)))
 
 
 def test_beats_the_plain_linear_form_on_validation(fitted, campaign):
-    """In the skyhook's band: the plain form's estimate through the same filters."""
+    """In the skyhook's band: the plain form's estimate through the same output stage."""
     data = campaign.split("train", "validation")
     val = data.split("validation")
     plain = LinearDVS(10, 10, "raw", stride=2).fit(data, MODAL)
-    band = _skyhook_band_score(fitted.predict, val, fitted.loop_filter.apply)
-    raw = _skyhook_band_score(plain.predict, val, fitted._loop)
+    band = _skyhook_band_score(fitted.predict, val, fitted)
+    raw = _skyhook_band_score(lambda e: fitted.output_filter_.apply(plain.predict(e), e.sample_time), val, fitted)
     print("validation score band", band, "plain", raw, "validation fit per output", fitted.validation_fit_)
     assert band < 0.6 * raw
 
@@ -158,18 +159,19 @@ def test_a_heave_fit_in_the_scored_band_scores_higher_and_leaves_the_other_outpu
 
 
 def test_the_joint_fit_keeps_the_skyhooks_band_and_gains_the_scored_one(fitted, campaign, loop_fitted):
-    """The default ("joint") against the fit in the skyhook's band alone, on the validation
-    experiments: in the skyhook's band no worse (1 point), as scored better on heave and pitch."""
-    loop = loop_fitted
-    val = campaign.split("validation")
-    joint_band = _skyhook_band_score(fitted.predict, val, fitted.loop_filter.apply)
-    loop_band = _skyhook_band_score(loop.predict, val, fitted.loop_filter.apply)
-    table = score_table({"joint": fitted.predict, "loop": loop.predict}, val, MODAL)
+    """The default ("joint") against the fit in the skyhook's band alone, on the held-out test
+    experiments: in the skyhook's band an RMS error no more than 2 % larger, as scored better on each
+    output."""
+    test = campaign.split("test")
+    joint_band = _skyhook_band_score(fitted.predict, test, fitted)
+    loop_band = _skyhook_band_score(loop_fitted.predict, test, fitted)
+    table = score_table({"joint": fitted.predict, "loop": loop_fitted.predict}, test, MODAL)
     fits = table[table["reference"] == "truth"].pivot_table(index="estimator", columns="output", values="fit")
-    print("validation: skyhook-band score joint", joint_band, "loop", loop_band, "\n", fits.round(1).to_string())
+    print("test: skyhook-band score joint", joint_band, "loop", loop_band, "\n", fits.round(1).to_string())
     assert joint_band < loop_band * 1.02
-    for output in ("heave_velocity_virtual", "pitch_rate_virtual"):
+    for output in ("heave_velocity_virtual", "roll_rate_virtual", "pitch_rate_virtual"):
         assert fits.loc["joint", output] > fits.loc["loop", output] + 0.5, output
+    assert np.isfinite(fitted.validation_fit_loop_).all() and np.isnan(loop_fitted.validation_fit_loop_).all()
 
 
 def test_a_malformed_output_filter_is_refused_naming_the_field(fitted, campaign):

@@ -149,13 +149,22 @@ def test_mode2_external_highpass_is_the_accelerometer_band(fmu):
     for k in range(1, x.size):
         want[k] = want[k - 1] * a + (1 - a) * TAU * (x[k] - x[k - 1]) / H
     np.testing.assert_allclose(used, want, atol=1e-9)
+    # the band the modal fit models the skyhook's with (identify's OutputFilter at its corner, a
+    # bilinear first-order Butterworth): the same to 1e-5 of the signal
+    from vsensor.identify.output_filter import SKYHOOK_CUTOFF, OutputFilter
+    assert abs(1 / (2 * np.pi * TAU) - SKYHOOK_CUTOFF) < 1e-12
+    model = OutputFilter().apply(x - x[0], H)
+    assert np.max(np.abs(model - used)) < 1e-5 * np.max(np.abs(used))
     np.testing.assert_allclose(res["roll_rate_used"], 0.0, atol=1e-12)      # a constant: nothing
     late = res["time"] > 2.0
     gain = np.std(used[late]) / np.std(0.05 * np.sin(2 * np.pi * f * res["time"][late]))
     corner = 1 / (2 * np.pi * TAU)
     assert abs(gain - f / np.hypot(f, corner)) < 0.01
     assert abs(np.mean(used[late])) < 0.01                                # the offset is gone
-    # off: as they come
+    # on by default (the model description's start value), off: as they come
+    from fmpy import read_model_description
+    md = {v.name: v for v in read_model_description(fmu).modelVariables}
+    assert md["external_highpass"].start in (True, "true")
     res = run(fmu, stop=0.1, params={"mode": 2}, heave_velocity_in=heave)
     np.testing.assert_allclose(res["heave_velocity_used"][1:], heave(res["time"][1:] - H), atol=1e-12)
 

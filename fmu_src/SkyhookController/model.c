@@ -8,7 +8,7 @@
  * high-pass against drift); in mode 2 the external inputs *_in, with
  * external_highpass through the same leaky integrators fed with their
  * difference quotient over the step (the band of the accelerometer estimate,
- * started at rest on the first value).
+ * started at rest on the inputs of the first step).
  *
  * Stroke velocities: the backward difference of each stroke over the step,
  * low-passed (time constant stroke_derivative_time_constant), or with
@@ -253,16 +253,18 @@ static void modal_velocities(VsInstance *c, double h, double vel[3])
         vel[1] = finite_or_zero(R(roll_rate_in));
         vel[2] = finite_or_zero(R(pitch_rate_in));
         if (B(external_highpass)) {
+            /* at rest on the inputs of the first step taken (a coupled input may hold its start
+             * value until then): an offset of the source never shows */
             const double tau = R(integrator_time_constant);
+            const int start = !(h > 0.0) || !M.external_started;
             int k;
             for (k = 0; k < 3; k++) {
-                if (h > 0.0)
-                    M.external_band[k] = vs_lag(M.external_band[k], (vel[k] - M.external_prev[k]) / h * tau, tau, h);
-                else
-                    M.external_band[k] = 0.0;
+                M.external_band[k] = start ? 0.0
+                    : vs_lag(M.external_band[k], (vel[k] - M.external_prev[k]) / h * tau, tau, h);
                 M.external_prev[k] = vel[k];
                 vel[k] = M.external_band[k];
             }
+            M.external_started = h > 0.0;
         }
     } else {
         vel[0] = M.heave_vel;

@@ -20,6 +20,7 @@ typedef struct {
     double heave_vel, roll_rate, pitch_rate; /* five-accelerometer estimate (leaky integrators) */
     double external_prev[3];                  /* mode 2: external velocities at the previous update */
     double external_band[3];                  /* mode 2: them high-passed (external_highpass) */
+    int external_started;                     /* mode 2: the high-pass has taken its first step */
     double stroke_prev[4];                    /* strokes at the previous update */
     double stroke_vel[4];                     /* filtered derivative of the strokes, or the tracker's */
     double stroke_est[4];                     /* the tracker's strokes */
