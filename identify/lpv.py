@@ -115,19 +115,29 @@ def scheduled(ws: np.ndarray, phi: np.ndarray) -> np.ndarray:
 class LpvDVS(FrontendStructure):
     """Scheduled DVS; ``schedules``: (feature, knots) pairs, ``knots`` a number of knots spread over the
     2nd to 98th percentile of the training values, or the knots themselves; the fit uses every
-    ``stride``-th sample."""
+    ``stride``-th sample.
+
+    ``standstill``: after the fit, the speed schedule gets a knot at 0 m/s whose vertices are zero
+    (coefficients and intercepts). A car at rest reads no yaw rate, and below the lowest fitted knot
+    (the 2nd percentile of the training speeds, where the data hardly reaches) the estimate fades in
+    proportion to the speed, as a yaw rate from the steering does (``r = v delta / l``), instead of
+    keeping that knot's coefficients down to rest. Above the lowest fitted knot the estimator is the
+    one fitted."""
 
     type = "lpv"
 
     def __init__(self, nu: int = 10, ny: int = 10, schedules: Sequence[tuple[str, int | Sequence[float]]] = ((SPEED, 3),),
                  features: str | FeatureSet = "raw", alphas: Sequence[float] = ridge.ALPHAS,
-                 stride: int = 1) -> None:
+                 stride: int = 1, standstill: bool = False) -> None:
         self.nu = nu
         self.ny = ny
         self.schedules = tuple(schedules)
         self.features = features
         self.alphas = tuple(alphas)
         self.stride = stride
+        self.standstill = standstill
+        if standstill and SPEED not in [name for name, _ in self.schedules]:
+            raise ValueError("lpv: standstill needs the speed schedule")
 
     def fit(self, dataset: Dataset, kind: SensorKind) -> LpvDVS:
         feats = feature_set(kind, self.features)
@@ -167,10 +177,25 @@ class LpvDVS(FrontendStructure):
         blocks = g[:-1].T.reshape(-1, K, p + 1)             # (nz, K, p+1)
         self.coef_ = blocks[:, :, :p].copy()
         self.intercept_ = blocks[:, :, p] + g[-1][:, None]   # sum phi = 1: the global intercept joins each knot
+        if self.standstill:
+            self._add_standstill()
         self.alpha_ = r.alpha
         self.validation_rms_ = r.validation_rms
         self.outputs_ = tuple(p.name for p in kind.z)
         return self
+
+    def _add_standstill(self) -> None:
+        """Prepend the knot 0 m/s to the speed schedule, its vertices zero (see the class docstring)."""
+        i = [name for name, _ in self.schedules].index(SPEED)
+        if self.knots_[i][0] <= 0.0:
+            raise ValueError(f"lpv: with standstill the fitted speed knots {self.knots_[i]} must be > 0")
+        sizes = [len(k) for k in self.knots_]
+        nz, _, p = self.coef_.shape
+        coef = np.insert(self.coef_.reshape(nz, *sizes, p), 0, 0.0, axis=1 + i)
+        icpt = np.insert(self.intercept_.reshape(nz, *sizes), 0, 0.0, axis=1 + i)
+        self.knots_[i] = np.concatenate([[0.0], self.knots_[i]])
+        self.coef_ = coef.reshape(nz, -1, p)
+        self.intercept_ = icpt.reshape(nz, -1)
 
     def _regressor(self, ws: np.ndarray, feats: np.ndarray) -> np.ndarray:
         return scheduled(ws, weights(feats[:, self.schedule_index_], self.knots_))

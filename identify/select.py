@@ -68,19 +68,22 @@ def linear_candidates(kind: SensorKind, orders: Sequence[int] = (5, 10, 20, 30),
 
 
 def lpv_candidates(orders: Sequence[int] = (10, 20), knots: Sequence[int] = (3,), features: str = "raw",
-                   stride: int = 2, slip: int = 0, axle_slip: Sequence[float] = ()) -> list[Candidate]:
+                   stride: int = 2, slip: int = 0, axle_slip: Sequence[float] = (),
+                   standstill: bool = False) -> list[Candidate]:
     """Speed-scheduled DVS (knots over the training speeds) for each order ``nu = ny``; with ``slip``
     knots of the wheel-slip indicator too (the tensor grid of both), or with the knots ``axle_slip``
-    of its signed form (:func:`.lpv.with_axle_slip`: which axle's wheels run slower)."""
+    of its signed form (:func:`.lpv.with_axle_slip`: which axle's wheels run slower); ``standstill``:
+    the zero vertex at 0 m/s (:class:`.lpv.LpvDVS`; the default yaw-rate candidates have it)."""
     def schedules(k: int) -> tuple[tuple[str, int | tuple[float, ...]], ...]:
         if axle_slip:
             return (("speed", k), (SIGNED_SLIP, tuple(axle_slip)))
         return (("speed", k),) + ((("slip", slip),) if slip else ())
     label = (f" axle-slip {'/'.join(f'{v:g}' for v in axle_slip)}" if axle_slip
-             else f" slip x{slip}" if slip else "")
+             else f" slip x{slip}" if slip else "") + (" standstill" if standstill else "")
     return [Candidate(f"lpv {features} speed x{k}{label} nu={n} ny={n}", "lpv",
                       {"features": features, "schedule": f"speed x{k}{label}", "nu": n, "ny": n},
-                      lambda n=n, k=k: LpvDVS(nu=n, ny=n, schedules=schedules(k), features=features, stride=stride))
+                      lambda n=n, k=k: LpvDVS(nu=n, ny=n, schedules=schedules(k), features=features, stride=stride,
+                                              standstill=standstill))
             for k in knots for n in orders]
 
 
@@ -125,7 +128,7 @@ def default_candidates(kind: SensorKind) -> list[Candidate]:
                              lambda: LinearDVS(nu=2, ny=2, features="modal", stride=2))]
         return modal_band_candidates() + linear_candidates(kind, (10,)) + physics
     return (linear_candidates(kind, (20,), stride=4)[1:]
-            + lpv_candidates((20, 30), (3,), features="yaw", stride=4, axle_slip=AXLE_SLIP_KNOTS))
+            + lpv_candidates((20, 30), (3,), features="yaw", stride=4, axle_slip=AXLE_SLIP_KNOTS, standstill=True))
 
 
 def default_corrections(kind: SensorKind) -> tuple[corr.WheelRadiusCorrection, ...]:

@@ -303,6 +303,42 @@ def test_lpv_recovers_speed_dependent_coefficients():
     np.testing.assert_array_equal(from_structure(two.to_structure()).predict(e), two.predict(e))
 
 
+def test_lpv_standstill_reads_zero_at_rest_and_leaves_the_fit_above_its_lowest_knot():
+    """``standstill``: the same fit, with a zero vertex at 0 m/s: at rest the estimate is 0, from the
+    lowest fitted knot up it is the fit without it, below it fades in proportion to the speed; the
+    structure round-trips, and a schedule without the speed is refused."""
+    from vsensor.identify.lpv import LpvDVS
+    exps = []
+    for i, (split, v) in enumerate([("train", 15.0), ("train", 35.0), ("validation", 30.0)]):
+        d = _inputs(800, 80 + i, speed=v)
+        d["yaw_rate_sensor"] = d["yaw_rate"] + 0.01
+        exps.append(_experiment(f"v{i}", split, d))
+    ds = Dataset(tuple(exps))
+    sched = (("speed", (10.0, 40.0)), ("slip", (0.0, 0.02)))
+    plain = LpvDVS(nu=2, ny=0, schedules=sched).fit(ds, YAW_RATE_NO_AY)
+    still = LpvDVS(nu=2, ny=0, schedules=sched, standstill=True).fit(ds, YAW_RATE_NO_AY)
+    assert [list(k) for k in still.knots_] == [[0.0, 10.0, 40.0], [0.0, 0.02]]
+    assert still.coef_.shape[1] == 6 and not still.coef_[:, :2].any() and not still.intercept_[:, :2].any()
+    e = ds["v2"]
+    np.testing.assert_array_equal(still.predict(e), plain.predict(e))          # all above 10 m/s
+    # the same drive slowed down: at rest 0, at half the lowest knot half of the fitted estimate there
+    d = e.data.copy()
+    for c in ("wheel_speed_fl", "wheel_speed_fr", "wheel_speed_rl", "wheel_speed_rr"):
+        d[c] = d[c] * 0.0
+    assert np.abs(still.predict(d)).max() == 0.0 and np.abs(plain.predict(d)).max() > 0.0
+    slow = e.data.copy()
+    ratio = 5.0 / (0.15 * (slow["wheel_speed_rl"] + slow["wheel_speed_rr"]))
+    for c in ("wheel_speed_fl", "wheel_speed_fr", "wheel_speed_rl", "wheel_speed_rr"):
+        slow[c] = slow[c] * ratio                                                 # 5 m/s, the same slip
+    # below the lowest knot the plain fit holds that knot's vertex; at half its speed the faded
+    # estimate is half of it on the same regressor
+    np.testing.assert_allclose(still.predict(slow), 0.5 * plain.predict(slow), rtol=1e-9, atol=1e-12)
+    back = from_structure(json.loads(json.dumps(still.to_structure())))
+    np.testing.assert_array_equal(back.predict(slow), still.predict(slow))
+    with pytest.raises(ValueError, match="standstill needs the speed schedule"):
+        LpvDVS(schedules=(("slip", 2),), standstill=True)
+
+
 def test_feature_ops_and_their_errors():
     from vsensor.identify.features import Feature, FeatureError, FeatureSet
     fs = FeatureSet(("a", "b"), (Feature("b", "input", ("b",)), Feature("d", "linear", ("a", "b"), (1.0, -1.0)),
