@@ -119,10 +119,13 @@ class LpvDVS(FrontendStructure):
 
     ``standstill``: after the fit, the speed schedule gets a knot at 0 m/s whose vertices are zero
     (coefficients and intercepts). A car at rest reads no yaw rate, and below the lowest fitted knot
-    (the 2nd percentile of the training speeds, where the data hardly reaches) the estimate fades in
-    proportion to the speed, as a yaw rate from the steering does (``r = v delta / l``), instead of
-    keeping that knot's coefficients down to rest. Above the lowest fitted knot the estimator is the
-    one fitted."""
+    ``k1`` (with a number of knots the 2nd percentile of the training speeds, where the data hardly
+    reaches) the estimate is ``v / k1`` times the one at ``k1`` (interpolated on the other schedules):
+    it fades with the speed, as a yaw rate from the steering does (``r = v delta / l``), instead of
+    keeping that knot's coefficients down to rest; 0 at or below 0 m/s. Above ``k1`` the estimator is
+    the one fitted; the ridge fit, its regularisation and ``validation_rms_`` are those of the fitted
+    estimator (the samples below ``k1`` fitted on the clamped lowest knot), and ``n_parameters``
+    counts the zero vertices too."""
 
     type = "lpv"
 
@@ -160,6 +163,9 @@ class LpvDVS(FrontendStructure):
                  else np.asarray(knots, float))
             if len(k) < 1 or np.any(np.diff(k) <= 0):
                 raise ValueError(f"lpv: knots {k} of {name!r} must be increasing")
+            if self.standstill and name == SPEED and k[0] <= 0.0:
+                raise ValueError(f"lpv: with standstill the lowest fitted speed knot must be > 0 m/s, not {k[0]:g} "
+                                 "(the 2nd percentile of the training speeds: give the knots)")
             self.knots_.append(k)
 
         phi = weights(np.vstack([fi[::s, self.schedule_index_] for fi in f]), self.knots_)

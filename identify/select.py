@@ -115,11 +115,12 @@ def default_candidates(kind: SensorKind) -> list[Candidate]:
     form and the one scheduled on speed and on the signed slip of the axles (:func:`.lpv.with_axle_slip`:
     which axle the ESP or the ABS brakes, and so which axle's speed difference still tells the yaw
     rate) of two orders, on every 4th sample (20 ms: as good on the validation experiments as every
-    2nd, at half the cost). On the campaign data the speed-only schedule (validation RMS 0.56 against
-    0.49 deg/s) and the recursive form did not beat them and cost time to fit. The schedule on the
-    unsigned slip (``lpv_candidates(slip=2)``) is not in the default search although, on the campaign
-    collected with the current FMUs, it scores better on validation with ay (0.119 against 0.128;
-    without ay 0.176 against 0.176): with it, the ESP on the virtual yaw rate followed the sensor-based
+    2nd, at half the cost), with the zero vertex at rest (``standstill``). On the campaign data the
+    speed-only schedule (validation RMS 0.56 against 0.49 deg/s) and the recursive form did not beat
+    them and cost time to fit. The schedule on the unsigned slip (``lpv_candidates(slip=2)``) is not in
+    the default search although, on the campaign collected with the FMUs of that time (an earlier
+    plant), it scored better on validation with ay (0.119 against 0.128; without ay 0.176 against
+    0.176): with it, the ESP on the virtual yaw rate followed the sensor-based
     ESP less closely in the FMVSS 126 series (peak yaw rate within 10 % in 25 of 44 runs against 34).
     That is a choice made on closed-loop results, which are then no longer independent evidence; the
     unsigned schedule, the speed-only one and the recursive form remain candidates to pass."""

@@ -74,6 +74,9 @@ def data(fmu_dir, tmp_path_factory):
     design = [_rs("a", "train", 1, 20.0), _rs("b", "train", 2, 30.0), _rs("c", "validation", 3, 25.0),
               ExperimentSpec("t", "step_steer", (("angle", 0.4), ("speed", 22.0)), "test", ("yaw-rate",),
                              ("impulsive", "step")),
+              # braked to rest in a turn: the speed schedule's lowest knots and a standstill vertex
+              ExperimentSpec("t-stop", "turn", (("action", "brake"), ("ay", 3.0), ("friction", 0.8),
+                                                ("level", 3500.0), ("speed", 15.0)), "test", ("yaw-rate",), ("turn",)),
               _ride("ra", "train", 101, 20.0, rnd), _ride("rb", "train", 102, 30.0, Dampers("passive", 0.5)),
               _ride("rc", "validation", 103, 25.0, rnd), _ride("rt", "test", 104, 28.0, Dampers("skyhook"))]
     return collect(out, fmu_dir, design, progress=False).dataset
@@ -85,6 +88,9 @@ CASES = {
                                               lambda: LpvDVS(5, 5, (("speed", 3),), "yaw"))),
     "lpv-speed-slip": ("yaw-rate", Candidate("lpv speed x3 slip x2", "lpv", {},
                                              lambda: LpvDVS(5, 5, (("speed", 3), ("slip", 2)), "yaw", stride=4))),
+    "lpv-standstill": ("yaw-rate", Candidate("lpv slip x2 speed x3 standstill", "lpv", {},
+                                             lambda: LpvDVS(5, 5, (("slip", 2), ("speed", 3)), "yaw", stride=4,
+                                                            standstill=True))),
     "recursive-modal": ("modal", Candidate("recursive", "recursive", {},
                                            lambda: RecursiveDVS(nu=4, ny=4, nz=2, max_nfev=3, stride=8))),
     "linear-modal-physics": ("modal", Candidate("linear modal", "linear", {}, lambda: LinearDVS(4, 4, "modal"))),
@@ -157,6 +163,23 @@ def test_outputs_equal_predict(case, step, observers, data):
         assert np.array_equal(valid, ref["valid"].to_numpy()[k])
         if step < 1:    # held between samples
             assert np.array_equal(out[1:5], np.repeat(out[:1], 4, axis=0))
+
+
+def test_the_standstill_vertex_reads_zero_at_rest_in_the_fmu(observers, data):
+    """The braked-to-rest run reaches rest; there the FMU's yaw rate is 0, and on the way down it
+    crosses the faded band below the lowest fitted knot (where it equals predict, checked above)."""
+    spec, fmu, unzip = observers["lpv-standstill"]
+    e = data["t-stop"]
+    names = [p.name for p in spec.inputs]
+    x = port_matrix(e, names, [p.column for p in spec.inputs])
+    speed = 0.15 * (e.column("wheel_speed_rl") + e.column("wheel_speed_rr"))
+    knots = next(sc["knots"] for sc in spec.structure["schedule"] if sc["feature"] == "speed")
+    assert knots[0] == 0.0 and ((speed > 0.5) & (speed < knots[1])).sum() > 20
+    t, out, _ = run(fmu, x, spec.sample_time, 1, unzip=unzip)
+    k = np.floor(t / spec.sample_time + 1e-6).astype(int)
+    still = speed[k] <= 0.0
+    print("samples at rest", still.sum(), "lowest fitted knot", knots[1])
+    assert still.sum() > 20 and np.all(out[still, 0] == 0.0)
 
 
 @pytest.mark.parametrize("case", ["nsm-yaw", "nsm-modal-on-linear", "statespace-no-ay", "linear-yaw"])
