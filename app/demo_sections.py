@@ -227,7 +227,7 @@ def identification_section(report: Report, chain, out: Path) -> None:  # noqa: A
 def ceiling_section(report: Report, table: pd.DataFrame) -> None:
     """The modal sensor's ceiling (``vsensor.identify.ceiling``): the held-out fits of each body velocity
     fitted to the plant's true forces, with ideal sensors."""
-    from vsensor.identify.ceiling import mean_fits
+    from vsensor.identify.ceiling import REFERENCE, mean_fits
     report.heading("How far four strokes and four currents can take the modal sensor", 3)
     report.paragraph(
         "The campaign's modal experiments again with the plant's ideal sensors, each body velocity fitted by "
@@ -235,14 +235,19 @@ def ceiling_section(report: Report, table: pd.DataFrame) -> None:
         "the plant's true suspension forces (ideal strokes, true damper forces: what the sensor's inputs can "
         "tell at best), then with the tyres' longitudinal and lateral forces too (they act on the body through "
         "the suspension's geometry and no stroke or current sees them), then with each experiment's mass known. "
-        "Mean fit on the held-out test experiments, scored as above.")
+        "Mean fit on the held-out test experiments, scored as above. The last row is a reference, no estimate: "
+        "the true velocities through the skyhook's own causal 0.2 Hz high-pass (the band of its accelerometer "
+        "estimate), whose phase lead the zero-phase score counts as an error.")
     means = mean_fits(table)
     report.table("modal_ceiling", means.reset_index(), "mean fit [%] on the held-out test experiments", digits=1)
     if "suspension" in means.index:
         row = means.loc["suspension"]
+        ref = means.loc[REFERENCE] if REFERENCE in means.index else None
         report.claim(Claim("... what four strokes and currents can give at best in this plant (its true "
                            "suspension forces, ideal sensors)", "(a ceiling, no target)",
-                           " / ".join(f"{v:.1f}" for v in row) + " % (heave / roll / pitch)", None,
+                           " / ".join(f"{v:.1f}" for v in row) + " % (heave / roll / pitch)"
+                           + ("" if ref is None else "; the truth through the skyhook's causal 0.2 Hz "
+                              "high-pass scores " + " / ".join(f"{v:.1f}" for v in ref) + " %"), None,
                            "Identification"))
 
 

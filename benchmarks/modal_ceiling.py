@@ -5,7 +5,8 @@ The campaign's modal experiments are run again with the plant's ideal sensors; e
 fitted by least squares, on the training and validation experiments, to the bank of integrals
 ``ModalBandDVS`` uses, of the true suspension forces (the ideal strokes and the true damper forces:
 what four stroke sensors and four currents could tell at best), then with the tyres' longitudinal
-and lateral forces too, then with each experiment's vehicle mass known. Printed: the fit [%] of each
+and lateral forces too, then with each experiment's vehicle mass known; and, as a reference, the
+true velocities through the skyhook's causal 0.2 Hz high-pass. Printed: the fit [%] of each
 output on each held-out test experiment and their means, scored as ``vsensor evaluate`` scores
 (both signals high-passed at 0.2 Hz, zero-phase); CSV in --out.
 

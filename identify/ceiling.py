@@ -21,6 +21,11 @@ Each experiment is weighted by the inverse energy of its target (the bumps count
 roads) and an output that hardly moves in an experiment is left out of it, as ``ModalBandDVS`` fits.
 The fits on the held-out test experiments are scored as ``vsensor evaluate`` scores modal fits (both
 signals high-passed at 0.2 Hz, zero-phase).
+
+Beside them, as a reference and no estimate (:data:`REFERENCE`): the true velocities themselves
+through the SkyhookController's causal first-order 0.2 Hz high-pass, the band of its own
+accelerometer estimate, scored the same way. The zero-phase score counts that filter's phase lead
+as an error, so a causal estimate of the skyhook's band scores no higher.
 """
 
 from __future__ import annotations
@@ -41,12 +46,15 @@ from vsensor.cosim.vehicle import PLANT, vehicle_system
 from . import collect
 from .design import ExperimentSpec, default_design
 from .modal import CORNERS, QUIET, TAUS
+from .output_filter import SKYHOOK_CUTOFF, OutputFilter
 from .scores import highpass, score
 
 OUTPUTS = ("heave_velocity", "roll_rate", "pitch_rate")
 SETTLE = 0.5
 """Seconds at the start of each experiment left out of the fit (the integrals start at rest)."""
 TYRES = ("stroke", "damper_force", "longitudinal_force", "lateral_force")
+REFERENCE = "reference: the truth through the skyhook's causal 0.2 Hz high-pass"
+"""The label of the reference row (the true velocities in the band of the skyhook's own estimate)."""
 SETS: dict[str, tuple[tuple[str, ...], bool]] = {   # label: (terms, whether each experiment's mass is known)
     "suspension": (("stroke", "damper_force"), False),
     "suspension + tyre forces": (TYRES, False),
@@ -77,8 +85,8 @@ def columns(df: pd.DataFrame, terms: Sequence[str], h: float) -> np.ndarray:
 
 def modal_ceiling(fmu_dir: str | Path, design: Sequence[ExperimentSpec] | None = None,
                   progress: bool = True) -> pd.DataFrame:
-    """The fit [%] of each output on each held-out test experiment, per set of terms (:data:`SETS`):
-    columns ``features``, ``output``, ``experiment``, ``fit``; the design's modal experiments
+    """The fit [%] of each output on each held-out test experiment, per set of terms (:data:`SETS`)
+    and for the reference (:data:`REFERENCE`): columns ``features``, ``output``, ``experiment``, ``fit``; the design's modal experiments
     (the default design's when None), run with the FMUs in ``fmu_dir``."""
     fmus = Path(fmu_dir)
     modal = [e for e in (default_design() if design is None else design) if "modal" in e.sensors]
@@ -121,6 +129,12 @@ def modal_ceiling(fmu_dir: str | Path, design: Sequence[ExperimentSpec] | None =
                 est = x[e.name] @ coef / gain[e.name]
                 fit = score(est, runs[e.name][out].to_numpy(float), h, modal=True).fit
                 rows.append({"features": label, "output": out, "experiment": e.name, "fit": fit})
+    band = OutputFilter(cutoff=SKYHOOK_CUTOFF)
+    for e in test:
+        for out in OUTPUTS:
+            z = runs[e.name][out].to_numpy(float)
+            fit = score(band.apply(z, h), z, h, modal=True).fit
+            rows.append({"features": REFERENCE, "output": out, "experiment": e.name, "fit": fit})
     table = pd.DataFrame(rows)
     table.attrs["units"] = {"fit": "%"}
     return table

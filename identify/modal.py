@@ -41,8 +41,9 @@ What makes it generalise (``ModalBandDVS.fit``):
   band as its output stage (a first-order high-pass at 0.2 Hz) and scored 66.7 / 42.2 / 64.5 % on the
   held-out tests: a causal high-pass's phase lead at 0.2 to 1 Hz is an error of the zero-phase
   score, so much that the skyhook's own accelerometer estimate, the truth through that filter,
-  scores 79.9 / 90.0 / 89.8 % there. The same estimate without the output stage scores 77.7 / 44.6 /
-  67.5 % and gives the skyhook the same velocities;
+  scores 79.8 / 89.9 / 89.9 % there (``benchmarks/modal_ceiling.py``'s reference row). The same
+  estimate without the output stage scores 77.7 / 44.6 / 67.5 % and gives the skyhook the same
+  velocities;
 - what is left to the fit as scored is small: fed the plant's true suspension forces (ideal strokes
   and the true damper forces, the same bank of integrals), a least-squares fit on the campaign's
   modal experiments reaches 89.0 / 60.9 / 84.8 % on the held-out ones (``benchmarks/modal_ceiling.py``).

@@ -210,7 +210,7 @@ def test_the_modal_ceiling_fits_the_plants_own_forces(fmu_dir):
     """``identify.ceiling`` on three short rides with ideal sensors: one row per set of terms, output
     and test experiment; with the suspension forces alone heave is fitted well on a road like the
     training ones; every variant has the same mass here, so knowing it changes nothing."""
-    from vsensor.identify.ceiling import OUTPUTS, SETS, mean_fits, modal_ceiling
+    from vsensor.identify.ceiling import OUTPUTS, REFERENCE, SETS, mean_fits, modal_ceiling
     from vsensor.identify.design import Dampers, ExperimentSpec
 
     def ride(name, split, seed, speed):
@@ -220,9 +220,11 @@ def test_the_modal_ceiling_fits_the_plants_own_forces(fmu_dir):
 
     table = modal_ceiling(fmu_dir, [ride("a", "train", 1, 15.0), ride("b", "validation", 2, 25.0),
                                     ride("t", "test", 3, 20.0)], progress=False)
-    assert len(table) == len(SETS) * len(OUTPUTS)
+    assert len(table) == (len(SETS) + 1) * len(OUTPUTS)
     means = mean_fits(table)
     print(means.round(1).to_string())
     assert means.loc["suspension", "heave_velocity"] > 80.0
+    # the reference: the truth through the skyhook's causal high-pass, scored zero-phase, is no 100 %
+    assert 50.0 < means.loc[REFERENCE, "heave_velocity"] < 99.0
     np.testing.assert_allclose(means.loc["suspension + tyre forces, mass known"].to_numpy(),
                                means.loc["suspension + tyre forces"].to_numpy(), rtol=1e-9)
