@@ -116,9 +116,9 @@ front ones to the wheel accelerometers). Chosen on the ride grid (``cosim.ride_s
 with the rough turn: the virtual skyhook within 5 % of the accelerometer skyhook in 8 of 9 cases at
 1.5 and 2.5 m/s2, 7 at 2 and 3, 5 at 4, 3 with the filtered difference) and checked on road
 seeds it was not chosen on (``benchmarks/ride_study.py --seed 7`` and ``--seed 11``: 6 and 7 of the
-7 road cases within 5 %; the bump and the pothole do not depend on the seed). Not chosen again since
+7 road cases within 5 %; the bump and the pothole do not depend on the seed). Not re-tuned since
 the skyhook high-passes external velocities itself (``external_highpass``) and the modal observer
-delivers the full band: with those, 8 of 9 on the grid and 7 of 7 road cases on each of seeds 7
+delivers the velocities above 0.02 Hz: with those, 8 of 9 on the grid and 7 of 7 road cases on each of seeds 7
 and 11."""
 
 

@@ -25,7 +25,7 @@ signals high-passed at 0.2 Hz, zero-phase).
 Beside them, as a reference and no estimate (:data:`REFERENCE`): the true velocities themselves
 through the SkyhookController's causal first-order 0.2 Hz high-pass, the band of its own
 accelerometer estimate, scored the same way. The zero-phase score counts that filter's phase lead
-as an error, so a causal estimate of the skyhook's band scores no higher.
+as an error, so an estimate delivered in that band cannot be expected to score above it.
 """
 
 from __future__ import annotations
@@ -141,5 +141,6 @@ def modal_ceiling(fmu_dir: str | Path, design: Sequence[ExperimentSpec] | None =
 
 
 def mean_fits(table: pd.DataFrame) -> pd.DataFrame:
-    """The mean fit [%] over the test experiments: one row per set of terms, one column per output."""
+    """The mean fit [%] over the test experiments: one row per set of terms and the reference row
+    (:data:`REFERENCE`), one column per output."""
     return table.groupby(["features", "output"], sort=False)["fit"].mean().unstack()[list(OUTPUTS)]

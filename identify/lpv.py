@@ -119,7 +119,7 @@ class LpvDVS(FrontendStructure):
 
     ``standstill``: after the fit, the speed schedule gets a knot at 0 m/s whose vertices are zero
     (coefficients and intercepts). A car at rest reads no yaw rate, and below the lowest fitted knot
-    ``k1`` (with a number of knots the 2nd percentile of the training speeds, where the data hardly
+    ``k1`` (when ``knots`` is a count: the 2nd percentile of the training speeds, where the data hardly
     reaches) the estimate is ``v / k1`` times the one at ``k1`` (interpolated on the other schedules):
     it fades with the speed, as a yaw rate from the steering does (``r = v delta / l``), instead of
     keeping that knot's coefficients down to rest; 0 at or below 0 m/s. Above ``k1`` the estimator is

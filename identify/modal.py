@@ -34,16 +34,16 @@ What makes it generalise (``ModalBandDVS.fit``):
   validation experiments (heave / roll / pitch). ``LOOP_WEIGHT`` 1 is the smallest of 3, 1, 0.3,
   0.1, 0.03 and 0.01 that keeps the fit in the controller's band on the validation experiments where
   the controller's band alone puts it (72.9 / 41.1 / 64.7 against 73.2 / 40.4 / 64.5 %), while the
-  scored fit there rises from 76.3 to 78.3 % (heave) and 62.8 to 64.3 % (pitch); 0.3 costs 2.2
+  scored fit there rises from 76.3 % ("output") to 78.3 % (heave) and from 62.8 to 64.3 % (pitch); 0.3 costs 2.2
   points of heave in the controller's band. "output" fits the controller's band alone, "scored"
   the scored band alone, "target" the columns as "output" and the targets as scored;
 - before the skyhook high-passed external velocities itself, the observer shipped the controller's
   band as its output stage (a first-order high-pass at 0.2 Hz) and scored 66.7 / 42.2 / 64.5 % on the
   held-out tests: a causal high-pass's phase lead at 0.2 to 1 Hz is an error of the zero-phase
   score, so much that the skyhook's own accelerometer estimate, the truth through that filter,
-  scores 79.8 / 89.9 / 89.9 % there (``benchmarks/modal_ceiling.py``'s reference row). The same
-  estimate without the output stage scores 77.7 / 44.6 / 67.5 % and gives the skyhook the same
-  velocities;
+  scores 79.8 / 89.9 / 89.9 % there (``benchmarks/modal_ceiling.py``'s reference row). The old fit
+  without its 0.2 Hz stage scores 77.7 / 44.6 / 67.5 % and, now that the skyhook applies that
+  high-pass itself, gives it the same velocities;
 - what is left to the fit as scored is small: fed the plant's true suspension forces (ideal strokes
   and the true damper forces, the same bank of integrals), a least-squares fit on the campaign's
   modal experiments reaches 89.0 / 60.9 / 84.8 % on the held-out ones (``benchmarks/modal_ceiling.py``).
@@ -110,8 +110,8 @@ LOOP_WEIGHT = 1.0
 blocks scaled to the same reference energy first)."""
 DRIFT_CUTOFF = 0.02
 """Corner [Hz] of the observer's own output stage: a first-order high-pass that takes away what no
-stroke or current tells, a constant offset and drift slower than 8 s (its phase lead at the body's
-modes, 1 to 2 Hz, is below 1.2 degrees)."""
+stroke or current tells, a constant offset and drift below 0.02 Hz (time constant 8 s); its phase
+lead at the body's modes, 1 to 2 Hz, is below 1.2 degrees."""
 CORNERS = ("fl", "fr", "rl", "rr")
 Blocks = tuple[tuple[np.ndarray, np.ndarray], ...]
 """Blocks of rows of one experiment, each (regressor columns, targets)."""

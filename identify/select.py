@@ -115,8 +115,8 @@ def default_candidates(kind: SensorKind) -> list[Candidate]:
     form and the one scheduled on speed and on the signed slip of the axles (:func:`.lpv.with_axle_slip`:
     which axle the ESP or the ABS brakes, and so which axle's speed difference still tells the yaw
     rate) of two orders, on every 4th sample (20 ms: as good on the validation experiments as every
-    2nd, at half the cost), with the zero vertex at rest (``standstill``). On the campaign data the
-    speed-only schedule (validation RMS 0.56 against 0.49 deg/s) and the recursive form did not beat
+    2nd, at half the cost), with the zero vertex at rest (``standstill``). On the campaign data of an
+    earlier plant the speed-only schedule (validation RMS 0.56 against 0.49 deg/s) and the recursive form did not beat
     them and cost time to fit. The schedule on the unsigned slip (``lpv_candidates(slip=2)``) is not in
     the default search although, on the campaign collected with the FMUs of that time (an earlier
     plant), it scored better on validation with ay (0.119 against 0.128; without ay 0.176 against

@@ -6,7 +6,7 @@
       <Enumeration>
         <Item name="passive" value="0" description="Passive: every damper at passive_current"/>
         <Item name="accelerometers" value="1" description="Modal skyhook on the five-accelerometer estimate"/>
-        <Item name="external" value="2" description="Modal skyhook on the external modal velocities (heave_velocity_in, roll_rate_in, pitch_rate_in)"/>
+        <Item name="external" value="2" description="Modal skyhook on the external modal velocities (heave_velocity_in, roll_rate_in, pitch_rate_in; with external_highpass high-passed as the accelerometer estimate)"/>
       </Enumeration>
     </SimpleType>
   </TypeDefinitions>
