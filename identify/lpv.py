@@ -192,9 +192,7 @@ class LpvDVS(FrontendStructure):
 
     def _add_standstill(self) -> None:
         """Prepend the knot 0 m/s to the speed schedule, its vertices zero (see the class docstring)."""
-        i = [name for name, _ in self.schedules].index(SPEED)
-        if self.knots_[i][0] <= 0.0:
-            raise ValueError(f"lpv: with standstill the fitted speed knots {self.knots_[i]} must be > 0")
+        i = [name for name, _ in self.schedules].index(SPEED)     # its fitted knots are > 0 (fit checks)
         sizes = [len(k) for k in self.knots_]
         nz, _, p = self.coef_.shape
         coef = np.insert(self.coef_.reshape(nz, *sizes, p), 0, 0.0, axis=1 + i)

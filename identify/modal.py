@@ -238,12 +238,11 @@ class ModalBandDVS(LinearDVS):
             out.append((w[k:], blocks))
         return out
 
-    def _gains(self, blocks: Blocks, j: int) -> tuple[float, ...]:
+    def _gains(self, blocks: Blocks, j: int, e0: float) -> tuple[float, ...]:
         """Weight of each block of rows for output ``j`` relative to the first: the controller's band
-        scaled to the first block's energy of that output, times ``loop_weight``."""
+        scaled to ``e0``, the first block's energy of that output, times ``loop_weight``."""
         if len(blocks) == 1:
             return (1.0,)
-        e0 = float(np.mean(blocks[0][1][:, j] ** 2))
         e1 = float(np.mean(blocks[1][1][:, j] ** 2))
         return 1.0, self.loop_weight * e0 / e1 if e1 > 0 else 0.0
 
@@ -279,15 +278,16 @@ class ModalBandDVS(LinearDVS):
         for j in range(nz):
             tr, va = parts[bands[j]]
             # the experiment's weight and the quiet floor from its first block (as scored for "joint")
-            rms = np.array([np.sqrt(np.mean(blocks[0][1][:, j] ** 2)) for _, blocks in tr])
+            energy = np.array([np.mean(blocks[0][1][:, j] ** 2) for _, blocks in tr])
+            rms = np.sqrt(energy)
             floor = QUIET * np.median(rms)
             A = np.zeros((p, p))
             b = np.zeros(p)
-            for (_, blocks), r, gs in zip(tr, rms, grams[bands[j]]):
+            for (_, blocks), r, e0, gs in zip(tr, rms, energy, grams[bands[j]]):
                 if r < floor:
                     continue
                 wgt = 1.0 / (r * r * len(blocks[0][1]))
-                for (wb, zb), g, gain in zip(blocks, gs, self._gains(blocks, j)):
+                for (wb, zb), g, gain in zip(blocks, gs, self._gains(blocks, j, float(e0))):
                     A += wgt * gain * g
                     b += wgt * gain * ((wb / sc).T @ zb[:, j])
             tie = ties[j]
