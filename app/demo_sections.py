@@ -192,7 +192,8 @@ def identification_section(report: Report, chain, out: Path) -> None:  # noqa: A
                      + " Scores on the held-out test experiments, against the plant's truth; rates in deg/s.")
     for name, comp in chain.comparisons.items():
         report.heading(name, 3)
-        report.table(f"identify_{name}", comp, f"{name}: each estimator on the test experiments "
+        report.table(f"identify_{name}", comp, f"{name}: each estimator on the test experiments: the selected "
+                     "DVS first, then the best candidate of each other DVS structure, then the two-step filters "
                      "(rms, max, mean_straight in the unit column; peak_error %, delay samples, fit %)")
         figs = sorted((out / "identify" / name).glob("*.png"))
         for png in figs[:4]:

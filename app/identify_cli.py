@@ -43,7 +43,8 @@ def _load_data(path: str):
 
 
 def _cmd_identify(args: argparse.Namespace) -> int:
-    from vsensor.identify.select import candidate_table, identify
+    from vsensor.identify.pipeline import structures_dir, write_structures
+    from vsensor.identify.select import candidate_table, identify_structures
     from vsensor.identify.signals import kind
     name = args.sensor + ("-no-ay" if args.no_ay else "")
     if args.no_ay and args.sensor != "yaw-rate":
@@ -51,12 +52,15 @@ def _cmd_identify(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.is_dir():
         raise ValueError(f"--out {out} is a folder, not a spec file")
-    spec = identify(kind(name), _load_data(args.data), progress=True)
+    spec, others = identify_structures(kind(name), _load_data(args.data), progress=True)
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(spec.to_json())
     table = candidate_table(spec)
     print(table.to_string(index=False))
     print(f"selected {spec.selection.get('selected')} -> {out}")
+    if not args.no_structures:
+        write_structures(out, {k: v.to_json() for k, v in others.items()})
+        print(f"the best of each other structure ({', '.join(sorted(others))}) -> {structures_dir(out)}/")
     return 0
 
 
@@ -66,8 +70,15 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {out} is a file, not a folder")
-    table, files = evaluate_specs([Path(s) for s in args.spec], _load_data(args.data), out,
-                                  two_step=args.two_step, plots=not args.no_plots)
+    from vsensor.identify.pipeline import structure_specs
+    paths = [Path(s) for s in args.spec]
+    others = [p for s in paths for p in structure_specs(s)] if args.structures else []
+    if args.structures and not others:
+        raise ValueError("--structures: no spec of another structure beside "
+                         + ", ".join(str(p) for p in paths) + " (vsensor identify writes them into SPEC's "
+                         "<stem>.structures folder)")
+    table, files = evaluate_specs(paths, _load_data(args.data), out, two_step=args.two_step,
+                                  plots=not args.no_plots, alternatives=others)
     print(to_markdown(comparison(table, "truth")))
     for name, path in files.items():
         print(f"  {name}: {path}")
@@ -91,6 +102,8 @@ def add_identify_commands(sub: argparse._SubParsersAction) -> None:
     i.add_argument("--data", required=True, help="dataset folder (vsensor collect, or your own; see the README)")
     i.add_argument("--out", required=True, help="the spec file to write (JSON)")
     i.add_argument("--no-ay", action="store_true", help="yaw rate without the lateral acceleration (y = [])")
+    i.add_argument("--no-structures", action="store_true", help="do not write the best spec of each other "
+                   "structure type (linear, lpv, recursive, statespace, nsm) into OUT's <stem>.structures folder")
     i.set_defaults(func=_cmd_identify)
     e = sub.add_parser("evaluate", help="score observer specs on the dataset's test experiments")
     e.add_argument("spec", nargs="+", help="one or more spec files (of the same sensor)")
@@ -99,6 +112,8 @@ def add_identify_commands(sub: argparse._SubParsersAction) -> None:
     e.add_argument("--two-step", action="store_true", help="also fit and score the two-step baselines "
                    "(model + Kalman filter, identified and with the plant's exact parameters)")
     e.add_argument("--no-plots", action="store_true", help="write the tables only")
+    e.add_argument("--structures", action="store_true", help="also score the best spec of each other structure "
+                   "type that vsensor identify wrote beside each SPEC (<stem>.structures/), in the tables only")
     e.set_defaults(func=_cmd_evaluate)
     p = sub.add_parser("package", help="package an observer spec as an FMI 2.0 co-simulation FMU")
     p.add_argument("spec", help="the spec file (vsensor identify)")

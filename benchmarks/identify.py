@@ -4,7 +4,10 @@ the default campaign's data, collect excluded.
     python benchmarks/identify.py [--data DIR] [--fmus DIR]
 
 Without --data the default campaign is collected first into benchmarks/.cache/data (reused on the
-next run; not timed). Prints the wall time of each identification, the total against the 60 s
+next run; not timed). Each identification fits the default search (every structure: linear, LPV,
+recursive, state-space, NSM) as ``vsensor identify`` does, its candidates in two worker processes on
+this 2-core machine (``identify(workers=2)``, the default). Prints the wall time of each
+identification, the total against the 60 s
 target (and the yaw-rate pair against its 40 s share, the modal spec against its 20 s), and each as a
 ratio to a baseline measured in the same process: one plain least-squares solve (numpy lstsq, one BLAS
 thread as identify runs) on the stacked lagged regressor (10 lags) of the same training data, i.e. what

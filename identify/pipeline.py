@@ -21,7 +21,7 @@ from .dataset import INDEX, Dataset
 from .design import default_design
 from .evaluate import comparison, to_markdown
 from .report import evaluate_specs
-from .select import candidate_table, identify
+from .select import candidate_table, identify_structures
 from .spec import ObserverSpec
 from .signals import MODAL, YAW_RATE, YAW_RATE_NO_AY, SensorKind
 
@@ -61,16 +61,45 @@ def collect_stage(out: Path, fmu_dir: Path, quick: bool = False, log=print) -> D
     return result.dataset
 
 
-def _identify_json(name: str) -> str:
-    """The spec of sensor ``name`` identified on the data its worker was forked with, as JSON."""
+def _identify_json(name: str) -> tuple[str, dict[str, str]]:
+    """The spec of sensor ``name`` identified on the data its worker was forked with, and the best spec
+    of each other structure type, as JSON."""
     (dataset,) = forked.data()
     kind = next(k for k in SENSORS if k.name == name)
-    return identify(kind, dataset, progress=False).to_json()
+    spec, others = identify_structures(kind, dataset, progress=False, workers=1)   # the sensors share the cores
+    return spec.to_json(), {k: v.to_json() for k, v in others.items()}
+
+
+def structures_dir(spec_path: Path) -> Path:
+    """Where the best spec of each other structure type of the spec at ``spec_path`` is kept:
+    ``<stem>.structures/<structure>.json`` beside it."""
+    return spec_path.with_name(f"{spec_path.stem}.structures")
+
+
+def structure_specs(spec_path: Path) -> list[Path]:
+    """The specs of the other structure types beside ``spec_path`` (:func:`structures_dir`), by name."""
+    folder = structures_dir(spec_path)
+    return sorted(folder.glob("*.json")) if folder.is_dir() else []
+
+
+def write_structures(spec_path: Path, others: dict[str, str]) -> list[Path]:
+    """Write the JSON of each other structure type's spec into :func:`structures_dir` (emptied first)."""
+    folder = structures_dir(spec_path)
+    folder.mkdir(parents=True, exist_ok=True)
+    for old in folder.glob("*.json"):
+        old.unlink()
+    paths = []
+    for structure, text in sorted(others.items()):
+        path = folder / f"{structure}.json"
+        path.write_text(text)
+        paths.append(path)
+    return paths
 
 
 def identify_stage(out: Path, dataset: Dataset, log=print, workers: int = forked.WORKERS) -> dict[str, Path]:  # noqa: ANN001
-    """Identify every sensor of :data:`SENSORS` into OUT/specs (a spec is reused while the dataset it
-    was identified from is unchanged), in up to ``workers`` processes forked with the data
+    """Identify every sensor of :data:`SENSORS` into OUT/specs, with the best spec of each other
+    structure type in OUT/specs/<sensor>.structures (a sensor is reused while the dataset it was
+    identified from is unchanged), in up to ``workers`` processes forked with the data
     (:mod:`.forked`; in the order of :data:`SENSORS`, the longest first; a failure cancels the
     sensors not started yet), with a progress bar over the sensors."""
     digest = _data_digest(out / "data")
@@ -80,28 +109,31 @@ def identify_stage(out: Path, dataset: Dataset, log=print, workers: int = forked
     todo = []
     for kind in SENSORS:
         path, stamp = paths[kind.name], spec_dir / f"{kind.name}.data-digest"
-        if _up_to_date(path, stamp, digest):
+        if _up_to_date(path, stamp, digest) and structure_specs(path):
             log(f"identify {kind.name}: reused {path}")
         else:
             todo.append(kind)
 
-    def store(kind: SensorKind, text: str) -> None:
+    def store(kind: SensorKind, text: str, others: dict[str, str]) -> None:
         paths[kind.name].write_text(text)
+        write_structures(paths[kind.name], others)
         (spec_dir / f"{kind.name}.data-digest").write_text(digest)
         spec = ObserverSpec.from_json(text)
         log(f"identify {kind.name}: candidates by validation error\n"
             + candidate_table(spec).drop(columns=["error"]).to_string())
-        log(f"identify {kind.name}: selected {spec.selection.get('selected')} -> {paths[kind.name]}")
+        log(f"identify {kind.name}: selected {spec.selection.get('selected')} -> {paths[kind.name]}; "
+            f"the best of each other structure ({', '.join(sorted(others))}) in {structures_dir(paths[kind.name])}")
 
     pool = forked.pool(workers, len(todo), dataset)
     if pool is not None:
         with forked.running(pool):
             futures = {pool.submit(_identify_json, kind.name): kind for kind in todo}
             for f in tqdm(as_completed(futures), total=len(futures), desc="identify", unit="sensor"):
-                store(futures[f], f.result())
+                store(futures[f], *f.result())
     else:
-        for kind in todo:
-            store(kind, identify(kind, dataset, progress=False).to_json())
+        for kind in todo:      # one sensor (or one worker): its candidates fitted side by side instead
+            spec, others = identify_structures(kind, dataset, progress=False, workers=workers)
+            store(kind, spec.to_json(), {k: v.to_json() for k, v in others.items()})
     return paths
 
 
@@ -116,23 +148,29 @@ def _code_digest() -> str:
 
 def evaluate_stage(out: Path, dataset: Dataset, specs: dict[str, Path], two_step: bool | Collection[str] = False,
                    log=print) -> dict[str, pd.DataFrame]:  # noqa: ANN001
-    """Score each spec (and on request the two-step baselines: for every sensor, or for those named
-    in ``two_step``) on the test split into OUT/identify/<sensor>; returns the comparison against the
-    truth per sensor. A sensor's scores are reused while its spec, the dataset, the request and the
-    identify code are unchanged."""
+    """Score each spec, the best spec of each other structure type beside it (:func:`structure_specs`)
+    and on request the two-step baselines (for every sensor, or for those named in ``two_step``) on the
+    test split into OUT/identify/<sensor>; returns the comparison against the truth per sensor, the
+    selected spec's row first. A sensor's scores are reused while its specs, the dataset, the request
+    and the identify code are unchanged."""
     comps = {}
     data = _data_digest(out / "data")
     for name, path in specs.items():
         baselines = two_step if isinstance(two_step, bool) else name in two_step
         folder = out / "identify" / name
-        stamp = hashlib.sha256(path.read_bytes()).hexdigest()[:16] + f"-{data}-{baselines}-{_code_digest()}"
+        others = structure_specs(path)
+        h = hashlib.sha256(path.read_bytes())
+        for p in others:
+            h.update(p.name.encode())
+            h.update(p.read_bytes())
+        stamp = h.hexdigest()[:16] + f"-{data}-{baselines}-{_code_digest()}"
         record, table_csv = folder / "scores.digest", folder / "comparison_truth.csv"
         if _up_to_date(table_csv, record, stamp):
             log(f"evaluate {name}: reused {table_csv}")
             comps[name] = pd.read_csv(table_csv)
             continue
         record.unlink(missing_ok=True)
-        table, _ = evaluate_specs([path], dataset, folder, two_step=baselines)
+        table, _ = evaluate_specs([path], dataset, folder, two_step=baselines, alternatives=others)
         comps[name] = comparison(table, "truth")
         record.write_text(stamp)
     return comps

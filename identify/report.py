@@ -105,8 +105,12 @@ def two_step_predictors(kind: SensorKind, dataset: Dataset, workers: int = forke
 
 
 def evaluate_specs(paths: Sequence[Path], dataset: Dataset, out: Path, two_step: bool = False,
-                   plots: bool = True) -> tuple[pd.DataFrame, dict[str, Path]]:
-    specs = [(p, ObserverSpec.load(p)) for p in paths]
+                   plots: bool = True, alternatives: Sequence[Path] = ()) -> tuple[pd.DataFrame, dict[str, Path]]:
+    """Score the specs at ``paths`` (and the two-step baselines on request) on the test experiments of
+    ``dataset`` into ``out`` (tables, and plots of the tagged manoeuvres). ``alternatives``: further
+    specs of the same sensor (the best of each other structure type) that are scored in the tables,
+    after those of ``paths``, but not drawn in the plots."""
+    specs = [(p, ObserverSpec.load(p)) for p in [*paths, *alternatives]]
     kinds = {s.sensor for _, s in specs}
     if len(kinds) != 1:
         raise ValueError(f"evaluate: the specs are of different sensors ({', '.join(sorted(kinds))})")
@@ -116,16 +120,21 @@ def evaluate_specs(paths: Sequence[Path], dataset: Dataset, out: Path, two_step:
         raise ValueError(f"evaluate: the dataset holds no test experiment for the {kind.name} sensor")
     predictors: dict[str, Predictor] = {}
     for path, spec in specs:
-        label = spec_label(spec, path if len(specs) > 1 else None)
+        label = spec_label(spec, path if len(paths) > 1 else None)
+        if label in predictors:
+            label = spec_label(spec, path)
         predictors[label] = spec_predictor(spec)
+    drawn = [name for name in predictors][:len(paths)]
     if two_step:
-        predictors.update(two_step_predictors(kind, dataset))
+        baselines = two_step_predictors(kind, dataset)
+        predictors.update(baselines)
+        drawn += list(baselines)
     table = score_table(predictors, test, kind, progress=True)
     files = write_tables(table, out)
     if plots:
         tags = FIGURE_TAGS["modal" if kind is MODAL else "yaw-rate"]
         for e in test:
             if any(t in e.tags for t in tags):
-                est = {name: p(e) for name, p in predictors.items()}
+                est = {name: predictors[name](e) for name in drawn}
                 files[f"plot_{e.name}"] = estimate_plot(e, kind, est, out / f"{e.name}.png", modal=kind is MODAL)
     return table, files

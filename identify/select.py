@@ -2,13 +2,16 @@
 score it on the validation experiments (never the test ones), keep the best, and describe it.
 
 ``identify(kind, dataset)`` returns the :class:`.spec.ObserverSpec`; ``spec.selection["candidates"]``
-holds the table of every candidate (also :func:`candidate_table`).
+holds the table of every candidate (also :func:`candidate_table`). ``identify_structures`` also returns
+the spec of the best candidate of each other structure type, for scoring every structure on the test
+experiments (``vsensor evaluate --structures``).
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
+from concurrent.futures import as_completed
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -20,17 +23,20 @@ from tqdm import tqdm
 from vsensor.cosim.units import RAD_TO_DEG
 
 from . import corrections as corr
+from . import forked
 from .dataset import Dataset, Experiment, standstill_mask
 from .linear import LinearDVS
 from .lpv import SIGNED_SLIP, LpvDVS
 from .mirror import mirror_column, standstill_means, with_mirrored_training
 from .modal import TAUS, ModalBandDVS
+from .nsm import NSMEstimator
 from .recursive import RecursiveDVS
 from .regressors import target
 from .scores import highpass
 from .frontend import port_matrix
 from .spec import Domain, ErrorBound, ObserverSpec, corrected_inputs, ports_of
 from .signals import MODAL, SensorKind
+from .statespace import StateSpaceEstimator
 from .structures import Estimator
 
 SETTLE = 0.5
@@ -88,11 +94,29 @@ def lpv_candidates(orders: Sequence[int] = (10, 20), knots: Sequence[int] = (3,)
 
 
 def recursive_candidates(orders: Sequence[tuple[int, int]] = ((10, 2),), max_nfev: int = 10,
-                         stride: int = 8) -> list[Candidate]:
-    """Recursive DVS fitted by output error, for each (``nu = ny``, ``nz``)."""
-    return [Candidate(f"recursive nu={n} ny={n} nz={nz}", "recursive", {"nu": n, "ny": n, "nz": nz},
-                      lambda n=n, nz=nz: RecursiveDVS(nu=n, ny=n, nz=nz, max_nfev=max_nfev, stride=stride))
+                         stride: int = 8, features: str = "raw") -> list[Candidate]:
+    """Recursive DVS fitted by output error (at most ``max_nfev`` simulations of the training data, the
+    residuals of every ``stride``-th sample), for each (``nu = ny``, ``nz``)."""
+    return [Candidate(f"recursive {features} nu={n} ny={n} nz={nz}", "recursive",
+                      {"features": features, "nu": n, "ny": n, "nz": nz},
+                      lambda n=n, nz=nz: RecursiveDVS(nu=n, ny=n, nz=nz, features=features, max_nfev=max_nfev,
+                                                      stride=stride))
             for n, nz in orders]
+
+
+def statespace_candidates(speeds: Sequence[int] = (1, 2)) -> list[Candidate]:
+    """The seed's state-space form (:class:`.statespace.StateSpaceEstimator`: the development sensors as
+    states, C = I, turned into the observer by a Kalman gain) with each number of speed scheduling points."""
+    return [Candidate(f"statespace speed x{n}", "statespace", {"speeds": n},
+                      lambda n=n: StateSpaceEstimator(speeds=n)) for n in speeds]
+
+
+def nsm_candidates(pool: int = 20000, max_points: int = 1000, pair_samples: int = 2000) -> list[Candidate]:
+    """Nonlinear set membership on the residual of its ridge prior (:class:`.nsm.NSMEstimator`, gamma and
+    epsilon estimated from the data), reduced to ``max_points`` points drawn from a ``pool`` of
+    training samples so that one evaluation stays cheap."""
+    return [Candidate(f"nsm points={max_points}", "nsm", {"points": max_points},
+                      lambda: NSMEstimator(pool=pool, max_points=max_points, pair_samples=pair_samples))]
 
 
 def modal_band_candidates(taus: Sequence[tuple[float, ...]] = (TAUS,)) -> list[Candidate]:
@@ -108,28 +132,41 @@ AXLE_SLIP_KNOTS = (-0.1, 0.0, 0.1)
 
 
 def default_candidates(kind: SensorKind) -> list[Candidate]:
-    """The default search: the modal sensor from the suspension forces fitted as scored and in the skyhook's band,
-    beside a plain linear form and the physics features of :func:`.features.modal_features` (modal;
-    the recursive forms cost minutes to fit on the campaign and scored no better: pass
-    :func:`recursive_candidates` to include them); with the turn kinematics (yaw rate) the linear
-    form and the one scheduled on speed and on the signed slip of the axles (:func:`.lpv.with_axle_slip`:
-    which axle the ESP or the ABS brakes, and so which axle's speed difference still tells the yaw
-    rate) of two orders, on every 4th sample (20 ms: as good on the validation experiments as every
-    2nd, at half the cost), with the zero vertex at rest (``standstill``). On the campaign data of an
-    earlier plant the speed-only schedule (validation RMS 0.56 against 0.49 deg/s) and the recursive form did not beat
-    them and cost time to fit. The schedule on the unsigned slip (``lpv_candidates(slip=2)``) is not in
-    the default search although, on the campaign collected with the FMUs of that time (an earlier
-    plant), it scored better on validation with ay (0.119 against 0.128; without ay 0.176 against
-    0.176): with it, the ESP on the virtual yaw rate followed the sensor-based
-    ESP less closely in the FMVSS 126 series (peak yaw rate within 10 % in 25 of 44 runs against 34).
-    That is a choice made on closed-loop results, which are then no longer independent evidence; the
-    unsigned schedule, the speed-only one and the recursive form remain candidates to pass."""
+    """The default search: every structure of the issue is fitted and scored on validation, so the
+    selection table holds each of them, listed costliest first (the order the worker processes of
+    :func:`score_candidates` start them in).
+
+    - Yaw rate: the form scheduled on speed and on the signed slip of the axles (:func:`.lpv.with_axle_slip`:
+      which axle the ESP or the ABS brakes, and so which axle's speed difference still tells the yaw
+      rate) of two orders, on every 4th sample (20 ms: as good on the validation experiments as every
+      2nd, at half the cost), with the zero vertex at rest (``standstill``); the recursive form by output
+      error (three simulations of the training data, every 16th residual); NSM on 1000 points; the
+      seed's state-space form at one and at two speed points; the linear form on the turn kinematics.
+    - Modal: NSM, the recursive form on the physics features, the sensor from the suspension forces
+      fitted as scored and in the skyhook's band, a plain linear form and one on the physics features of
+      :func:`.features.modal_features`. The state-space form needs states measured during development,
+      which the modal sensor has not (its reference is computed off-line).
+
+    The recursive and NSM settings are what keeps all three sensors within the 60 s of
+    ``benchmarks/identify.py``; more simulations (``recursive_candidates(max_nfev=10, stride=8)``) or
+    points (``nsm_candidates(40000, 2000, 5000)``) scored slightly better on validation on the default
+    campaign (yaw rate with ay: 0.183 and 0.230 against 0.186 and 0.238) and neither came near the LPV
+    form (0.128). On the campaign data of an earlier plant the speed-only schedule (validation RMS 0.56
+    against 0.49 deg/s) did not beat the signed-slip one. The schedule on the unsigned slip
+    (``lpv_candidates(slip=2)``) is not in the default search although, on the campaign collected with
+    the FMUs of that time (an earlier plant), it scored better on validation with ay (0.119 against
+    0.128; without ay 0.176 against 0.176): with it, the ESP on the virtual yaw rate followed the
+    sensor-based ESP less closely in the FMVSS 126 series (peak yaw rate within 10 % in 25 of 44 runs
+    against 34). That is a choice made on closed-loop results, which are then no longer independent
+    evidence; the unsigned schedule and the speed-only one remain candidates to pass."""
     if kind.name == MODAL.name:
         physics = [Candidate("linear modal nu=2 ny=2", "linear", {"features": "modal", "nu": 2, "ny": 2},
                              lambda: LinearDVS(nu=2, ny=2, features="modal", stride=2))]
-        return modal_band_candidates() + linear_candidates(kind, (10,)) + physics
-    return (linear_candidates(kind, (20,), stride=4)[1:]
-            + lpv_candidates((20, 30), (3,), features="yaw", stride=4, axle_slip=AXLE_SLIP_KNOTS, standstill=True))
+        return (nsm_candidates() + recursive_candidates(((10, 2),), max_nfev=3, stride=16, features="modal")
+                + modal_band_candidates() + linear_candidates(kind, (10,)) + physics)
+    return (lpv_candidates((30, 20), (3,), features="yaw", stride=4, axle_slip=AXLE_SLIP_KNOTS, standstill=True)
+            + recursive_candidates(((10, 2),), max_nfev=3, stride=16, features="yaw") + nsm_candidates()
+            + statespace_candidates() + linear_candidates(kind, (20,), stride=4)[1:])
 
 
 def default_corrections(kind: SensorKind) -> tuple[corr.WheelRadiusCorrection, ...]:
@@ -225,6 +262,42 @@ def score_candidate(c: Candidate, data: Dataset, kind: SensorKind, zscale: np.nd
     return Scored(c, est, rms, mx, score, time.perf_counter() - t0, errors=errs)
 
 
+def _score_forked(index: int) -> tuple[Any, ...]:
+    """Candidate ``index`` of the list a worker was forked with, fitted and scored there; returned without
+    the candidate (its factory is a closure, which does not pickle)."""
+    cands, data, kind, zscale = forked.data()
+    s = score_candidate(cands[index], data, kind, zscale)
+    return s.estimator, s.rms, s.max, s.score, s.seconds, s.error, s.errors
+
+
+def score_candidates(cands: Sequence[Candidate], data: Dataset, kind: SensorKind, zscale: np.ndarray,
+                     workers: int = forked.WORKERS, progress: bool = True) -> list[Scored]:
+    """Each candidate fitted and scored (:func:`score_candidate`), in the order given, in up to ``workers``
+    processes forked with the data (:mod:`.forked`; started in the order given, so list the costly ones
+    first), one BLAS thread each; here, one after the other, with one worker or one candidate."""
+    bar = tqdm(total=len(cands), desc=f"identify {kind.name}", unit="candidate", disable=not progress)
+    pool = forked.pool(workers, len(cands), list(cands), data, kind, zscale)
+    if pool is None:
+        # the products are per experiment and small: one BLAS thread is faster than several contending ones
+        with threadpool_limits(1, "blas"):
+            out = []
+            for c in cands:
+                out.append(score_candidate(c, data, kind, zscale))
+                bar.update()
+        bar.close()
+        return out
+    results: dict[int, Scored] = {}
+    with forked.running(pool):
+        futures = {pool.submit(_score_forked, i): i for i in range(len(cands))}
+        for f in as_completed(futures):
+            i = futures[f]
+            est, rms, mx, score, seconds, error, errors = f.result()
+            results[i] = Scored(cands[i], est, rms, mx, score, seconds, error, errors)
+            bar.update()
+    bar.close()
+    return [results[i] for i in range(len(cands))]
+
+
 def table(scored: Sequence[Scored], kind: SensorKind) -> list[dict[str, Any]]:
     rows = []
     for s in scored:
@@ -283,11 +356,23 @@ def training_description(dataset: Dataset, kind: SensorKind) -> dict[str, Any]:
 
 def identify(kind: SensorKind, dataset: Dataset, candidates: Sequence[Candidate] | None = None,
              corrections: Sequence[corr.WheelRadiusCorrection] | None = None, margin: float = 0.1,
-             progress: bool = True, mirror: bool = True) -> ObserverSpec:
+             progress: bool = True, mirror: bool = True, workers: int = forked.WORKERS) -> ObserverSpec:
     """Fit every candidate (default :func:`default_candidates`; pass any registered estimator's
     factory as a :class:`Candidate`), select the least validation error (mean over outputs of the
     RMS error divided by the validation RMS of z), and return its spec. ``mirror``: the training
-    experiments of a yaw-rate sensor are fitted together with their mirrors (:mod:`.mirror`)."""
+    experiments of a yaw-rate sensor are fitted together with their mirrors (:mod:`.mirror`); ``workers``:
+    processes the candidates are fitted in (:func:`score_candidates`)."""
+    return identify_structures(kind, dataset, candidates, corrections, margin, progress, mirror, workers)[0]
+
+
+def identify_structures(kind: SensorKind, dataset: Dataset, candidates: Sequence[Candidate] | None = None,
+                        corrections: Sequence[corr.WheelRadiusCorrection] | None = None, margin: float = 0.1,
+                        progress: bool = True, mirror: bool = True,
+                        workers: int = forked.WORKERS) -> tuple[ObserverSpec, dict[str, ObserverSpec]]:
+    """:func:`identify` (the candidates fitted in up to ``workers`` processes, :func:`score_candidates`), and beside the selected spec the spec of the best candidate of each other
+    structure type (``linear``, ``lpv``, ``recursive``, ``statespace``, ``nsm``: keyed by it) that could be
+    fitted, each described as the selected one is (its ``selection`` names it and keeps the whole table),
+    so that ``vsensor evaluate`` can score every structure on the test experiments."""
     data = for_sensor(dataset, kind).split("train", "validation")
     if not len(data.split("train")) or not len(data.split("validation")):
         raise ValueError(f"identify {kind.name}: needs train and validation experiments")
@@ -310,35 +395,13 @@ def identify(kind: SensorKind, dataset: Dataset, candidates: Sequence[Candidate]
     zscale = np.sqrt(np.mean((zval - zval.mean(axis=0)) ** 2, axis=0))
     zscale = np.where(zscale > 0, zscale, 1.0)
     cands = list(candidates) if candidates is not None else default_candidates(kind)
-    # the products are per experiment and small: one BLAS thread is faster than several contending ones
-    with threadpool_limits(1, "blas"):
-        scored = [score_candidate(c, data, kind, zscale)
-                  for c in tqdm(cands, desc=f"identify {kind.name}", unit="candidate", disable=not progress)]
+    scored = score_candidates(cands, data, kind, zscale, workers, progress)
     scored.sort(key=lambda s: s.score)
     best = scored[0]
     if best.estimator is None:
         raise ValueError(f"identify {kind.name}: no candidate could be fitted ({best.error})")
-    est = best.estimator
-    structure = est.to_structure()
-    bound = ErrorBound("structure" if hasattr(est, "predict_bound") else "constant",
-                       tuple(float(v) for v in best.max), tuple(float(v) for v in best.rms), SETTLE)
     train = data.split("train")
-    if hasattr(est, "feature_matrix"):
-        names = [f["name"] for f in structure["features"]]
-        values = np.vstack([est.feature_matrix(e) for e in train])  # type: ignore[attr-defined]
-        chosen = getattr(est, "domain_features_", None)     # the features whose range matters, if it says
-        if chosen is not None:
-            values = values[:, [names.index(n) for n in chosen]]
-            names = list(chosen)
-        domain = Domain.of_values("features", names, values, margin)
-    else:
-        values = np.vstack([port_matrix(e, [p.name for p in inputs], [p.column for p in inputs]) for e in train])
-        domain = Domain.of_values("inputs", [p.name for p in inputs], values, margin)
-    if progress:
-        print(f"identify {kind.name}: candidates by validation error (selected {best.candidate.label})")
-    selection = {"criterion": "mean over outputs of validation RMS(z - zhat) / RMS(z - mean z), "
-                              f"first {SETTLE} s of each experiment left out",
-                 "selected": best.candidate.label, "candidates": table(scored, kind)}
+    rows = table(scored, kind)
     training = {**training_description(measured, kind),
                 "mirrored": {"experiments": len(data) - len(measured), "centres": centres,
                              "description": "each training experiment also fitted in its left-right mirror "
@@ -350,8 +413,45 @@ def identify(kind: SensorKind, dataset: Dataset, candidates: Sequence[Candidate]
                                      "description": "mean of z at standstill in the training experiments "
                                                     "(every wheel speed below "
                                                     f"{STANDSTILL:g} rad/s), taken from z before fitting"}}
-    spec = ObserverSpec(kind.name, kind.model_name, data.sample_time, inputs, outputs, structure, corrections,
-                        domain, bound, training, selection, getattr(est, "output_filter_", None))
+
+    def spec_of(chosen: Scored) -> ObserverSpec:
+        est = chosen.estimator
+        assert est is not None
+        bound = ErrorBound("structure" if hasattr(est, "predict_bound") else "constant",
+                           tuple(float(v) for v in chosen.max), tuple(float(v) for v in chosen.rms), SETTLE)
+        selection: dict[str, Any] = {"criterion": "mean over outputs of validation RMS(z - zhat) / RMS(z - mean z), "
+                                                  f"first {SETTLE} s of each experiment left out",
+                                     "selected": chosen.candidate.label, "candidates": rows}
+        if chosen is not best:
+            selection["note"] = (f"the best {chosen.candidate.structure} candidate, not the selection: "
+                                 f"identify selected {best.candidate.label}")
+        return ObserverSpec(kind.name, kind.model_name, data.sample_time, inputs, outputs, est.to_structure(),
+                            corrections, _domain(est, train, inputs, margin), bound, training, selection,
+                            getattr(est, "output_filter_", None))
+
+    spec = spec_of(best)
+    others: dict[str, ObserverSpec] = {}
+    for s in scored:      # best first: the first fitted candidate of each other structure type
+        kind_of = s.candidate.structure
+        if s.estimator is not None and kind_of != best.candidate.structure and kind_of not in others:
+            others[kind_of] = spec_of(s)
     if progress:
+        print(f"identify {kind.name}: candidates by validation error (selected {best.candidate.label})")
         print(candidate_table(spec).drop(columns=["error"]).to_string())
-    return spec
+    return spec, others
+
+
+def _domain(est: Estimator, train: Dataset, inputs: Sequence[Any], margin: float) -> Domain:
+    """The validity domain of a fitted estimator over the training experiments: of its features when it
+    has a feature matrix (those it says matter, ``domain_features_``), else of its input ports."""
+    if hasattr(est, "feature_matrix"):
+        structure = est.to_structure()
+        names = [f["name"] for f in structure["features"]]
+        values = np.vstack([est.feature_matrix(e) for e in train])  # type: ignore[attr-defined]
+        chosen = getattr(est, "domain_features_", None)     # the features whose range matters, if it says
+        if chosen is not None:
+            values = values[:, [names.index(n) for n in chosen]]
+            names = list(chosen)
+        return Domain.of_values("features", names, values, margin)
+    values = np.vstack([port_matrix(e, [p.name for p in inputs], [p.column for p in inputs]) for e in train])
+    return Domain.of_values("inputs", [p.name for p in inputs], values, margin)

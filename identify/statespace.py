@@ -182,10 +182,20 @@ class StateSpaceEstimator:
                              np.hstack([np.zeros((1, m)), self.Cz_ @ mg, np.zeros((1, 1))]), True)
             mats.append(sys)
         self.observers_ = mats
+        for i, o in enumerate(mats):     # an unstable observer diverges: refuse it rather than select on it
+            radius = float(np.max(np.abs(np.linalg.eigvals(np.asarray(o.A)))))
+            if not radius < 1.0:
+                raise ValueError(f"state-space observer unstable at the scheduling point {self.speeds_[i]:.4g} "
+                                 f"rad/s (spectral radius {radius:.6g}): fewer scheduling points (speeds)")
         self.AT_ = np.array([np.asarray(o.A) for o in mats])
         self.BT_ = np.array([np.asarray(o.B) for o in mats])
         self.CT_ = np.array([np.asarray(o.C) for o in mats])
         self.DT_ = np.array([np.asarray(o.D) for o in mats])
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickled (to come back from a worker process) without the python-control systems, whose
+        closures do not pickle: their matrices are kept in ``AT_`` .. ``DT_``."""
+        return {k: v for k, v in self.__dict__.items() if k != "observers_"}
 
     # -- predict ----------------------------------------------------------------------------------------
     def observer_inputs(self, experiment: Experiment) -> np.ndarray:

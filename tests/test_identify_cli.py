@@ -47,6 +47,16 @@ def test_identify_then_evaluate(data, tmp_path, capsys):
     assert comp["rms"].iloc[0] < 3.0                  # deg/s: an estimate, not noise
     assert (out / "t.png").stat().st_size > 10_000
     assert "| estimator |" in (out / "comparison_truth.md").read_text()
+    # the best spec of each other structure type beside it, scored with --structures after the selected one
+    others = sorted((tmp_path / "yaw.structures").glob("*.json"))
+    types = {r["structure"] for r in loaded.selection["candidates"] if r["score"] is not None}
+    assert {p.stem for p in others} == types - {loaded.structure["type"]} and len(others) >= 3
+    assert main(["evaluate", str(spec), "--data", str(data), "--out", str(tmp_path / "all"), "--structures",
+                 "--no-plots"]) == 0
+    comp = pd.read_csv(tmp_path / "all" / "comparison_truth.csv")
+    print(comp.to_string())
+    assert comp["estimator"].iloc[0].startswith(f"DVS {loaded.selection['selected']}")
+    assert len(comp) == 1 + len(others) and comp["estimator"].is_unique
 
 
 def test_identify_refuses_bad_requests(data, tmp_path, capsys):
@@ -61,3 +71,9 @@ def test_identify_refuses_bad_requests(data, tmp_path, capsys):
     assert f"spec {bad}: format" in err
     assert main(["evaluate", str(tmp_path / "missing.json"), "--data", str(data), "--out", str(tmp_path / "e")]) == 2
     assert "missing.json: cannot read it" in capsys.readouterr().err
+    alone = tmp_path / "alone.json"
+    assert main(["identify", "yaw-rate", "--data", str(data), "--out", str(alone), "--no-structures"]) == 0
+    assert not (tmp_path / "alone.structures").exists()
+    capsys.readouterr()
+    assert main(["evaluate", str(alone), "--data", str(data), "--out", str(tmp_path / "e"), "--structures"]) == 2
+    assert "--structures: no spec of another structure beside" in capsys.readouterr().err

@@ -172,6 +172,54 @@ def test_identify_selects_by_validation_and_keeps_the_table(small_spec):
     assert {e["split"] for e in small_spec.training["experiments"]} == {"train", "validation"}
 
 
+def test_candidates_fitted_in_worker_processes_score_as_here():
+    """score_candidates in two forked workers gives the estimators and scores it gives here, in the
+    order of the candidates."""
+    data = _small_dataset()
+    cands = select.linear_candidates(YAW_RATE, orders=(2, 4)) + select.statespace_candidates((1,))
+    val = np.vstack([select.target(e, YAW_RATE) for e in data.split("validation")])
+    zscale = val.std(axis=0)
+    here = select.score_candidates(cands, data, YAW_RATE, zscale, workers=1, progress=False)
+    there = select.score_candidates(cands, data, YAW_RATE, zscale, workers=2, progress=False)
+    assert [s.candidate.label for s in there] == [c.label for c in cands]
+    for a, b in zip(here, there):
+        print(f"{a.candidate.label}: {a.score:.6f} here, {b.score:.6f} in a worker {b.error}")
+        assert a.error == b.error and a.score == b.score
+        if a.estimator is not None:
+            e = data.split("validation").experiments[0]
+            np.testing.assert_array_equal(a.estimator.predict(e), b.estimator.predict(e))
+
+
+def test_identify_structures_gives_the_best_of_each_other_structure():
+    """Beside the selected spec, the best candidate of each other structure type, described as the
+    selected one is and naming itself and the selection."""
+    cands = (select.linear_candidates(YAW_RATE, orders=(2, 4)) + select.statespace_candidates((1,))
+             + select.recursive_candidates(((2, 1),), max_nfev=2, stride=4, features="yaw"))
+    spec, others = select.identify_structures(YAW_RATE, _small_dataset(), candidates=cands, progress=False, workers=1)
+    rows = {r["label"]: r for r in spec.selection["candidates"]}
+    chosen = rows[spec.selection["selected"]]["structure"]
+    fitted = {r["structure"] for r in rows.values() if r["score"] is not None}
+    print({label: (r["structure"], r["score"], r["error"][:60]) for label, r in rows.items()})
+    assert set(others) == fitted - {chosen} and len(others) >= 1
+    for structure, alt in others.items():
+        label = alt.selection["selected"]
+        assert alt.structure["type"] == structure == rows[label]["structure"]
+        best_of_type = min((r for r in rows.values() if r["structure"] == structure), key=lambda r: r["score"])
+        assert label == best_of_type["label"] and spec.selection["selected"] in alt.selection["note"]
+        assert alt.selection["candidates"] == spec.selection["candidates"] and alt.bound.value[0] > 0
+        assert ObserverSpec.from_json(alt.to_json()).structure == alt.structure
+
+
+def test_the_default_search_holds_every_structure():
+    """Issue 8: linear, LPV, recursive, state-space and NSM forms are each fitted and scored (yaw rate;
+    the modal sensor has no states measured in development, so no state-space form)."""
+    from vsensor.identify.signals import MODAL, YAW_RATE_NO_AY
+    for kind in (YAW_RATE, YAW_RATE_NO_AY):
+        assert {c.structure for c in select.default_candidates(kind)} == {"linear", "lpv", "recursive",
+                                                                          "statespace", "nsm"}
+    assert {c.structure for c in select.default_candidates(MODAL)} == {"linear", "recursive", "nsm"}
+
+
 def test_spec_json_round_trip_predicts_identically(small_spec, tmp_path):
     path = small_spec.save(tmp_path / "spec.json")
     back = ObserverSpec.load(path)

@@ -224,6 +224,19 @@ def test_state_space_observer_gain_from_python_control_is_stable():
     assert np.max(np.abs(np.linalg.eigvals(est.AT_[0]))) <= np.max(np.abs(np.linalg.eigvals(a))) + 1e-9
 
 
+def test_state_space_form_refuses_an_unstable_observer():
+    """Without ay the observer is the identified model itself: a model fitted on a slowly diverging
+    system (spectral radius 1.0005) is refused, naming the scheduling point, rather than scored and run."""
+    nx = len(YAW_RATE_NO_AY.states)
+    a = np.diag([1.0005, 0.99, 0.98, 0.97])
+    b = 0.02 * np.random.default_rng(25).normal(size=(nx, 5))
+    ds = _state_experiments(YAW_RATE_NO_AY, a, b, n=1200, seed=26)
+    with pytest.raises(ValueError, match=r"unstable at the scheduling point .*spectral radius 1\.000"):
+        StateSpaceEstimator(speeds=1, inputs="raw").fit(ds, YAW_RATE_NO_AY)
+    stable = _state_experiments(YAW_RATE_NO_AY, np.diag([0.999, 0.99, 0.98, 0.97]), b, n=1200, seed=26)
+    StateSpaceEstimator(speeds=1, inputs="raw").fit(stable, YAW_RATE_NO_AY)       # the same, stable: fitted
+
+
 def test_state_space_form_refuses_the_modal_sensor():
     with pytest.raises(ValueError, match="no states measured|has none"):
         StateSpaceEstimator().fit(_experiments(MODAL, 1, 100, 1), MODAL)
