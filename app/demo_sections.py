@@ -192,9 +192,11 @@ def identification_section(report: Report, chain, out: Path) -> None:  # noqa: A
                      + " Scores on the held-out test experiments, against the plant's truth; rates in deg/s.")
     for name, comp in chain.comparisons.items():
         report.heading(name, 3)
+        baselines = comp["estimator"].str.startswith(("two-step", "perfect-model")).any()
         report.table(f"identify_{name}", comp, f"{name}: each estimator on the test experiments: the selected "
-                     "DVS first, then the best candidate of each other DVS structure, then the two-step filters "
-                     "(rms, max, mean_straight in the unit column; peak_error %, delay samples, fit %)")
+                     "DVS first, then the best candidate of each other DVS structure"
+                     + (", then the two-step filters" if baselines else "")
+                     + " (rms, max, mean_straight in the unit column; peak_error %, delay samples, fit %)")
         figs = sorted((out / "identify" / name).glob("*.png"))
         for png in figs[:4]:
             report.figure(png, f"{name}: {png.stem}")

@@ -43,7 +43,7 @@ def _load_data(path: str):
 
 
 def _cmd_identify(args: argparse.Namespace) -> int:
-    from vsensor.identify.pipeline import structures_dir, write_structures
+    from vsensor.identify import alternatives
     from vsensor.identify.select import candidate_table, identify_structures
     from vsensor.identify.signals import kind
     name = args.sensor + ("-no-ay" if args.no_ay else "")
@@ -52,15 +52,18 @@ def _cmd_identify(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.is_dir():
         raise ValueError(f"--out {out} is a folder, not a spec file")
-    spec, others = identify_structures(kind(name), _load_data(args.data), progress=True)
+    spec, others = identify_structures(kind(name), _load_data(args.data), progress=True,
+                                       structures=not args.no_structures)
     out.parent.mkdir(parents=True, exist_ok=True)
+    alternatives.clear(out)          # those of an earlier identification of OUT are no longer its own
     out.write_text(spec.to_json())
     table = candidate_table(spec)
     print(table.to_string(index=False))
     print(f"selected {spec.selection.get('selected')} -> {out}")
     if not args.no_structures:
-        write_structures(out, {k: v.to_json() for k, v in others.items()})
-        print(f"the best of each other structure ({', '.join(sorted(others))}) -> {structures_dir(out)}/")
+        alternatives.write(out, {k: v.to_json() for k, v in others.items()})
+        print(f"the best of each other structure ({', '.join(sorted(others))}) -> "
+              f"{alternatives.structures_dir(out)}/")
     return 0
 
 
@@ -70,13 +73,15 @@ def _cmd_evaluate(args: argparse.Namespace) -> int:
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise ValueError(f"--out {out} is a file, not a folder")
-    from vsensor.identify.pipeline import structure_specs
     paths = [Path(s) for s in args.spec]
-    others = [p for s in paths for p in structure_specs(s)] if args.structures else []
-    if args.structures and not others:
-        raise ValueError("--structures: no spec of another structure beside "
-                         + ", ".join(str(p) for p in paths) + " (vsensor identify writes them into SPEC's "
-                         "<stem>.structures folder)")
+    others: list[Path] = []
+    if args.structures:
+        from vsensor.identify.alternatives import structure_specs
+        others = [p for s in paths for p in structure_specs(s)]
+        if not others:
+            raise ValueError("--structures: no spec of another structure identified with "
+                             + ", ".join(str(p) for p in paths) + " (vsensor identify writes them into SPEC's "
+                             "<stem>.structures folder)")
     table, files = evaluate_specs(paths, _load_data(args.data), out, two_step=args.two_step,
                                   plots=not args.no_plots, alternatives=others)
     print(to_markdown(comparison(table, "truth")))

@@ -308,6 +308,13 @@ class NSMEstimator:
         w = strided_regressor(experiment, self.kind_, self.nu_, self.ny_, self.stride_)
         return (w - self.mean_) @ self.transform_
 
+    @property
+    def n_parameters(self) -> int:
+        """The numbers the estimate is made of: the reduced set's points and values, gamma and epsilon,
+        and the ridge prior's coefficients (a nested estimator's own are not counted)."""
+        parts = ("points_", "values_", "gamma_", "epsilon_", "prior_coef_", "prior_intercept_")
+        return int(sum(np.size(getattr(self, a)) for a in parts if hasattr(self, a)))
+
     def predict_bounds(self, experiment: Experiment) -> tuple[np.ndarray, np.ndarray]:
         """The central estimate (n, nz) and its pointwise worst-case error bound (n, nz)."""
         zc, half = central(self._normalised(experiment), self.points_, self.values_, self.gamma_, self.epsilon_)

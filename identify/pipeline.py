@@ -15,7 +15,7 @@ from pathlib import Path
 import pandas as pd
 from tqdm import tqdm
 
-from . import forked
+from . import alternatives, forked
 from .collect import collect, fmu_signature
 from .dataset import INDEX, Dataset
 from .design import default_design
@@ -70,32 +70,6 @@ def _identify_json(name: str) -> tuple[str, dict[str, str]]:
     return spec.to_json(), {k: v.to_json() for k, v in others.items()}
 
 
-def structures_dir(spec_path: Path) -> Path:
-    """Where the best spec of each other structure type of the spec at ``spec_path`` is kept:
-    ``<stem>.structures/<structure>.json`` beside it."""
-    return spec_path.with_name(f"{spec_path.stem}.structures")
-
-
-def structure_specs(spec_path: Path) -> list[Path]:
-    """The specs of the other structure types beside ``spec_path`` (:func:`structures_dir`), by name."""
-    folder = structures_dir(spec_path)
-    return sorted(folder.glob("*.json")) if folder.is_dir() else []
-
-
-def write_structures(spec_path: Path, others: dict[str, str]) -> list[Path]:
-    """Write the JSON of each other structure type's spec into :func:`structures_dir` (emptied first)."""
-    folder = structures_dir(spec_path)
-    folder.mkdir(parents=True, exist_ok=True)
-    for old in folder.glob("*.json"):
-        old.unlink()
-    paths = []
-    for structure, text in sorted(others.items()):
-        path = folder / f"{structure}.json"
-        path.write_text(text)
-        paths.append(path)
-    return paths
-
-
 def identify_stage(out: Path, dataset: Dataset, log=print, workers: int = forked.WORKERS) -> dict[str, Path]:  # noqa: ANN001
     """Identify every sensor of :data:`SENSORS` into OUT/specs, with the best spec of each other
     structure type in OUT/specs/<sensor>.structures (a sensor is reused while the dataset it was
@@ -109,20 +83,23 @@ def identify_stage(out: Path, dataset: Dataset, log=print, workers: int = forked
     todo = []
     for kind in SENSORS:
         path, stamp = paths[kind.name], spec_dir / f"{kind.name}.data-digest"
-        if _up_to_date(path, stamp, digest) and structure_specs(path):
+        if _up_to_date(path, stamp, digest) and alternatives.current(path):
             log(f"identify {kind.name}: reused {path}")
         else:
             todo.append(kind)
 
     def store(kind: SensorKind, text: str, others: dict[str, str]) -> None:
+        stamp = spec_dir / f"{kind.name}.data-digest"
+        stamp.unlink(missing_ok=True)        # an interrupted store is identified again, not reused
         paths[kind.name].write_text(text)
-        write_structures(paths[kind.name], others)
-        (spec_dir / f"{kind.name}.data-digest").write_text(digest)
+        alternatives.write(paths[kind.name], others)
+        stamp.write_text(digest)
         spec = ObserverSpec.from_json(text)
         log(f"identify {kind.name}: candidates by validation error\n"
             + candidate_table(spec).drop(columns=["error"]).to_string())
         log(f"identify {kind.name}: selected {spec.selection.get('selected')} -> {paths[kind.name]}; "
-            f"the best of each other structure ({', '.join(sorted(others))}) in {structures_dir(paths[kind.name])}")
+            f"the best of each other structure ({', '.join(sorted(others))}) in "
+            f"{alternatives.structures_dir(paths[kind.name])}")
 
     pool = forked.pool(workers, len(todo), dataset)
     if pool is not None:
@@ -148,7 +125,7 @@ def _code_digest() -> str:
 
 def evaluate_stage(out: Path, dataset: Dataset, specs: dict[str, Path], two_step: bool | Collection[str] = False,
                    log=print) -> dict[str, pd.DataFrame]:  # noqa: ANN001
-    """Score each spec, the best spec of each other structure type beside it (:func:`structure_specs`)
+    """Score each spec, the best spec of each other structure type beside it (:mod:`.alternatives`)
     and on request the two-step baselines (for every sensor, or for those named in ``two_step``) on the
     test split into OUT/identify/<sensor>; returns the comparison against the truth per sensor, the
     selected spec's row first. A sensor's scores are reused while its specs, the dataset, the request
@@ -158,7 +135,7 @@ def evaluate_stage(out: Path, dataset: Dataset, specs: dict[str, Path], two_step
     for name, path in specs.items():
         baselines = two_step if isinstance(two_step, bool) else name in two_step
         folder = out / "identify" / name
-        others = structure_specs(path)
+        others = alternatives.structure_specs(path)
         h = hashlib.sha256(path.read_bytes())
         for p in others:
             h.update(p.name.encode())

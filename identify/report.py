@@ -110,8 +110,9 @@ def evaluate_specs(paths: Sequence[Path], dataset: Dataset, out: Path, two_step:
     ``dataset`` into ``out`` (tables, and plots of the tagged manoeuvres). ``alternatives``: further
     specs of the same sensor (the best of each other structure type) that are scored in the tables,
     after those of ``paths``, but not drawn in the plots."""
-    specs = [(p, ObserverSpec.load(p)) for p in [*paths, *alternatives]]
-    kinds = {s.sensor for _, s in specs}
+    specs = [(p, ObserverSpec.load(p)) for p in paths]
+    extra = [(p, ObserverSpec.load(p)) for p in alternatives]
+    kinds = {s.sensor for _, s in specs + extra}
     if len(kinds) != 1:
         raise ValueError(f"evaluate: the specs are of different sensors ({', '.join(sorted(kinds))})")
     kind = sensor_kind(kinds.pop())
@@ -119,12 +120,16 @@ def evaluate_specs(paths: Sequence[Path], dataset: Dataset, out: Path, two_step:
     if not len(test):
         raise ValueError(f"evaluate: the dataset holds no test experiment for the {kind.name} sensor")
     predictors: dict[str, Predictor] = {}
-    for path, spec in specs:
-        label = spec_label(spec, path if len(paths) > 1 else None)
+
+    def add(label: str, spec: ObserverSpec) -> str:
         if label in predictors:
-            label = spec_label(spec, path)
+            raise ValueError(f"evaluate: two specs would be scored as {label!r}")
         predictors[label] = spec_predictor(spec)
-    drawn = [name for name in predictors][:len(paths)]
+        return label
+    # an alternative is named with the folder it came from (<stem>.structures/<structure>)
+    drawn = [add(spec_label(spec, path if len(paths) > 1 else None), spec) for path, spec in specs]
+    for path, spec in extra:
+        add(f"{spec_label(spec)} [{path.parent.name}/{path.stem}]" if len(paths) > 1 else spec_label(spec), spec)
     if two_step:
         baselines = two_step_predictors(kind, dataset)
         predictors.update(baselines)

@@ -132,9 +132,9 @@ AXLE_SLIP_KNOTS = (-0.1, 0.0, 0.1)
 
 
 def default_candidates(kind: SensorKind) -> list[Candidate]:
-    """The default search: every structure of the issue is fitted and scored on validation, so the
-    selection table holds each of them, listed costliest first (the order the worker processes of
-    :func:`score_candidates` start them in).
+    """The default search: every structure (linear, LPV, recursive, state-space, NSM) is fitted and
+    scored on validation, so the selection table holds each of them, listed roughly costliest first
+    (the order the worker processes of :func:`score_candidates` start them in).
 
     - Yaw rate: the form scheduled on speed and on the signed slip of the axles (:func:`.lpv.with_axle_slip`:
       which axle the ESP or the ABS brakes, and so which axle's speed difference still tells the yaw
@@ -148,7 +148,8 @@ def default_candidates(kind: SensorKind) -> list[Candidate]:
       which the modal sensor has not (its reference is computed off-line).
 
     The recursive and NSM settings are what keeps all three sensors within the 60 s of
-    ``benchmarks/identify.py``; more simulations (``recursive_candidates(max_nfev=10, stride=8)``) or
+    ``benchmarks/identify.py``; more simulations (``recursive_candidates(max_nfev=10, stride=8,
+    features="yaw")``) or
     points (``nsm_candidates(40000, 2000, 5000)``) scored slightly better on validation on the default
     campaign (yaw rate with ay: 0.183 and 0.230 against 0.186 and 0.238) and neither came near the LPV
     form (0.128). On the campaign data of an earlier plant the speed-only schedule (validation RMS 0.56
@@ -267,7 +268,7 @@ def _score_forked(index: int) -> tuple[Any, ...]:
     the candidate (its factory is a closure, which does not pickle)."""
     cands, data, kind, zscale = forked.data()
     s = score_candidate(cands[index], data, kind, zscale)
-    return s.estimator, s.rms, s.max, s.score, s.seconds, s.error, s.errors
+    return s.estimator, s.rms, s.max, s.score, s.seconds, s.error      # not the residuals: nothing reads them
 
 
 def score_candidates(cands: Sequence[Candidate], data: Dataset, kind: SensorKind, zscale: np.ndarray,
@@ -275,26 +276,23 @@ def score_candidates(cands: Sequence[Candidate], data: Dataset, kind: SensorKind
     """Each candidate fitted and scored (:func:`score_candidate`), in the order given, in up to ``workers``
     processes forked with the data (:mod:`.forked`; started in the order given, so list the costly ones
     first), one BLAS thread each; here, one after the other, with one worker or one candidate."""
-    bar = tqdm(total=len(cands), desc=f"identify {kind.name}", unit="candidate", disable=not progress)
     pool = forked.pool(workers, len(cands), list(cands), data, kind, zscale)
-    if pool is None:
-        # the products are per experiment and small: one BLAS thread is faster than several contending ones
-        with threadpool_limits(1, "blas"):
-            out = []
-            for c in cands:
-                out.append(score_candidate(c, data, kind, zscale))
+    with tqdm(total=len(cands), desc=f"identify {kind.name}", unit="candidate", disable=not progress) as bar:
+        if pool is None:
+            # the products are per experiment and small: one BLAS thread is faster than several contending ones
+            with threadpool_limits(1, "blas"):
+                out = []
+                for c in cands:
+                    out.append(score_candidate(c, data, kind, zscale))
+                    bar.update()
+            return out
+        results: dict[int, Scored] = {}
+        with forked.running(pool):
+            futures = {pool.submit(_score_forked, i): i for i in range(len(cands))}
+            for f in as_completed(futures):
+                i = futures[f]
+                results[i] = Scored(cands[i], *f.result())
                 bar.update()
-        bar.close()
-        return out
-    results: dict[int, Scored] = {}
-    with forked.running(pool):
-        futures = {pool.submit(_score_forked, i): i for i in range(len(cands))}
-        for f in as_completed(futures):
-            i = futures[f]
-            est, rms, mx, score, seconds, error, errors = f.result()
-            results[i] = Scored(cands[i], est, rms, mx, score, seconds, error, errors)
-            bar.update()
-    bar.close()
     return [results[i] for i in range(len(cands))]
 
 
@@ -362,17 +360,19 @@ def identify(kind: SensorKind, dataset: Dataset, candidates: Sequence[Candidate]
     RMS error divided by the validation RMS of z), and return its spec. ``mirror``: the training
     experiments of a yaw-rate sensor are fitted together with their mirrors (:mod:`.mirror`); ``workers``:
     processes the candidates are fitted in (:func:`score_candidates`)."""
-    return identify_structures(kind, dataset, candidates, corrections, margin, progress, mirror, workers)[0]
+    return identify_structures(kind, dataset, candidates, corrections, margin, progress, mirror, workers,
+                               structures=False)[0]
 
 
 def identify_structures(kind: SensorKind, dataset: Dataset, candidates: Sequence[Candidate] | None = None,
                         corrections: Sequence[corr.WheelRadiusCorrection] | None = None, margin: float = 0.1,
-                        progress: bool = True, mirror: bool = True,
-                        workers: int = forked.WORKERS) -> tuple[ObserverSpec, dict[str, ObserverSpec]]:
+                        progress: bool = True, mirror: bool = True, workers: int = forked.WORKERS,
+                        structures: bool = True) -> tuple[ObserverSpec, dict[str, ObserverSpec]]:
     """:func:`identify` (the candidates fitted in up to ``workers`` processes, :func:`score_candidates`), and beside the selected spec the spec of the best candidate of each other
     structure type (``linear``, ``lpv``, ``recursive``, ``statespace``, ``nsm``: keyed by it) that could be
     fitted, each described as the selected one is (its ``selection`` names it and keeps the whole table),
-    so that ``vsensor evaluate`` can score every structure on the test experiments."""
+    so that ``vsensor evaluate`` can score every structure on the test experiments (``structures``
+    False: none, as :func:`identify`)."""
     data = for_sensor(dataset, kind).split("train", "validation")
     if not len(data.split("train")) or not len(data.split("validation")):
         raise ValueError(f"identify {kind.name}: needs train and validation experiments")
@@ -431,7 +431,7 @@ def identify_structures(kind: SensorKind, dataset: Dataset, candidates: Sequence
 
     spec = spec_of(best)
     others: dict[str, ObserverSpec] = {}
-    for s in scored:      # best first: the first fitted candidate of each other structure type
+    for s in scored if structures else ():      # best first: the first fitted one of each other type
         kind_of = s.candidate.structure
         if s.estimator is not None and kind_of != best.candidate.structure and kind_of not in others:
             others[kind_of] = spec_of(s)

@@ -192,6 +192,11 @@ class StateSpaceEstimator:
         self.CT_ = np.array([np.asarray(o.C) for o in mats])
         self.DT_ = np.array([np.asarray(o.D) for o in mats])
 
+    @property
+    def n_parameters(self) -> int:
+        """The identified model's numbers: A, B and c at each scheduling point."""
+        return int(sum(np.size(getattr(self, a)) for a in ("A_", "B_", "c_") if hasattr(self, a)))
+
     def __getstate__(self) -> dict[str, Any]:
         """Pickled (to come back from a worker process) without the python-control systems, whose
         closures do not pickle: their matrices are kept in ``AT_`` .. ``DT_``."""

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 
 import pandas as pd
 import pytest
@@ -57,6 +58,21 @@ def test_identify_then_evaluate(data, tmp_path, capsys):
     print(comp.to_string())
     assert comp["estimator"].iloc[0].startswith(f"DVS {loaded.selection['selected']}")
     assert len(comp) == 1 + len(others) and comp["estimator"].is_unique
+    # two specs with alternatives of the same names: every row kept, each named with its folder
+    twin = tmp_path / "twin.json"
+    shutil.copy(spec, twin)
+    shutil.copytree(tmp_path / "yaw.structures", tmp_path / "twin.structures")
+    assert main(["evaluate", str(spec), str(twin), "--data", str(data), "--out", str(tmp_path / "both"),
+                 "--structures", "--no-plots"]) == 0
+    both = pd.read_csv(tmp_path / "both" / "comparison_truth.csv")["estimator"]
+    print(both.to_string())
+    assert len(both) == 2 * (1 + len(others)) and both.is_unique
+    assert any("[twin.structures/" in label for label in both)
+    # a spec changed since its alternatives were written no longer has them
+    twin.write_text(json.dumps(json.loads(twin.read_text()), indent=2))
+    capsys.readouterr()
+    assert main(["evaluate", str(twin), "--data", str(data), "--out", str(tmp_path / "stale"), "--structures"]) == 2
+    assert "no spec of another structure identified with" in capsys.readouterr().err
 
 
 def test_identify_refuses_bad_requests(data, tmp_path, capsys):
@@ -72,8 +88,10 @@ def test_identify_refuses_bad_requests(data, tmp_path, capsys):
     assert main(["evaluate", str(tmp_path / "missing.json"), "--data", str(data), "--out", str(tmp_path / "e")]) == 2
     assert "missing.json: cannot read it" in capsys.readouterr().err
     alone = tmp_path / "alone.json"
+    (tmp_path / "alone.structures").mkdir()
+    (tmp_path / "alone.structures" / "nsm.json").write_text("{}")      # an older identification's
     assert main(["identify", "yaw-rate", "--data", str(data), "--out", str(alone), "--no-structures"]) == 0
     assert not (tmp_path / "alone.structures").exists()
     capsys.readouterr()
     assert main(["evaluate", str(alone), "--data", str(data), "--out", str(tmp_path / "e"), "--structures"]) == 2
-    assert "--structures: no spec of another structure beside" in capsys.readouterr().err
+    assert "--structures: no spec of another structure identified with" in capsys.readouterr().err

@@ -172,10 +172,25 @@ def test_identify_selects_by_validation_and_keeps_the_table(small_spec):
     assert {e["split"] for e in small_spec.training["experiments"]} == {"train", "validation"}
 
 
+def _with_states(dataset: Dataset) -> Dataset:
+    """The experiments with the development sensors the state-space form takes as its states."""
+    out = []
+    for e in dataset:
+        d = e.data.copy()
+        rng = np.random.default_rng(len(d))
+        d["sideslip_sensor"] = signal.lfilter([0.02], [1.0, -0.98], d["ay_sensor"]) * 0.01 + rng.normal(0, 1e-4, len(d))
+        d["ay_front_sensor"] = d["ay_sensor"] + rng.normal(0, 0.05, len(d))
+        d["ay_rear_sensor"] = d["ay_sensor"] + rng.normal(0, 0.05, len(d))
+        units = {**e.units, "sideslip_sensor": "rad", "ay_front_sensor": "m/s2", "ay_rear_sensor": "m/s2"}
+        out.append(Experiment(e.name, d, e.split, e.sample_time, units, e.scenario, tags=e.tags))
+    return Dataset(tuple(out))
+
+
 def test_candidates_fitted_in_worker_processes_score_as_here():
     """score_candidates in two forked workers gives the estimators and scores it gives here, in the
-    order of the candidates."""
-    data = _small_dataset()
+    order of the candidates (the state-space estimator among them, which comes back without its
+    python-control systems)."""
+    data = _with_states(_small_dataset())
     cands = select.linear_candidates(YAW_RATE, orders=(2, 4)) + select.statespace_candidates((1,))
     val = np.vstack([select.target(e, YAW_RATE) for e in data.split("validation")])
     zscale = val.std(axis=0)
@@ -184,10 +199,10 @@ def test_candidates_fitted_in_worker_processes_score_as_here():
     assert [s.candidate.label for s in there] == [c.label for c in cands]
     for a, b in zip(here, there):
         print(f"{a.candidate.label}: {a.score:.6f} here, {b.score:.6f} in a worker {b.error}")
-        assert a.error == b.error and a.score == b.score
-        if a.estimator is not None:
-            e = data.split("validation").experiments[0]
-            np.testing.assert_array_equal(a.estimator.predict(e), b.estimator.predict(e))
+        assert a.error == b.error == "" and a.score == b.score and b.estimator is not None
+        e = data.split("validation").experiments[0]
+        np.testing.assert_array_equal(a.estimator.predict(e), b.estimator.predict(e))
+        assert b.estimator.n_parameters == a.estimator.n_parameters > 0
 
 
 def test_identify_structures_gives_the_best_of_each_other_structure():
@@ -195,12 +210,13 @@ def test_identify_structures_gives_the_best_of_each_other_structure():
     selected one is and naming itself and the selection."""
     cands = (select.linear_candidates(YAW_RATE, orders=(2, 4)) + select.statespace_candidates((1,))
              + select.recursive_candidates(((2, 1),), max_nfev=2, stride=4, features="yaw"))
-    spec, others = select.identify_structures(YAW_RATE, _small_dataset(), candidates=cands, progress=False, workers=1)
+    spec, others = select.identify_structures(YAW_RATE, _with_states(_small_dataset()), candidates=cands,
+                                              progress=False, workers=1)
     rows = {r["label"]: r for r in spec.selection["candidates"]}
     chosen = rows[spec.selection["selected"]]["structure"]
-    fitted = {r["structure"] for r in rows.values() if r["score"] is not None}
     print({label: (r["structure"], r["score"], r["error"][:60]) for label, r in rows.items()})
-    assert set(others) == fitted - {chosen} and len(others) >= 1
+    assert all(r["score"] is not None for r in rows.values())
+    assert set(others) == {"linear", "statespace", "recursive"} - {chosen} and len(others) == 2
     for structure, alt in others.items():
         label = alt.selection["selected"]
         assert alt.structure["type"] == structure == rows[label]["structure"]
@@ -210,14 +226,21 @@ def test_identify_structures_gives_the_best_of_each_other_structure():
         assert ObserverSpec.from_json(alt.to_json()).structure == alt.structure
 
 
-def test_the_default_search_holds_every_structure():
-    """Issue 8: linear, LPV, recursive, state-space and NSM forms are each fitted and scored (yaw rate;
-    the modal sensor has no states measured in development, so no state-space form)."""
+def test_the_default_search_holds_every_structure_and_the_candidates_it_had():
+    """Linear, LPV, recursive, state-space and NSM forms are each fitted and scored (yaw rate; the modal
+    sensor has no states measured in development, so no state-space form), beside the candidates the
+    shipped specs were selected from, so their selection stands."""
+    from vsensor.identify.default_specs import FOLDER
     from vsensor.identify.signals import MODAL, YAW_RATE_NO_AY
-    for kind in (YAW_RATE, YAW_RATE_NO_AY):
-        assert {c.structure for c in select.default_candidates(kind)} == {"linear", "lpv", "recursive",
-                                                                          "statespace", "nsm"}
-    assert {c.structure for c in select.default_candidates(MODAL)} == {"linear", "recursive", "nsm"}
+    for kind in (YAW_RATE, YAW_RATE_NO_AY, MODAL):
+        cands = select.default_candidates(kind)
+        want = {"linear", "recursive", "nsm"} | ({"lpv", "statespace"} if kind is not MODAL else set())
+        assert {c.structure for c in cands} == want
+        labels = [c.label for c in cands]
+        assert len(set(labels)) == len(labels)
+        shipped = ObserverSpec.load(FOLDER / f"{kind.name}.json")
+        assert {r["label"] for r in shipped.selection["candidates"]} == set(labels)
+        assert shipped.selection["selected"] in labels
 
 
 def test_spec_json_round_trip_predicts_identically(small_spec, tmp_path):
