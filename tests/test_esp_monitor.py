@@ -223,3 +223,69 @@ def test_no_false_alarm_on_the_limp_home_fault_free_set_with_the_observers_in_th
     assert (free["error"] == "").all(), free[free["error"] != ""]
     assert (summary["driving_time"] >= 30 * 60).all()
     assert not free["alarm_before_fault"].any(), free[free["alarm_before_fault"]][["manoeuvre", "observer", "first_alarm"]]
+
+
+def test_a_gain_of_half_before_the_sine_with_dwell_is_found_on_the_front_wheels(fmus, shipped_observers, tmp_path):
+    """The limp-home campaign's gain of 0.5 from the straight run-up, then the sine with dwell: the
+    ESP, seeing half the yaw rate, brakes the inner rear wheel as if the car understeered, so the rear
+    kinematic reference is not trusted and ay / v lags the yaw rate; the transient gain check (the
+    front wheels' kinematic yaw rate and the virtual sensor) finds it in the first lobe, limp-home
+    follows and the manoeuvre passes, with either observer and on both frictions. Without that check
+    (gain_transient_filter_time 0) the fault goes unseen at mu 1 and the car spins."""
+    from vsensor.cosim import limp_home as lh
+    gain = next(f for f in lh.fault_cases() if f.name == "gain-0.5")
+    rows = []
+    for obs in ("ay", "no-ay"):
+        for mu in (1.0, 0.5):
+            spec = lh.RunSpec("sine with dwell", mu, gain, "before", obs, ay_failed=obs == "no-ay")
+            rows.append({"check": "on", **lh.run_one(spec, fmus, shipped_observers, A, tmp_path / f"{obs}{mu}")})
+    off = lh.RunSpec("sine with dwell", 1.0, gain, "before", "ay", esp={"gain_transient_filter_time": 0.0})
+    rows.append({"check": "off", **lh.run_one(off, fmus, shipped_observers, A, tmp_path / "off")})
+    table = pd.DataFrame(rows)
+    print(table[["check", "observer", "friction", "detected", "detection_time", "error_onset", "detection_latency",
+                 "passed", "max_sideslip"]].to_string(index=False))
+    assert (table["error"] == "").all(), table
+    on = table[table["check"] == "on"]
+    assert on["detected"].all() and on["passed"].all(), on
+    assert (on["detection_latency"] <= 0.3).all()          # s after the sensor's error reached 5 deg/s
+    assert not on["alarm_before_fault"].any()
+    assert not table[table["check"] == "off"]["detected"].iloc[0]
+    assert not table[table["check"] == "off"]["passed"].iloc[0]
+    # found by the gain check, while the ESP brakes a rear wheel
+    spec = lh.RunSpec("sine with dwell", 1.0, gain, "before", "ay")
+    swd = next(c for c in lh.manoeuvre_cases() if c.name == "sine with dwell")
+    df = simulate(vehicle_system(swd.build(1.0, A), fmus, tmp_path / "log",
+                                 lh._setup(spec, shipped_observers, lh.BEFORE)), progress=False)
+    first = int(np.argmax(df["esp.sensor_fault"].to_numpy(bool)))
+    window = slice(max(first - 10, 0), first + 1)          # the debounce time before the alarm
+    assert (df["esp.fault_code"].to_numpy(int)[window] & 64).any()
+    assert (df[["esp.brake_torque_rl", "esp.brake_torque_rr"]].to_numpy()[window] > 0).any()
+
+
+#: the fault-free drives of the limp-home campaign nearest the transient gain check: the sine with dwell
+#: where a front wheel braked for oversteer spins up again as the rear is braked, full drive torque at the
+#: friction limit, a driven front wheel nearly unloaded on a rough road in a turn
+GAIN_NEAR_MISSES = ("sine with dwell 8 A +1", "sine with dwell 8 A -1", "sine with dwell 8.5 A +1",
+                    "sine with dwell 8.5 A -1", "sine with dwell 9 A +1", "sine with dwell 9 A -1",
+                    "severe step steer", "rough turn D 60 km/h 4 m/s2")
+
+
+def test_the_gain_checks_stay_silent_where_the_front_wheels_mislead(fmus, shipped_observers, tmp_path):
+    """Not one sample of fault_code 64 (either gain check) on a healthy sensor in those drives, with
+    either observer in auto mode: the front kinematic yaw rate is used only once the front wheels have
+    rolled freely for gain_transient_settle_time and without drive torque."""
+    from vsensor.cosim import limp_home as lh
+    drives = [d for d in lh.fault_free_drives(A) if d.name in GAIN_NEAR_MISSES]
+    assert len(drives) == len(GAIN_NEAR_MISSES)
+    rows = []
+    for obs in ("ay", "no-ay"):
+        for d in drives:
+            setup = lh._setup(lh.RunSpec(d.name, 1.0, observer=obs), shipped_observers, None)
+            df = simulate(vehicle_system(d.scenario, fmus, tmp_path / f"{obs}{len(rows)}", setup), progress=False)
+            rows.append({"drive": d.name, "observer": obs,
+                         "gain_samples": int(((df["esp.fault_code"].to_numpy(int) & 64) > 0).sum()),
+                         "rear_braked": bool((df[["esp.brake_torque_rl", "esp.brake_torque_rr"]].to_numpy() > 0).any())})
+    table = pd.DataFrame(rows)
+    print(table.to_string(index=False))
+    assert table["rear_braked"].sum() >= 12                 # the check's condition does arise
+    assert (table["gain_samples"] == 0).all(), table

@@ -43,7 +43,9 @@
  *     trusted is found at once);
  *  64 gain: in quasi-steady cornering the sensor reads less than
  *     gain_ratio_min times ay / v and the virtual sensor, which agree (see
- *     gain_check());
+ *     gain_check()), or while the stability control brakes a rear wheel less
+ *     than that times the front wheels' kinematic yaw rate and the virtual
+ *     sensor, which agree (see gain_transient_check());
  * (2, 4, 32 and 64 above monitor_min_speed only; an ay_sensor frozen for
  * ay_stuck_time counts as failed, see ay_frozen()).  The reference is chosen by
  * monitor_reference: the virtual sensor, trusted only once its valid input
@@ -340,6 +342,44 @@ static int gain_check(VsInstance *c, double h, double r_ay, int usable)
     return fmax(s / a, s / w) < R(gain_ratio_min);
 }
 
+/* The transient gain check (fault_code 64 too): while only the stability control brakes a rear wheel
+ * (braked 1) and the front wheels have rolled freely for gain_transient_settle_time (M.front_free_time,
+ * kept by braked_axle_kinematic(): no driver braking, no brake torque or anti-lock control on them, no
+ * traction control, neither slipping under braking, |ay| within kinematic_ay_max) and the drive torque
+ * (the last update's) is within gain_transient_drive_torque_max (a driven front wheel slipping below
+ * the traction control's threshold, unloaded in a turn or on a rough road, stretches the front
+ * kinematic yaw rate; the drive slips themselves cannot tell, they hold the turn's own difference of
+ * the wheels' paths), the sensor reads less than gain_ratio_min times both the front wheels' kinematic yaw rate and the
+ * virtual sensor (usable: trusted), and by more than residual_threshold less than the smaller of
+ * them; the two references must agree within gain_transient_agreement of the virtual one and both
+ * exceed gain_reference_min; all three pass the lag gain_transient_filter_time (0: no such check).
+ * It needs no ay: in a transient (the sine with dwell) ay / v lags the yaw rate by the sideslip rate,
+ * and the rear wheels are the braked ones, but the front wheels' speeds still tell the yaw rate.  The
+ * settle time lets the lagged front kinematic yaw rate forget a braked front wheel spinning up again.
+ * The filters run at every step; a non-finite front kinematic yaw rate is not fed to them. */
+static double front_kinematic(const VsInstance *c);
+
+static int gain_transient_check(VsInstance *c, double h, int braked, int usable)
+{
+    const double kf = front_kinematic(c);
+    const double in[3] = {M.last_sensor, isfinite(kf) ? kf : M.gain_transient_filtered[1], M.last_virtual};
+    const double tau = R(gain_transient_filter_time);
+    double s, k, w;
+    int i, front_free;
+    for (i = 0; i < 3; i++)
+        M.gain_transient_filtered[i] = h > 0.0 && tau > 0.0 ? vs_lag(M.gain_transient_filtered[i], in[i], tau, h) : in[i];
+    s = M.gain_transient_filtered[0];
+    k = M.gain_transient_filtered[1];
+    w = M.gain_transient_filtered[2];
+    front_free = M.front_free_time >= R(gain_transient_settle_time)
+                 && fabs(finite_or(R(drive_torque), 0.0)) <= R(gain_transient_drive_torque_max);
+    if (!usable || braked != 1 || !front_free || !(tau > 0.0) || !(R(gain_ratio_min) > 0.0)) return 0;
+    if (!(fabs(k) > R(gain_reference_min) && fabs(w) > R(gain_reference_min) && k * w > 0.0
+          && fabs(k - w) < R(gain_transient_agreement) * fabs(w)))
+        return 0;
+    return fmax(s / k, s / w) < R(gain_ratio_min) && fmin(fabs(k), fabs(w)) - fabs(s) > R(residual_threshold);
+}
+
 /* Stage 2, the yaw-rate sensor monitor over the step h (h = 0 at initialisation).  braked: 1
  * while only the stability control brakes a rear wheel, 2 while the driver brakes or a rear wheel
  * is under anti-lock control (the rear wheels do not roll freely); with |ay| beyond
@@ -394,6 +434,8 @@ static void monitor(VsInstance *c, double h, double v, double r_kin, int braked)
     threshold_ay_alone = threshold + R(residual_threshold_ay_rate) * M.ay_activity;
     gain = gain_check(c, h, r_ay, B(virtual_reference) && virtual_trusted && !ay_failed
                                   && reference == MONITOR_REFERENCE_KINEMATIC_AND_LATERAL_ACCELERATION);
+    gain |= gain_transient_check(c, h, braked, B(virtual_reference) && virtual_trusted
+                                                && reference == MONITOR_REFERENCE_KINEMATIC_AND_LATERAL_ACCELERATION);
     R(yaw_rate_kinematic_corrected) = r_kin_c;
     /* roughness of the kinematic yaw rate: its steps beyond yaw_acceleration_max h, averaged */
     if (h > 0.0)
@@ -822,6 +864,7 @@ fmi2Status model_initialize(VsInstance *c)
     M.ay_previous = finite_or(R(ay_sensor), 0.0);
     M.ay_frozen_time = 0.0;
     M.gain_filtered[0] = M.gain_filtered[1] = M.gain_filtered[2] = 0.0;
+    M.gain_transient_filtered[0] = M.gain_transient_filtered[1] = M.gain_transient_filtered[2] = 0.0;
     for (k = 0; k < 3; k++) {
         M.jump_residual[k] = M.jump_residual_before[k] = 0.0;
         M.jump_usable[k] = 0;

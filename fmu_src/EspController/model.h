@@ -49,6 +49,8 @@ typedef struct {
     double ay_previous;       /* ay_sensor at the last update */
     double ay_frozen_time;    /* how long ay_sensor has not changed at all, s */
     double gain_filtered[3];  /* gain check: the sensor, ay / v and the virtual sensor, lagged, rad/s */
+    double gain_transient_filtered[3]; /* transient gain check: the sensor, the front kinematic yaw rate and
+                                          the virtual sensor, lagged, rad/s */
     /* anti-lock braking: the share of each wheel's brake torque let through, in [0, 1] */
     double abs_gain[4];
     double abs_reference_speed; /* the speed the anti-lock braking takes the slips against, m/s */
