@@ -110,9 +110,9 @@ def _run(out: Path, quick: bool, stages: Stages, report: Report, lines: list[str
     with stages("identify", "yaw rate with and without ay, modal velocities"):
         specs = identify_stage(out, dataset)
     with stages("evaluate", "held-out test experiments, DVS against the two-step filters"):
-        # the two-step baselines beside the sensors they can replace (with ay, and modal); without ay the
-        # seed's point is that the two-step approach has no lateral measurement to work with
-        comps = evaluate_stage(out, dataset, specs, two_step=("yaw-rate", "modal"))
+        # the two-step baselines beside every sensor; without ay they measure the axles' kinematic yaw
+        # rates only (and beat the y = [] sensor on this plant: the report says so)
+        comps = evaluate_stage(out, dataset, specs, two_step=("yaw-rate", "yaw-rate-no-ay", "modal"))
         chain = ChainResult(dataset, specs, comps)
         lines += ["", *summary_lines(chain)]
         summary["identification"] = summary_json(chain)

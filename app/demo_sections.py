@@ -170,6 +170,24 @@ def _best(comp: pd.DataFrame, kind: str) -> pd.Series | None:
     return None if rows.empty else rows.loc[rows["rms"].idxmin()]
 
 
+def _two_step_claims(report: Report, comp: pd.DataFrame, factor: float, label: str) -> None:
+    """The selected DVS's RMS against the best two-step filter, identified and on the exact model (the
+    targets times ``factor``: 1.5 for y = [], whose two-step filters measure the axles' kinematic yaw
+    rates only), when the comparison has them."""
+    dvs, kf, perfect = _row(comp, "DVS"), _best(comp, "two-step"), _best(comp, "perfect-model")
+    if dvs is not None and kf is not None:
+        ratio, limit = dvs["rms"] / kf["rms"], TWO_STEP_FACTOR * factor
+        report.claim(Claim(f"{label} beats the two-step approach (identified model + filter)",
+                           f"RMS <= {limit:g} x the best identified two-step filter",
+                           f"{ratio:.2f} x ({dvs['rms']:.3g} against {kf['rms']:.3g} deg/s, {kf['estimator']})",
+                           bool(ratio <= limit), "Identification"))
+    if dvs is not None and perfect is not None:
+        report.claim(Claim("... and is no worse than a filter on the exact model",
+                           "RMS <= the best perfect-model filter" + (f" x {factor:g}" if factor != 1.0 else ""),
+                           f"{dvs['rms']:.3g} against {perfect['rms']:.3g} deg/s ({perfect['estimator']})",
+                           bool(dvs["rms"] <= factor * perfect["rms"]), "Identification"))
+
+
 def _yaw_claims(report: Report, comp: pd.DataFrame, factor: float, label: str) -> None:
     dvs = _row(comp, "DVS")
     if dvs is None:
@@ -203,20 +221,10 @@ def identification_section(report: Report, chain, out: Path) -> None:  # noqa: A
     yaw, no_ay, modal = (chain.comparisons.get(k) for k in ("yaw-rate", "yaw-rate-no-ay", "modal"))
     if yaw is not None:
         _yaw_claims(report, yaw, 1.0, "Yaw rate")
-        dvs, kf, perfect = _row(yaw, "DVS"), _best(yaw, "two-step"), _best(yaw, "perfect-model")
-        if dvs is not None and kf is not None:
-            ratio = dvs["rms"] / kf["rms"]
-            report.claim(Claim("The direct virtual sensor beats the two-step approach (identified model + filter)",
-                               f"RMS <= {TWO_STEP_FACTOR:g} x the best identified two-step filter",
-                               f"{ratio:.2f} x ({dvs['rms']:.3g} against {kf['rms']:.3g} deg/s, {kf['estimator']})",
-                               bool(ratio <= TWO_STEP_FACTOR), "Identification"))
-        if dvs is not None and perfect is not None:
-            report.claim(Claim("... and is no worse than a filter on the exact model",
-                               "RMS <= the best perfect-model filter",
-                               f"{dvs['rms']:.3g} against {perfect['rms']:.3g} deg/s ({perfect['estimator']})",
-                               bool(dvs["rms"] <= perfect["rms"]), "Identification"))
+        _two_step_claims(report, yaw, 1.0, "The direct virtual sensor")
     if no_ay is not None:
-        _yaw_claims(report, no_ay, NO_AY_FACTOR, "Yaw rate without ay (y = [], no two-step filter possible)")
+        _yaw_claims(report, no_ay, NO_AY_FACTOR, "Yaw rate without ay (y = [])")
+        _two_step_claims(report, no_ay, NO_AY_FACTOR, "Without ay, the direct virtual sensor")
     if modal is not None:
         for output in dict.fromkeys(modal["output"]):
             row = _row(modal, "DVS", output)
