@@ -55,12 +55,13 @@ def _cmd_identify(args: argparse.Namespace) -> int:
     spec, others = identify_structures(kind(name), _load_data(args.data), progress=True,
                                        structures=not args.no_structures)
     out.parent.mkdir(parents=True, exist_ok=True)
-    alternatives.clear(out)          # those of an earlier identification of OUT are no longer its own
     out.write_text(spec.to_json())
     table = candidate_table(spec)
     print(table.to_string(index=False))
     print(f"selected {spec.selection.get('selected')} -> {out}")
-    if not args.no_structures:
+    if args.no_structures:
+        alternatives.clear(out)      # those of an earlier identification of OUT are no longer its own
+    else:                            # (write replaces them)
         alternatives.write(out, {k: v.to_json() for k, v in others.items()})
         print(f"the best of each other structure ({', '.join(sorted(others))}) -> "
               f"{alternatives.structures_dir(out)}/")

@@ -368,9 +368,10 @@ def identify_structures(kind: SensorKind, dataset: Dataset, candidates: Sequence
                         corrections: Sequence[corr.WheelRadiusCorrection] | None = None, margin: float = 0.1,
                         progress: bool = True, mirror: bool = True, workers: int = forked.WORKERS,
                         structures: bool = True) -> tuple[ObserverSpec, dict[str, ObserverSpec]]:
-    """:func:`identify` (the candidates fitted in up to ``workers`` processes, :func:`score_candidates`), and beside the selected spec the spec of the best candidate of each other
-    structure type (``linear``, ``lpv``, ``recursive``, ``statespace``, ``nsm``: keyed by it) that could be
-    fitted, each described as the selected one is (its ``selection`` names it and keeps the whole table),
+    """:func:`identify` (the candidates fitted in up to ``workers`` processes, :func:`score_candidates`),
+    and beside the selected spec the spec of the best candidate of each other structure type
+    (``linear``, ``lpv``, ``recursive``, ``statespace``, ``nsm``: keyed by it) that could be fitted,
+    each described as the selected one is (its ``selection`` names it and keeps the whole table),
     so that ``vsensor evaluate`` can score every structure on the test experiments (``structures``
     False: none, as :func:`identify`)."""
     data = for_sensor(dataset, kind).split("train", "validation")
@@ -425,9 +426,10 @@ def identify_structures(kind: SensorKind, dataset: Dataset, candidates: Sequence
         if chosen is not best:
             selection["note"] = (f"the best {chosen.candidate.structure} candidate, not the selection: "
                                  f"identify selected {best.candidate.label}")
-        return ObserverSpec(kind.name, kind.model_name, data.sample_time, inputs, outputs, est.to_structure(),
-                            corrections, _domain(est, train, inputs, margin), bound, training, selection,
-                            getattr(est, "output_filter_", None))
+        structure = est.to_structure()
+        return ObserverSpec(kind.name, kind.model_name, data.sample_time, inputs, outputs, structure,
+                            corrections, _domain(est, structure, train, inputs, margin), bound, training,
+                            selection, getattr(est, "output_filter_", None))
 
     spec = spec_of(best)
     others: dict[str, ObserverSpec] = {}
@@ -441,11 +443,12 @@ def identify_structures(kind: SensorKind, dataset: Dataset, candidates: Sequence
     return spec, others
 
 
-def _domain(est: Estimator, train: Dataset, inputs: Sequence[Any], margin: float) -> Domain:
-    """The validity domain of a fitted estimator over the training experiments: of its features when it
-    has a feature matrix (those it says matter, ``domain_features_``), else of its input ports."""
+def _domain(est: Estimator, structure: dict[str, Any], train: Dataset, inputs: Sequence[Any],
+            margin: float) -> Domain:
+    """The validity domain of a fitted estimator (``structure``: its ``to_structure()``) over the
+    training experiments: of its features when it has a feature matrix (those it says matter,
+    ``domain_features_``), else of its input ports."""
     if hasattr(est, "feature_matrix"):
-        structure = est.to_structure()
         names = [f["name"] for f in structure["features"]]
         values = np.vstack([est.feature_matrix(e) for e in train])  # type: ignore[attr-defined]
         chosen = getattr(est, "domain_features_", None)     # the features whose range matters, if it says
