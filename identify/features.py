@@ -22,13 +22,15 @@ Each :class:`Feature` is one of three operations (the only ones a spec may use):
   ``f = v * (weights[0] + (1 - weights[0]) / (1 + |v| / weights[1]))`` (digressivity in (0, 1], knee
   velocity > 0), as in the plant's damper map (``fmu_src/common/vs_damper.c``).
 
-Every feature belongs to a ``group``: ``u`` (lagged ``nu`` samples), ``y`` (lagged ``ny``) or ``s``
-(computed for a schedule or the validity domain only, not in the regressor: lag -1).
+Every feature belongs to a ``group``: ``u`` (lagged ``nu`` samples), ``y`` (lagged ``ny``), ``b`` (in the
+regressor at its current sample only, lag 0: the terms of a filter bank, whose filters are their memory)
+or ``s`` (computed for a schedule or the validity domain only, not in the regressor: lag -1).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -39,6 +41,7 @@ from .signals import SensorKind
 
 OPS = ("input", "linear", "product", "abs", "ratio", "filter", "digressive")
 ON_FEATURES = ("product", "abs", "ratio", "filter", "digressive")
+GROUPS = ("u", "y", "b", "s")
 NOMINAL_RADIUS = 0.3
 """Nominal rolling radius [m] that turns the mean rear wheel speed into a vehicle speed."""
 
@@ -63,8 +66,8 @@ class Feature:
         where = f"feature {self.name!r}"
         if self.op not in OPS:
             raise FeatureError(f"{where}: op {self.op!r} is not one of {', '.join(OPS)}")
-        if self.group not in ("u", "y", "s"):
-            raise FeatureError(f"{where}: group {self.group!r} must be 'u', 'y' or 's'")
+        if self.group not in GROUPS:
+            raise FeatureError(f"{where}: group {self.group!r} must be 'u', 'y', 'b' or 's'")
         need = {"input": 1, "product": 2, "abs": 1, "ratio": 2, "filter": 1, "digressive": 1}.get(self.op)
         if need is not None and len(self.args) != need:
             raise FeatureError(f"{where}: op {self.op!r} takes {need} argument(s), got {len(self.args)}")
@@ -156,7 +159,7 @@ class FeatureSet:
         return np.column_stack([out[n] for n in self.names]) if self.features else np.zeros((len(x), 0))
 
     def lags(self, nu: int, ny: int) -> tuple[int, ...]:
-        return tuple({"y": ny, "u": nu}.get(f.group, -1) for f in self.features)
+        return tuple({"y": ny, "u": nu, "b": 0}.get(f.group, -1) for f in self.features)
 
     def to_list(self) -> list[dict[str, Any]]:
         return [f.to_dict() for f in self.features]
@@ -186,9 +189,30 @@ def raw_features(kind: SensorKind) -> FeatureSet:
     return FeatureSet(ports, tuple(feats))
 
 
-def yaw_features(kind: SensorKind, radius: float = NOMINAL_RADIUS) -> FeatureSet:
+YAW_BANK_TAUS = (0.05, 0.1, 0.2, 0.4, 0.8)
+"""Time constants [s] of the low-pass bank of :func:`yaw_features` (``bank=True``): from the wheel-speed
+sensors' lag to beyond the yaw and roll responses of a car at speed (0.1 to 0.5 s)."""
+
+
+def low_pass(source: str, tau: float, sample_time: float) -> Feature:
+    """``source`` through a first-order low-pass of unit gain at zero frequency (``tau`` [s]), group ``b``."""
+    a = float(np.exp(-sample_time / tau))
+    return Feature(f"low_pass_{source}_{tau:g}", "filter", (source,), (a, 1.0 - a, 0.0), group="b",
+                   description=f"{source} low-passed ({tau:g} s)")
+
+
+def yaw_features(kind: SensorKind, radius: float = NOMINAL_RADIUS, bank: bool = False,
+                 taus: Sequence[float] = YAW_BANK_TAUS, sample_time: float = 0.005) -> FeatureSet:
     """The plain inputs plus the kinematics of a turn: wheel-speed differences per axle, the speed
-    (mean rear wheel speed x ``radius``) and steering x speed."""
+    (mean rear wheel speed x ``radius``) and steering x speed.
+
+    ``bank``: also a bank of first-order low-passes (time constants ``taus``) of steering x speed, the
+    steering angle and both axles' wheel-speed differences, each in the regressor at its current
+    sample (group ``b``). The lags of the inputs reach ``nu`` samples back (0.15 s at 30); the bank
+    gives the regression the longer memory of a car's yaw response (the single-track model's states:
+    the steady gain of a step steer, the load transfer that lags the turn and shifts the wheels'
+    rolling radii). It is not in the default search: it is better in open loop and worse in closed
+    loop at the limit (:func:`.select.default_candidates`)."""
     base = raw_features(kind)
     ports = base.ports
     if not {"wheel_speed_fl", "wheel_speed_fr", "wheel_speed_rl", "wheel_speed_rr",
@@ -204,7 +228,13 @@ def yaw_features(kind: SensorKind, radius: float = NOMINAL_RADIUS) -> FeatureSet
         Feature("steer_speed", "product", ("steering_wheel_angle", "speed"), unit="rad m/s",
                 description="steering_wheel_angle x speed"),
     )
-    return FeatureSet(ports, base.features + extra)
+    if not bank:
+        return FeatureSet(ports, base.features + extra)
+    sources = ["steer_speed", "steering_wheel_angle", "rear_difference", "front_difference"]
+    units = {f.name: f.unit for f in base.features + extra}
+    lows = tuple(dataclasses.replace(low_pass(src, tau, sample_time), unit=units[src])
+                 for src in sources for tau in taus)
+    return FeatureSet(ports, base.features + extra + lows)
 
 
 MODAL_INTEGRAL_TIME = 20.0

@@ -25,7 +25,8 @@ from .structures import register
 
 
 def feature_set(kind: SensorKind, features: str | FeatureSet) -> FeatureSet:
-    """``"raw"`` (the ports), ``"yaw"`` (ports and turn kinematics), ``"modal"`` (ports and stroke x
+    """``"raw"`` (the ports), ``"yaw"`` (ports and turn kinematics), ``"yaw-bank"`` (those and their
+    low-pass bank, :func:`.features.yaw_features`), ``"modal"`` (ports and stroke x
     current per corner), ``"modal-band"`` (the force integrals of :func:`.modal.band_features`) or a
     given :class:`FeatureSet`."""
     if isinstance(features, FeatureSet):
@@ -34,12 +35,14 @@ def feature_set(kind: SensorKind, features: str | FeatureSet) -> FeatureSet:
         return raw_features(kind)
     if features == "yaw":
         return yaw_features(kind)
+    if features == "yaw-bank":
+        return yaw_features(kind, bank=True)
     if features == "modal":
         return modal_features(kind)
     if features == "modal-band":
         from .modal import band_features
         return band_features(kind)
-    raise ValueError(f"features = {features!r}: 'raw', 'yaw', 'modal', 'modal-band' or a FeatureSet")
+    raise ValueError(f"features = {features!r}: 'raw', 'yaw', 'yaw-bank', 'modal', 'modal-band' or a FeatureSet")
 
 
 def fit_split(dataset: Dataset) -> tuple[Dataset, Dataset | None]:

@@ -159,7 +159,18 @@ def default_candidates(kind: SensorKind) -> list[Candidate]:
     0.128; without ay 0.176 against 0.176): with it, the ESP on the virtual yaw rate followed the
     sensor-based ESP less closely in the FMVSS 126 series (peak yaw rate within 10 % in 25 of 44 runs
     against 34). That is a choice made on closed-loop results, which are then no longer independent
-    evidence; the unsigned schedule and the speed-only one remain candidates to pass."""
+    evidence; the unsigned schedule and the speed-only one remain candidates to pass.
+
+    The low-pass bank of the turn kinematics (``features="yaw-bank"``, :func:`.features.yaw_features`:
+    a longer memory of the steering and of the axles' wheel-speed
+    differences) is not in the default search either, for the same reason. On the default campaign it
+    scores better on validation (with ay 0.117 against 0.128, RMS 0.58 against 0.61 deg/s on the test
+    experiments; without ay 0.173 against 0.179, and 1.05 against 1.21 deg/s), but in closed loop: with
+    ay the ESP on that virtual yaw rate had its peak yaw rate within 10 % of the sensor-based ESP's in
+    30 of the 44 runs of the series (up to 22 % above it from 10.5 A; 44 of 44 without the bank), and
+    without ay the limp-home campaign's auto mode failed 9 of 440 runs (7 of them y = [] runs of the
+    sine with dwell at friction 1, with the fault during it) against 4. With the bank of the wheel-speed
+    differences alone: 38 of 44, and 17 failures of 440."""
     if kind.name == MODAL.name:
         physics = [Candidate("linear modal nu=2 ny=2", "linear", {"features": "modal", "nu": 2, "ny": 2},
                              lambda: LinearDVS(nu=2, ny=2, features="modal", stride=2))]
@@ -447,14 +458,16 @@ def _domain(est: Estimator, structure: dict[str, Any], train: Dataset, inputs: S
             margin: float) -> Domain:
     """The validity domain of a fitted estimator (``structure``: its ``to_structure()``) over the
     training experiments: of its features when it has a feature matrix (those it says matter,
-    ``domain_features_``), else of its input ports."""
+    ``domain_features_``; never the low-pass bank's terms, group ``b``: a unit-gain low-pass stays
+    within its source's range, which the domain holds, while the range of its training values is
+    narrower than the source's, so a long steady turn would leave it), else of its input ports."""
     if hasattr(est, "feature_matrix"):
         names = [f["name"] for f in structure["features"]]
         values = np.vstack([est.feature_matrix(e) for e in train])  # type: ignore[attr-defined]
         chosen = getattr(est, "domain_features_", None)     # the features whose range matters, if it says
-        if chosen is not None:
-            values = values[:, [names.index(n) for n in chosen]]
-            names = list(chosen)
-        return Domain.of_values("features", names, values, margin)
+        if chosen is None:
+            chosen = [f["name"] for f in structure["features"] if f.get("group") != "b"]
+        values = values[:, [names.index(n) for n in chosen]]
+        return Domain.of_values("features", list(chosen), values, margin)
     values = np.vstack([port_matrix(e, [p.name for p in inputs], [p.column for p in inputs]) for e in train])
     return Domain.of_values("inputs", [p.name for p in inputs], values, margin)

@@ -556,3 +556,48 @@ def test_the_signed_axle_slip_says_which_axle_runs_slower():
     assert signed[0] == 0.0 and signed[1] < 0.0 < signed[2]
     np.testing.assert_allclose(np.abs(signed), unsigned)
     np.testing.assert_allclose(signed[1], -20.0 / 180.0)
+
+
+def test_the_yaw_bank_is_in_the_regressor_at_lag_zero_with_unit_gain():
+    """``yaw-bank``: the turn features and a first-order low-pass of unit DC gain per source and time
+    constant, each in the regressor at its current sample (group ``b``), and not in the validity domain."""
+    from vsensor.identify.features import YAW_BANK_TAUS, Feature, FeatureError, FeatureSet, yaw_features
+    from vsensor.identify.frontend import Frontend
+    for k in (YAW_RATE, YAW_RATE_NO_AY):
+        plain, banked = yaw_features(k), yaw_features(k, bank=True)
+        lows = [f for f in banked.features if f.group == "b"]
+        sources = {f.args[0] for f in lows}
+        assert sources == {"steer_speed", "steering_wheel_angle", "rear_difference", "front_difference"}
+        assert len(lows) == len(sources) * len(YAW_BANK_TAUS)
+        assert tuple(f.name for f in banked.features[:len(plain.features)]) == plain.names
+        front = Frontend.for_kind(k, banked, 4, 4)
+        lags = dict(zip(banked.names, front.lags))
+        assert all(lags[f.name] == 0 for f in lows)
+        assert lags["steer_speed"] == 4 and front.width == sum(L + 1 for L in front.lags if L >= 0)
+        # a constant input: every low-pass settles on its source's value (unit gain), the slowest last
+        x = np.tile([0.05, 70.0, 70.5, 69.8, 70.3, 2.0][:len(banked.ports)], (2000, 1))
+        f = banked.evaluate(x)
+        for low in lows:
+            i, j = banked.names.index(low.name), banked.names.index(low.args[0])
+            np.testing.assert_allclose(f[-1, i], f[-1, j], rtol=1e-3)
+            assert abs(f[10, i]) < abs(f[10, j])
+    with pytest.raises(FeatureError, match="group 'q' must be 'u', 'y', 'b' or 's'"):
+        Feature("g", "input", ("g",), group="q")
+    assert FeatureSet(("g",), (Feature("g", "input", ("g",), group="b"),)).lags(5, 3) == (0,)
+
+
+def test_a_spec_on_the_yaw_bank_predicts_from_its_json_and_keeps_the_bank_out_of_its_domain():
+    """The low-pass terms are in the spec's front end (lag 0) and the spec predicts the same after a
+    JSON round trip; the validity domain holds their sources, not them: a steady turn longer than any
+    in training takes a low-pass beyond its training range while its source stays inside."""
+    cand = select.Candidate("linear yaw-bank nu=3", "linear", {}, lambda: LinearDVS(nu=3, ny=3, features="yaw-bank"))
+    spec = select.identify(YAW_RATE, _small_dataset(), candidates=[cand], progress=False)
+    feats = spec.structure["features"]
+    lows = [f["name"] for f in feats if f["group"] == "b"]
+    assert lows and all(n.startswith("low_pass_") for n in lows)
+    assert not set(lows) & set(spec.domain.names) and {"steer_speed", "rear_difference"} <= set(spec.domain.names)
+    lags = dict(zip([f["name"] for f in feats], spec.structure["lags"]))
+    assert {lags[n] for n in lows} == {0}
+    back = ObserverSpec.from_json(spec.to_json())
+    e = _small_dataset().experiments[3]
+    pd.testing.assert_frame_equal(predict(back, e), predict(spec, e))

@@ -88,6 +88,8 @@ CASES = {
                                               lambda: LpvDVS(5, 5, (("speed", 3),), "yaw"))),
     "lpv-speed-slip": ("yaw-rate", Candidate("lpv speed x3 slip x2", "lpv", {},
                                              lambda: LpvDVS(5, 5, (("speed", 3), ("slip", 2)), "yaw", stride=4))),
+    "lpv-yaw-bank": ("yaw-rate", Candidate("lpv yaw-bank speed x2", "lpv", {},
+                                           lambda: LpvDVS(3, 3, (("speed", 2),), "yaw-bank", stride=4))),
     "lpv-standstill": ("yaw-rate", Candidate("lpv slip x2 speed x3 standstill", "lpv", {},
                                              lambda: LpvDVS(5, 5, (("slip", 2), ("speed", 3)), "yaw", stride=4,
                                                             standstill=True))),
