@@ -46,9 +46,10 @@ What makes it generalise (``ModalBandDVS.fit``):
   high-pass itself, gives it the same velocities;
 - what is left to the fit as scored is small: fed the plant's true suspension forces (ideal strokes
   and the true damper forces, the same bank of integrals), a least-squares fit on the campaign's
-  modal experiments reaches 89.0 / 60.9 / 84.8 % on the held-out ones (``benchmarks/modal_ceiling.py``).
+  modal experiments reaches 89.1 / 65.0 / 83.6 % on the held-out ones (with the bank of 0.2 to 5 s,
+  89.0 / 60.9 / 84.8 %) (``benchmarks/modal_ceiling.py``).
   Roll and pitch are also moved by the tyre forces through the suspension's geometry (roll-centre
-  and anti-dive / anti-squat jacking: 89.6 / 85.7 / 88.9 % with them), heave by the payload
+  and anti-dive / anti-squat jacking: 89.4 / 87.0 / 88.3 % with them), heave by the payload
   (95.8 % with each experiment's mass known); neither is seen by a stroke or a current, and the
   plant's strokes read from the loaded ride height, so they do not show the payload either;
 - each experiment (and output) is weighted by the inverse of its reference's energy, so the short
@@ -82,8 +83,14 @@ from .regressors import target
 from .scores import MODAL_HIGHPASS
 from .signals import SensorKind
 
-TAUS: tuple[float, ...] = (0.2, 0.5, 1.0, 2.0, 5.0)
-"""Time constants [s] of the leaky integrals: the bank covers the band from 0.03 Hz up."""
+TAUS: tuple[float, ...] = (0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0)
+"""Time constants [s] of the leaky integrals: the bank covers the band from 0.03 Hz up. The two
+shortest follow the transient of a bump or a pothole (the wheel's fast stroke through the
+digressive part of the damper curve): on the default campaign the validation score is 0.318
+against 0.324 without them (``SLOW_TAUS``), and the held-out fits 79.9 / 53.1 / 73.7 against
+79.3 / 48.4 / 69.7 % (heave / roll / pitch); 0.02 s as well scores 0.323, and 0.1 s alone 0.325."""
+SLOW_TAUS: tuple[float, ...] = TAUS[2:]
+"""The bank without its two shortest time constants (the shipped bank before them)."""
 DERIVATIVE_TIME = 0.005
 """Time constant [s] of the low-pass on the stroke rates."""
 STROKE_LEVEL_TIME = 10.0

@@ -28,7 +28,7 @@ from .dataset import Dataset, Experiment, standstill_mask
 from .linear import LinearDVS
 from .lpv import SIGNED_SLIP, LpvDVS
 from .mirror import mirror_column, standstill_means, with_mirrored_training
-from .modal import TAUS, ModalBandDVS
+from .modal import SLOW_TAUS, TAUS, ModalBandDVS
 from .nsm import NSMEstimator
 from .recursive import RecursiveDVS
 from .regressors import target
@@ -143,7 +143,8 @@ def default_candidates(kind: SensorKind) -> list[Candidate]:
       error (three simulations of the training data, every 16th residual); NSM on 1000 points; the
       seed's state-space form at one and at two speed points; the linear form on the turn kinematics.
     - Modal: NSM, the recursive form on the physics features, the sensor from the suspension forces
-      fitted as scored and in the skyhook's band, a plain linear form and one on the physics features of
+      fitted as scored and in the skyhook's band (two banks of integrals: :data:`.modal.TAUS` and
+      :data:`.modal.SLOW_TAUS`), a plain linear form and one on the physics features of
       :func:`.features.modal_features`. The state-space form needs states measured during development,
       which the modal sensor has not (its reference is computed off-line).
 
@@ -175,7 +176,7 @@ def default_candidates(kind: SensorKind) -> list[Candidate]:
         physics = [Candidate("linear modal nu=2 ny=2", "linear", {"features": "modal", "nu": 2, "ny": 2},
                              lambda: LinearDVS(nu=2, ny=2, features="modal", stride=2))]
         return (nsm_candidates() + recursive_candidates(((10, 2),), max_nfev=3, stride=16, features="modal")
-                + modal_band_candidates() + linear_candidates(kind, (10,)) + physics)
+                + modal_band_candidates((TAUS, SLOW_TAUS)) + linear_candidates(kind, (10,)) + physics)
     return (lpv_candidates((30, 20), (3,), features="yaw", stride=4, axle_slip=AXLE_SLIP_KNOTS, standstill=True)
             + recursive_candidates(((10, 2),), max_nfev=3, stride=16, features="yaw") + nsm_candidates()
             + statespace_candidates() + linear_candidates(kind, (20,), stride=4)[1:])

@@ -12,7 +12,7 @@ from vsensor.identify.collect import collect
 from vsensor.identify.design import default_design
 from vsensor.identify.evaluate import score_table
 from vsensor.identify.linear import LinearDVS
-from vsensor.identify.modal import DRIFT_CUTOFF, ModalBandDVS, band_features
+from vsensor.identify.modal import DRIFT_CUTOFF, SLOW_TAUS, TAUS, ModalBandDVS, band_features
 from vsensor.identify.output_filter import OutputFilter
 from vsensor.identify.signals import MODAL
 from vsensor.identify.spec import ObserverSpec, ports_of, predict
@@ -64,8 +64,9 @@ def test_band_features_are_the_ops_the_observer_runs():
     ops = {f.op for f in feats.features}
     assert ops <= {"input", "filter", "digressive", "abs", "product"}
     regressor = [f for f in feats.features if f.group != "s"]
-    # per corner: stroke (less its static level), stroke rate and 6 sources x 5 time constants
-    assert len(regressor) == 4 * (2 + 6 * 5)
+    # per corner: stroke (less its static level), stroke rate and 6 sources x one integral per time constant
+    assert len(regressor) == 4 * (2 + 6 * len(TAUS)) and TAUS[0] == 0.05 and TAUS[2:] == SLOW_TAUS
+    assert len([f for f in band_features(MODAL, SLOW_TAUS).features if f.group != "s"]) == 4 * (2 + 6 * 5)
     # nothing in the regressor reads a stroke's level: the stroke is high-passed and differentiated
     # from the steady state of the first sample before anything else uses it
     on_stroke = [f for f in feats.features if f.op == "filter" and f.args[0].startswith("stroke_")
