@@ -163,15 +163,15 @@ def default_candidates(kind: SensorKind) -> list[Candidate]:
     evidence; the unsigned schedule and the speed-only one remain candidates to pass.
 
     The low-pass bank of the turn kinematics (``features="yaw-bank"``, :func:`.features.yaw_features`:
-    a longer memory of the steering and of the axles' wheel-speed
-    differences) is not in the default search either, for the same reason. On the default campaign it
-    scores better on validation (with ay 0.117 against 0.128, RMS 0.58 against 0.61 deg/s on the test
-    experiments; without ay 0.173 against 0.179, and 1.05 against 1.21 deg/s), but in closed loop: with
-    ay the ESP on that virtual yaw rate had its peak yaw rate within 10 % of the sensor-based ESP's in
-    30 of the 44 runs of the series (up to 22 % above it from 10.5 A; 44 of 44 without the bank), and
-    without ay the limp-home campaign's auto mode failed 9 of 440 runs (7 of them y = [] runs of the
-    sine with dwell at friction 1, with the fault during it) against 4. With the bank of the wheel-speed
-    differences alone: 38 of 44, and 17 failures of 440."""
+    a longer memory of the steering and of the axles' wheel-speed differences) is not in the default
+    search either. On the default campaign it scores better on validation (with ay 0.117 against
+    0.127, without 0.162 against 0.172), but with ay its held-out RMS is 0.71 against 0.61 deg/s, and
+    without ay (1.11 against 1.24 deg/s) the limp-home campaign's auto mode failed 13 of 440 runs (9
+    of them y = [] runs of the sine with dwell at friction 1, the fault injected during it) against 5.
+    On the campaign before the dry-road sine with dwell joined the design it was better on the
+    held-out tests with ay too (0.58 against 0.61 deg/s), but the ESP on that virtual yaw rate had
+    its peak yaw rate within 10 % of the sensor-based ESP's in 30 of the 44 runs of the series (44
+    without the bank)."""
     if kind.name == MODAL.name:
         physics = [Candidate("linear modal nu=2 ny=2", "linear", {"features": "modal", "nu": 2, "ny": 2},
                              lambda: LinearDVS(nu=2, ny=2, features="modal", stride=2))]
