@@ -24,7 +24,11 @@ Each :class:`Feature` is one of three operations (the only ones a spec may use):
 
 Every feature belongs to a ``group``: ``u`` (lagged ``nu`` samples), ``y`` (lagged ``ny``), ``b`` (in the
 regressor at its current sample only, lag 0: the terms of a filter bank, whose filters are their memory)
-or ``s`` (computed for a schedule or the validity domain only, not in the regressor: lag -1).
+or ``s`` (computed for a schedule or the validity domain only, not in the regressor: lag -1). Group
+``b`` holds unit-gain first-order low-passes only (weights ``(a, 1 - a, 0)``), which stay within their
+source's range: the validity domain leaves them out (its sources are in it). After a source has left
+its range and come back, ``valid`` is true again at once while the low-passes still remember the
+excursion for about three time constants.
 """
 
 from __future__ import annotations
@@ -84,6 +88,10 @@ class Feature:
             raise FeatureError(f"{where}: op 'digressive' needs two weights, digressivity in (0, 1] and knee > 0")
         if not all(np.isfinite(self.weights)):
             raise FeatureError(f"{where}: weights must be finite")
+        if self.group == "b" and not (self.op == "filter" and 0.0 <= self.weights[0] < 1.0 and self.weights[2] == 0.0
+                                      and abs(self.weights[1] - (1.0 - self.weights[0])) <= 1e-12):
+            raise FeatureError(f"{where}: group 'b' holds unit-gain first-order low-passes only: op 'filter' "
+                               "with weights (a, 1 - a, 0), 0 <= a < 1")
 
     def to_dict(self) -> dict[str, Any]:
         d: dict[str, Any] = {"name": self.name, "op": self.op, "args": list(self.args), "group": self.group,
@@ -195,9 +203,10 @@ sensors' lag to beyond the yaw and roll responses of a car at speed (0.1 to 0.5 
 
 
 def low_pass(source: str, tau: float, sample_time: float) -> Feature:
-    """``source`` through a first-order low-pass of unit gain at zero frequency (``tau`` [s]), group ``b``."""
+    """``source`` through a first-order low-pass of unit gain at zero frequency (``tau`` [s]), group ``b``,
+    started in the steady state of the first sample (as the lags start filled with it)."""
     a = float(np.exp(-sample_time / tau))
-    return Feature(f"low_pass_{source}_{tau:g}", "filter", (source,), (a, 1.0 - a, 0.0), group="b",
+    return Feature(f"low_pass_{source}_{tau:g}", "filter", (source,), (a, 1.0 - a, 0.0, 1.0), group="b",
                    description=f"{source} low-passed ({tau:g} s)")
 
 

@@ -31,7 +31,8 @@ What makes it generalise (``ModalBandDVS.fit``):
   its default ``integrator_time_constant`` (pass another for another calibration). The scored band alone leaves the 0.05
   to 0.2 Hz band free, which the controller's first-order high-pass still passes (by half at
   0.1 Hz): with ``loop_weight`` 0 the fit in the controller's band is -120 / -44 / -43 % on the
-  validation experiments (heave / roll / pitch). ``LOOP_WEIGHT`` 1 is the smallest of 3, 1, 0.3,
+  validation experiments (heave / roll / pitch; these figures are of the 0.2 to 5 s bank,
+  ``SLOW_TAUS``). ``LOOP_WEIGHT`` 1 is the smallest of 3, 1, 0.3,
   0.1, 0.03 and 0.01 that keeps the fit in the controller's band on the validation experiments where
   the controller's band alone puts it (72.9 / 41.1 / 64.7 against 73.2 / 40.4 / 64.5 %), while the
   scored fit there rises from 76.3 % ("output") to 78.3 % (heave) and from 62.8 to 64.3 % (pitch); 0.3 costs 2.2

@@ -152,8 +152,8 @@ def default_candidates(kind: SensorKind) -> list[Candidate]:
     ``benchmarks/identify.py``; more simulations (``recursive_candidates(max_nfev=10, stride=8,
     features="yaw")``) or
     points (``nsm_candidates(40000, 2000, 5000)``) scored slightly better on validation on the default
-    campaign (yaw rate with ay: 0.183 and 0.230 against 0.186 and 0.238) and neither came near the LPV
-    form (0.128). On the campaign data of an earlier plant the speed-only schedule (validation RMS 0.56
+    campaign of 154 experiments (before the dry-road sine with dwell joined it; yaw rate with ay: 0.183
+    and 0.230 against 0.186 and 0.238) and neither came near the LPV form (0.128). On the campaign data of an earlier plant the speed-only schedule (validation RMS 0.56
     against 0.49 deg/s) did not beat the signed-slip one. The schedule on the unsigned slip
     (``lpv_candidates(slip=2)``) is not in the default search although, on the campaign collected with
     the FMUs of that time (an earlier plant), it scored better on validation with ay (0.119 against
@@ -166,10 +166,10 @@ def default_candidates(kind: SensorKind) -> list[Candidate]:
     a longer memory of the steering and of the axles' wheel-speed differences) is not in the default
     search either. On the default campaign it scores better on validation (with ay 0.117 against
     0.127, without 0.162 against 0.172), but with ay its held-out RMS is 0.71 against 0.61 deg/s, and
-    without ay (1.11 against 1.24 deg/s) the limp-home campaign's auto mode failed 13 of 440 runs (9
-    of them y = [] runs of the sine with dwell at friction 1, the fault injected during it) against 5.
-    On the campaign before the dry-road sine with dwell joined the design it was better on the
-    held-out tests with ay too (0.58 against 0.61 deg/s), but the ESP on that virtual yaw rate had
+    without ay (1.10 against 1.24 deg/s) the limp-home campaign's auto mode failed 18 of 440 runs (14
+    of them y = [] runs of the sine with dwell at friction 1) against 5.
+    On the campaign before the dry-road sine with dwell joined the design (and with its low-passes
+    started at rest) it was better on the held-out tests with ay too (0.58 against 0.61 deg/s), but the ESP on that virtual yaw rate had
     its peak yaw rate within 10 % of the sensor-based ESP's in 30 of the 44 runs of the series (44
     without the bank)."""
     if kind.name == MODAL.name:
@@ -466,8 +466,8 @@ def _domain(est: Estimator, structure: dict[str, Any], train: Dataset, inputs: S
         names = [f["name"] for f in structure["features"]]
         values = np.vstack([est.feature_matrix(e) for e in train])  # type: ignore[attr-defined]
         chosen = getattr(est, "domain_features_", None)     # the features whose range matters, if it says
-        if chosen is None:
-            chosen = [f["name"] for f in structure["features"] if f.get("group") != "b"]
+        bank = {f["name"] for f in structure["features"] if f.get("group") == "b"}
+        chosen = [n for n in (names if chosen is None else chosen) if n not in bank]
         values = values[:, [names.index(n) for n in chosen]]
         return Domain.of_values("features", list(chosen), values, margin)
     values = np.vstack([port_matrix(e, [p.name for p in inputs], [p.column for p in inputs]) for e in train])

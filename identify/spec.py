@@ -348,7 +348,7 @@ def predict(spec: ObserverSpec, data: Experiment | pd.DataFrame, estimator: Esti
             valid &= (raw[:, i] >= p.min) & (raw[:, i] <= p.max)
     if spec.domain is not None:
         values = x
-        if spec.domain.of == "features":   # the named features (all of them, or those the estimator chose)
+        if spec.domain.of == "features":   # the named features (all but group b, or those the estimator chose)
             names = [f["name"] for f in spec.structure["features"]]
             values = est.feature_matrix(exp)[:, [names.index(n) for n in spec.domain.names]]  # type: ignore[attr-defined]
         valid &= spec.domain.contains(values)

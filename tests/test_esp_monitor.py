@@ -231,7 +231,8 @@ def test_a_gain_of_half_before_the_sine_with_dwell_is_found_on_the_front_wheels(
     kinematic reference is not trusted and ay / v lags the yaw rate; the transient gain check (the
     front wheels' kinematic yaw rate and the virtual sensor) finds it in the first lobe, limp-home
     follows and the manoeuvre passes, with either observer and on both frictions. Without that check
-    (gain_transient_filter_time 0) the fault goes unseen at mu 1 and the car spins."""
+    (gain_transient_filter_time 0) the car spins at mu 1, the fault found late (more than 1 s after
+    its error reached 5 deg/s, once the car slides) or not at all."""
     from vsensor.cosim import limp_home as lh
     gain = next(f for f in lh.fault_cases() if f.name == "gain-0.5")
     rows = []
@@ -249,8 +250,8 @@ def test_a_gain_of_half_before_the_sine_with_dwell_is_found_on_the_front_wheels(
     assert on["detected"].all() and on["passed"].all(), on
     assert (on["detection_latency"] <= 0.3).all()          # s after the sensor's error reached 5 deg/s
     assert not on["alarm_before_fault"].any()
-    assert not table[table["check"] == "off"]["detected"].iloc[0]
-    assert not table[table["check"] == "off"]["passed"].iloc[0]
+    off = table[table["check"] == "off"].iloc[0]
+    assert not off["passed"] and (not off["detected"] or off["detection_latency"] > 1.0), off
     # found by the gain check, while the ESP brakes a rear wheel
     spec = lh.RunSpec("sine with dwell", 1.0, gain, "before", "ay")
     swd = next(c for c in lh.manoeuvre_cases() if c.name == "sine with dwell")

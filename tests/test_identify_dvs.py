@@ -573,17 +573,29 @@ def test_the_yaw_bank_is_in_the_regressor_at_lag_zero_with_unit_gain():
         front = Frontend.for_kind(k, banked, 4, 4)
         lags = dict(zip(banked.names, front.lags))
         assert all(lags[f.name] == 0 for f in lows)
-        assert lags["steer_speed"] == 4 and front.width == sum(L + 1 for L in front.lags if L >= 0)
+        plain_width = Frontend.for_kind(k, plain, 4, 4).width
+        assert lags["steer_speed"] == 4 and front.width == plain_width + len(lows)
         # a constant input: every low-pass settles on its source's value (unit gain), the slowest last
         x = np.tile([0.05, 70.0, 70.5, 69.8, 70.3, 2.0][:len(banked.ports)], (2000, 1))
         f = banked.evaluate(x)
         for low in lows:
             i, j = banked.names.index(low.name), banked.names.index(low.args[0])
             np.testing.assert_allclose(f[-1, i], f[-1, j], rtol=1e-3)
-            assert abs(f[10, i]) < abs(f[10, j])
+            np.testing.assert_allclose(f[0, i], f[0, j], rtol=1e-12)    # started in the first sample's steady state
+        x[1000:] *= 1.1                                     # a step: the slowest low-pass follows last
+        f = banked.evaluate(x)
+        slow = [banked.names.index(lo.name) for lo in lows if lo.args[0] == "steer_speed"]
+        src = banked.names.index("steer_speed")
+        lag = f[1010, slow] - f[999, slow]
+        assert np.all(np.diff(lag) < 0) and 0 < lag[-1] < lag[0] < f[1010, src] - f[999, src]
     with pytest.raises(FeatureError, match="group 'q' must be 'u', 'y', 'b' or 's'"):
         Feature("g", "input", ("g",), group="q")
-    assert FeatureSet(("g",), (Feature("g", "input", ("g",), group="b"),)).lags(5, 3) == (0,)
+    with pytest.raises(FeatureError, match="group 'b' holds unit-gain first-order low-passes only"):
+        Feature("g", "input", ("g",), group="b")
+    with pytest.raises(FeatureError, match="group 'b' holds unit-gain"):
+        Feature("f", "filter", ("g",), (0.9, 0.005, 0.0), group="b")      # a leaky integral
+    low = Feature("f", "filter", ("g",), (0.9, 0.1, 0.0, 1.0), group="b")
+    assert FeatureSet(("g",), (Feature("g", "input", ("g",), group="s"), low)).lags(5, 3) == (-1, 0)
 
 
 def test_a_spec_on_the_yaw_bank_predicts_from_its_json_and_keeps_the_bank_out_of_its_domain():
@@ -594,10 +606,22 @@ def test_a_spec_on_the_yaw_bank_predicts_from_its_json_and_keeps_the_bank_out_of
     spec = select.identify(YAW_RATE, _small_dataset(), candidates=[cand], progress=False)
     feats = spec.structure["features"]
     lows = [f["name"] for f in feats if f["group"] == "b"]
-    assert lows and all(n.startswith("low_pass_") for n in lows)
+    assert len(lows) == 4 * 5
     assert not set(lows) & set(spec.domain.names) and {"steer_speed", "rear_difference"} <= set(spec.domain.names)
     lags = dict(zip([f["name"] for f in feats], spec.structure["lags"]))
     assert {lags[n] for n in lows} == {0}
     back = ObserverSpec.from_json(spec.to_json())
     e = _small_dataset().experiments[3]
     pd.testing.assert_frame_equal(predict(back, e), predict(spec, e))
+    # a steady turn held for 15 s at the training sample of the largest rear wheel-speed difference:
+    # every source stays in the domain, the low-passes settle where no training low-pass reached
+    train = pd.concat([x.data for x in _small_dataset().split("train")], ignore_index=True)
+    row = train.loc[(train["wheel_speed_rr"] - train["wheel_speed_rl"]).idxmax()]
+    steady = pd.DataFrame({c: np.full(3000, row[c]) for c in train.columns})
+    steady["time"] = H * np.arange(3000)
+    held = _experiment("steady", "test", steady)
+    lp = spec.estimator().feature_matrix(held)[:, [f["name"] for f in feats].index("low_pass_rear_difference_0.8")]
+    lp_train = np.concatenate([spec.estimator().feature_matrix(x)[:, [f["name"] for f in feats].index(
+        "low_pass_rear_difference_0.8")] for x in _small_dataset().split("train")])
+    assert lp[-1] > lp_train.max() + spec.domain.margin * np.ptp(lp_train)     # a box of it would not hold it
+    assert predict(spec, held)["valid"].all()

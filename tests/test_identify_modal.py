@@ -65,7 +65,7 @@ def test_band_features_are_the_ops_the_observer_runs():
     assert ops <= {"input", "filter", "digressive", "abs", "product"}
     regressor = [f for f in feats.features if f.group != "s"]
     # per corner: stroke (less its static level), stroke rate and 6 sources x one integral per time constant
-    assert len(regressor) == 4 * (2 + 6 * len(TAUS)) and TAUS[0] == 0.05 and TAUS[2:] == SLOW_TAUS
+    assert len(regressor) == 4 * (2 + 6 * len(TAUS)) and TAUS[0] == 0.05 and len(SLOW_TAUS) == 5
     assert len([f for f in band_features(MODAL, SLOW_TAUS).features if f.group != "s"]) == 4 * (2 + 6 * 5)
     # nothing in the regressor reads a stroke's level: the stroke is high-passed and differentiated
     # from the steady state of the first sample before anything else uses it

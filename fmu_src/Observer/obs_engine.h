@@ -22,7 +22,7 @@
 #define OBS_MAX_IN 16          /* input ports */
 #define OBS_MAX_OUT 8          /* estimated outputs */
 #define OBS_MAX_CORR 4         /* on-line corrections */
-#define OBS_MAX_FEAT 256       /* features of the front end (the modal force bank: 152) */
+#define OBS_MAX_FEAT 256       /* features of the front end (the modal force bank: 204) */
 #define OBS_MAX_ARGS 16        /* arguments (and weights) of one feature */
 #define OBS_MAX_RING 128       /* largest lag + 1 */
 #define OBS_MAX_WIDTH 2048     /* regressor entries */
