@@ -198,12 +198,6 @@ def default_design(quick: bool = False) -> list[ExperimentSpec]:
         b.add(f"swd_{amp:g}A_{v}_mu{mu:g}", "sine_with_dwell", split, YAW, ("impulsive",), _variant(k),
               A=22.5 * DEG, amplitude_factor=amp, speed=v * KMH, friction=mu,
               direction=1 if i % 2 == 0 else -1); k += 1
-    # the sine with dwell on dry roads, up to the grip limit and beyond, at other speeds than the
-    # FMVSS 126 series' 80 km/h
-    for i, (amp, v) in enumerate(((10.0, 100), (11.0, 65))):
-        b.add(f"swd_{amp:g}A_{v}_mu1", "sine_with_dwell", "train", YAW, ("impulsive",), _variant(k),
-              A=22.5 * DEG, amplitude_factor=amp, speed=v * KMH, friction=1.0,
-              direction=1 if i % 2 == 0 else -1); k += 1
 
     # ---- held-out test experiments for the yaw-rate sensor ----
     base = Variant()

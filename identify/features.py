@@ -220,8 +220,8 @@ def yaw_features(kind: SensorKind, radius: float = NOMINAL_RADIUS, bank: bool = 
     sample (group ``b``). The lags of the inputs reach ``nu`` samples back (0.15 s at 30); the bank
     gives the regression the longer memory of a car's yaw response (the single-track model's states:
     the steady gain of a step steer, the load transfer that lags the turn and shifts the wheels'
-    rolling radii). It is not in the default search: better on validation, worse on the held-out
-    tests with ay and in the limp-home campaign without (:func:`.select.default_candidates`)."""
+    rolling radii). It is not in the default search: better in open loop, worse in closed loop at
+    the grip limit (:func:`.select.default_candidates`)."""
     base = raw_features(kind)
     ports = base.ports
     if not {"wheel_speed_fl", "wheel_speed_fr", "wheel_speed_rl", "wheel_speed_rr",

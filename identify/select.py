@@ -152,8 +152,8 @@ def default_candidates(kind: SensorKind) -> list[Candidate]:
     ``benchmarks/identify.py``; more simulations (``recursive_candidates(max_nfev=10, stride=8,
     features="yaw")``) or
     points (``nsm_candidates(40000, 2000, 5000)``) scored slightly better on validation on the default
-    campaign of 154 experiments (before the dry-road sine with dwell joined it; yaw rate with ay: 0.183
-    and 0.230 against 0.186 and 0.238) and neither came near the LPV form (0.128). On the campaign data of an earlier plant the speed-only schedule (validation RMS 0.56
+    campaign (yaw rate with ay: 0.183 and 0.230 against 0.186 and 0.238) and neither came near the LPV
+    form (0.128). On the campaign data of an earlier plant the speed-only schedule (validation RMS 0.56
     against 0.49 deg/s) did not beat the signed-slip one. The schedule on the unsigned slip
     (``lpv_candidates(slip=2)``) is not in the default search although, on the campaign collected with
     the FMUs of that time (an earlier plant), it scored better on validation with ay (0.119 against
@@ -164,14 +164,13 @@ def default_candidates(kind: SensorKind) -> list[Candidate]:
 
     The low-pass bank of the turn kinematics (``features="yaw-bank"``, :func:`.features.yaw_features`:
     a longer memory of the steering and of the axles' wheel-speed differences) is not in the default
-    search either. On the default campaign it scores better on validation (with ay 0.117 against
-    0.127, without 0.162 against 0.172), but with ay its held-out RMS is 0.71 against 0.61 deg/s, and
-    without ay (1.10 against 1.24 deg/s) the limp-home campaign's auto mode failed 18 of 440 runs (14
-    of them y = [] runs of the sine with dwell at friction 1) against 5.
-    On the campaign before the dry-road sine with dwell joined the design (and with its low-passes
-    started at rest) it was better on the held-out tests with ay too (0.58 against 0.61 deg/s), but the ESP on that virtual yaw rate had
-    its peak yaw rate within 10 % of the sensor-based ESP's in 30 of the 44 runs of the series (44
-    without the bank)."""
+    search either, for the same reason. On the default campaign it scores better on validation (with
+    ay 0.117 against 0.128, without 0.170 against 0.179) and on the held-out tests (0.59 against 0.61
+    deg/s RMS; 1.03 against 1.21), but in closed loop: with ay the ESP on that virtual yaw rate had its
+    peak yaw rate within 10 % of the sensor-based ESP's in 27 of the 44 runs of the series (up to 23 %
+    above it from 10.5 A) and its ratios within 10.5 points (44 of 44 and 0.60 points without the
+    bank); without ay the limp-home campaign's auto mode failed 8 of 440 runs (6 of them y = [] runs
+    of the sine with dwell at friction 1) against 4."""
     if kind.name == MODAL.name:
         physics = [Candidate("linear modal nu=2 ny=2", "linear", {"features": "modal", "nu": 2, "ny": 2},
                              lambda: LinearDVS(nu=2, ny=2, features="modal", stride=2))]
