@@ -34,7 +34,6 @@ excursion for about three time constants.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-import dataclasses
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -202,12 +201,12 @@ YAW_BANK_TAUS = (0.05, 0.1, 0.2, 0.4, 0.8)
 sensors' lag to beyond the yaw and roll responses of a car at speed (0.1 to 0.5 s)."""
 
 
-def low_pass(source: str, tau: float, sample_time: float) -> Feature:
-    """``source`` through a first-order low-pass of unit gain at zero frequency (``tau`` [s]), group ``b``,
-    started in the steady state of the first sample (as the lags start filled with it)."""
+def low_pass(source: str, tau: float, sample_time: float, unit: str = "") -> Feature:
+    """``source`` (of ``unit``) through a first-order low-pass of unit gain at zero frequency (``tau`` [s]),
+    group ``b``, started in the steady state of the first sample (as the lags start filled with it)."""
     a = float(np.exp(-sample_time / tau))
     return Feature(f"low_pass_{source}_{tau:g}", "filter", (source,), (a, 1.0 - a, 0.0, 1.0), group="b",
-                   description=f"{source} low-passed ({tau:g} s)")
+                   unit=unit, description=f"{source} low-passed ({tau:g} s)")
 
 
 def yaw_features(kind: SensorKind, radius: float = NOMINAL_RADIUS, bank: bool = False,
@@ -241,8 +240,7 @@ def yaw_features(kind: SensorKind, radius: float = NOMINAL_RADIUS, bank: bool = 
         return FeatureSet(ports, base.features + extra)
     sources = ["steer_speed", "steering_wheel_angle", "rear_difference", "front_difference"]
     units = {f.name: f.unit for f in base.features + extra}
-    lows = tuple(dataclasses.replace(low_pass(src, tau, sample_time), unit=units[src])
-                 for src in sources for tau in taus)
+    lows = tuple(low_pass(src, tau, sample_time, units[src]) for src in sources for tau in taus)
     return FeatureSet(ports, base.features + extra + lows)
 
 

@@ -80,16 +80,17 @@ def identify_stage(out: Path, dataset: Dataset, log=print, workers: int = forked
     spec_dir = out / "specs"
     spec_dir.mkdir(parents=True, exist_ok=True)
     paths = {kind.name: spec_dir / f"{kind.name}.json" for kind in SENSORS}
+    stamps = {kind.name: spec_dir / f"{kind.name}.data-digest" for kind in SENSORS}
     todo = []
     for kind in SENSORS:
-        path, stamp = paths[kind.name], spec_dir / f"{kind.name}.data-digest"
-        if _up_to_date(path, stamp, digest) and alternatives.current(path):
+        path = paths[kind.name]
+        if _up_to_date(path, stamps[kind.name], digest) and alternatives.current(path):
             log(f"identify {kind.name}: reused {path}")
         else:
             todo.append(kind)
 
     def store(kind: SensorKind, text: str, others: dict[str, str]) -> None:
-        stamp = spec_dir / f"{kind.name}.data-digest"
+        stamp = stamps[kind.name]
         stamp.unlink(missing_ok=True)        # an interrupted store is identified again, not reused
         paths[kind.name].write_text(text)
         alternatives.write(paths[kind.name], others)

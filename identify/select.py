@@ -12,7 +12,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import as_completed
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -62,7 +62,6 @@ class Scored:
     score: float
     seconds: float
     error: str = ""
-    errors: list[np.ndarray] = field(default_factory=list)
 
 
 def linear_candidates(kind: SensorKind, orders: Sequence[int] = (5, 10, 20, 30), stride: int = 1) -> list[Candidate]:
@@ -271,7 +270,7 @@ def score_candidate(c: Candidate, data: Dataset, kind: SensorKind, zscale: np.nd
     score = float(np.mean(rms / zscale))
     if not np.isfinite(score):
         score = np.inf
-    return Scored(c, est, rms, mx, score, time.perf_counter() - t0, errors=errs)
+    return Scored(c, est, rms, mx, score, time.perf_counter() - t0)
 
 
 def _score_forked(index: int) -> tuple[Any, ...]:
@@ -279,7 +278,7 @@ def _score_forked(index: int) -> tuple[Any, ...]:
     the candidate (its factory is a closure, which does not pickle)."""
     cands, data, kind, zscale = forked.data()
     s = score_candidate(cands[index], data, kind, zscale)
-    return s.estimator, s.rms, s.max, s.score, s.seconds, s.error      # not the residuals: nothing reads them
+    return s.estimator, s.rms, s.max, s.score, s.seconds, s.error
 
 
 def score_candidates(cands: Sequence[Candidate], data: Dataset, kind: SensorKind, zscale: np.ndarray,
@@ -468,6 +467,6 @@ def _domain(est: Estimator, structure: dict[str, Any], train: Dataset, inputs: S
         bank = {f["name"] for f in structure["features"] if f.get("group") == "b"}
         chosen = [n for n in (names if chosen is None else chosen) if n not in bank]
         values = values[:, [names.index(n) for n in chosen]]
-        return Domain.of_values("features", list(chosen), values, margin)
+        return Domain.of_values("features", chosen, values, margin)
     values = np.vstack([port_matrix(e, [p.name for p in inputs], [p.column for p in inputs]) for e in train])
     return Domain.of_values("inputs", [p.name for p in inputs], values, margin)
