@@ -24,24 +24,26 @@ from .signals import SensorKind
 from .structures import register
 
 
-def feature_set(kind: SensorKind, features: str | FeatureSet) -> FeatureSet:
+def feature_set(kind: SensorKind, features: str | FeatureSet, sample_time: float) -> FeatureSet:
     """``"raw"`` (the ports), ``"yaw"`` (ports and turn kinematics), ``"yaw-bank"`` (those and their
     low-pass bank, :func:`.features.yaw_features`), ``"modal"`` (ports and stroke x
     current per corner), ``"modal-band"`` (the force integrals of :func:`.modal.band_features`) or a
-    given :class:`FeatureSet`."""
+    given :class:`FeatureSet`. The filters of a named set (low-passes, derivatives, integrals) are
+    discretised at ``sample_time`` [s], the data's: their time constants are those of the docs at any
+    sampling, not only at 5 ms."""
     if isinstance(features, FeatureSet):
         return features
     if features == "raw":
         return raw_features(kind)
     if features == "yaw":
-        return yaw_features(kind)
+        return yaw_features(kind, sample_time=sample_time)
     if features == "yaw-bank":
-        return yaw_features(kind, bank=True)
+        return yaw_features(kind, bank=True, sample_time=sample_time)
     if features == "modal":
-        return modal_features(kind)
+        return modal_features(kind, sample_time=sample_time)
     if features == "modal-band":
         from .modal import band_features
-        return band_features(kind)
+        return band_features(kind, sample_time=sample_time)
     raise ValueError(f"features = {features!r}: 'raw', 'yaw', 'yaw-bank', 'modal', 'modal-band' or a FeatureSet")
 
 
@@ -131,8 +133,8 @@ class LinearDVS(FrontendStructure):
         self.stride = stride
 
     def fit(self, dataset: Dataset, kind: SensorKind) -> LinearDVS:
-        front = Frontend.for_kind(kind, feature_set(kind, self.features), self.nu, self.ny)
         train, val = fit_split(dataset)
+        front = Frontend.for_kind(kind, feature_set(kind, self.features, train.sample_time), self.nu, self.ny)
         s = self.stride
         r = ridge.fit(moments(front, train, kind, s), moments(front, val, kind, s) if val else None, self.alphas)
         self.frontend_ = front.with_normalisation(r.mean, r.scale)

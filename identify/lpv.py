@@ -143,13 +143,13 @@ class LpvDVS(FrontendStructure):
             raise ValueError("lpv: standstill needs the speed schedule")
 
     def fit(self, dataset: Dataset, kind: SensorKind) -> LpvDVS:
-        feats = feature_set(kind, self.features)
+        train, val = fit_split(dataset)
+        feats = feature_set(kind, self.features, train.sample_time)
         for name, _ in self.schedules:
             if name not in SCHEDULES and name not in feats.names:
                 raise ValueError(f"lpv: schedule {name!r} is not one of {', '.join(SCHEDULES)} nor a feature")
             feats = SCHEDULES[name](feats) if name in SCHEDULES else feats
         front = Frontend.for_kind(kind, feats, self.nu, self.ny)
-        train, val = fit_split(dataset)
         s = self.stride
         f = [front.feature_matrix(e) for e in train]
         w = [front.raw(e, s, fi) for e, fi in zip(train, f)]

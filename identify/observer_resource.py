@@ -14,8 +14,11 @@ speed as its schedule.
 
 from __future__ import annotations
 
+import re
 import struct
 import zlib
+from functools import lru_cache
+from importlib import resources
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -244,8 +247,40 @@ def _output_filter(w: Writer, spec: ObserverSpec) -> None:
     w.f64(f.initial_state(spec.sample_time))
 
 
+ENGINE_HEADER = ("Observer", "obs_engine.h")
+_LIMIT = re.compile(r"^#define\s+OBS_MAX_(\w+)\s+\(?\s*(\d+)u?\s*(?:<<\s*(\d+))?\s*\)?", re.M)
+
+
+@lru_cache(maxsize=1)
+def engine_limits() -> dict[str, int]:
+    """The C engine's size limits (``OBS_MAX_<NAME>``), read from its header in the installed FMU sources:
+    the header is where they are set, so Python and C cannot disagree."""
+    text = resources.files("vsensor.fmu_src").joinpath(*ENGINE_HEADER).read_text()
+    return {m[1]: int(m[2]) << int(m[3] or 0) for m in _LIMIT.finditer(text)}
+
+
+def check_limits(spec: ObserverSpec, front: Front) -> None:
+    """Refuse a spec the engine cannot load, naming the size and its limit (the engine checks again and
+    the structure blocks' own sizes, when the FMU is instantiated)."""
+    lim = engine_limits()
+    sizes = [("inputs", len(spec.inputs), "IN"), ("outputs", len(spec.outputs), "OUT"),
+             ("on-line corrections", len(spec.corrections), "CORR"), ("features", len(front.features), "FEAT"),
+             ("regressor entries (features x lags)", sum(lag + 1 for *_, lag in front.features), "WIDTH"),
+             ("domain quantities", len(spec.domain.names) if spec.domain else 0, "DOMAIN"),
+             ("output-filter sections", len(spec.output_filter.sections(spec.sample_time)) if spec.output_filter else 0,
+              "SOS")]
+    for name, (_, args, weights, lag) in zip(front.names, front.features):
+        sizes += [(f"arguments of feature {name!r}", len(args), "ARGS"),
+                  (f"weights of feature {name!r}", len(weights), "ARGS"), (f"lag + 1 of feature {name!r}", lag + 1, "RING")]
+    for what, n, key in sizes:
+        if n > lim[key]:
+            raise SpecError(f"observer engine: {n} {what}, at most {lim[key]} (OBS_MAX_{key} in "
+                            f"fmu_src/{'/'.join(ENGINE_HEADER)})")
+
+
 def resource_bytes(spec: ObserverSpec) -> bytes:
-    """The binary resource of ``spec`` (raises :class:`SpecError` for a structure the engine lacks)."""
+    """The binary resource of ``spec`` (raises :class:`SpecError` for a structure the engine lacks or a
+    spec beyond its size limits, :func:`check_limits`)."""
     ports = [p.name for p in spec.inputs]
     nz = len(spec.outputs)
     w = Writer()
@@ -257,6 +292,7 @@ def resource_bytes(spec: ObserverSpec) -> bytes:
     for c in spec.corrections:
         _correction(w, c, ports, spec.sample_time)
     front = front_of(spec.structure, ports)
+    check_limits(spec, front)
     front.write(w)
     names = front.names
     d = spec.domain
@@ -273,6 +309,9 @@ def resource_bytes(spec: ObserverSpec) -> bytes:
     _output_filter(w, spec)
     write_structure(w, spec.structure, nz, front, ports)
     body = w.body()
+    if HEADER + len(body) + 4 > engine_limits()["FILE"]:
+        raise SpecError(f"observer engine: a resource of {HEADER + len(body) + 4} bytes, at most "
+                        f"{engine_limits()['FILE']} (OBS_MAX_FILE in fmu_src/{'/'.join(ENGINE_HEADER)})")
     head = MAGIC + struct.pack("<IIQ", VERSION, 0, HEADER + len(body) + 4)
     data = head + body
     return data + struct.pack("<I", zlib.crc32(data))

@@ -625,3 +625,21 @@ def test_a_spec_on_the_yaw_bank_predicts_from_its_json_and_keeps_the_bank_out_of
         "low_pass_rear_difference_0.8")] for x in _small_dataset().split("train")])
     assert lp[-1] > lp_train.max() + spec.domain.margin * np.ptp(lp_train)     # a box of it would not hold it
     assert predict(spec, held)["valid"].all()
+
+
+@pytest.mark.parametrize("structure", ["linear", "lpv"])
+def test_named_feature_filters_follow_the_data_sample_time(structure):
+    """Data logged at 10 ms: the yaw-bank's low-passes of a fitted estimator have the poles
+    exp(-h / tau) of that sampling (a 5 ms discretisation would give each twice its time constant)."""
+    import dataclasses
+
+    from vsensor.identify.features import YAW_BANK_TAUS
+    from vsensor.identify.lpv import LpvDVS
+    slow = Dataset(tuple(dataclasses.replace(e, data=e.data.iloc[::2].reset_index(drop=True), sample_time=2 * H)
+                         for e in _small_dataset()))
+    est = (LinearDVS(nu=2, ny=2, features="yaw-bank") if structure == "linear"
+           else LpvDVS(nu=2, ny=2, features="yaw-bank")).fit(slow, YAW_RATE)
+    lows = [f for f in est.frontend_.features.features if f.group == "b"]
+    assert len(lows) == 4 * len(YAW_BANK_TAUS)
+    poles = sorted({round(f.weights[0], 12) for f in lows})
+    np.testing.assert_allclose(poles, sorted(np.exp(-2 * H / np.asarray(YAW_BANK_TAUS))), rtol=1e-12)

@@ -609,3 +609,22 @@ def test_valgrind_memcheck_clean_for_the_nsm_and_state_space_forms(case, observe
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr[-4000:]
     assert "ERROR SUMMARY: 0 errors" in proc.stderr
+
+
+def test_a_spec_beyond_the_engines_limits_is_refused_when_packaged(tmp_path, capsys):
+    """The engine's size limits come from its header (every ``OBS_MAX_`` define read), and a spec
+    beyond them is refused by ``vsensor package`` with the size and the limit, before any compiling."""
+    from vsensor.cosim.build import fmu_source_dir
+    from vsensor.cosim.observer_fmu import example_spec
+    from vsensor.identify.observer_resource import engine_limits
+    from vsensor.identify.spec import SpecError
+    header = (fmu_source_dir() / "Observer" / "obs_engine.h").read_text()
+    lim = engine_limits()
+    assert len(lim) == header.count("#define OBS_MAX_") and lim["WIDTH"] == 2048 and lim["FILE"] == 64 << 20
+    wide = example_spec("yaw-rate", "linear", order=250)        # 10 features x 251 lags
+    with pytest.raises(SpecError, match=r"regressor entries .*, at most 2048 \(OBS_MAX_WIDTH in fmu_src/Observer"):
+        package(wide, tmp_path / "YawRateObserver.fmu")
+    assert not (tmp_path / "YawRateObserver.fmu").exists()
+    path = wide.save(tmp_path / "wide.json")
+    assert main(["package", str(path), "--out", str(tmp_path / "YawRateObserver.fmu")]) == 2
+    assert "OBS_MAX_WIDTH" in capsys.readouterr().err
