@@ -87,9 +87,11 @@ from .signals import SensorKind
 TAUS: tuple[float, ...] = (0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0)
 """Time constants [s] of the leaky integrals: the bank covers the band from 0.03 Hz up. The two
 shortest follow the transient of a bump or a pothole (the wheel's fast stroke through the
-digressive part of the damper curve): on the default campaign the validation score is 0.318
-against 0.324 without them (``SLOW_TAUS``), and the held-out fits 79.9 / 53.1 / 73.7 against
-79.3 / 48.4 / 69.7 % (heave / roll / pitch); 0.02 s as well scores 0.323, and 0.1 s alone 0.325."""
+digressive part of the damper curve): on the default campaign the validation score is 0.319
+against 0.325 without them (``SLOW_TAUS``), the held-out fits 77.2 / 53.0 / 71.2 % (heave / roll /
+pitch); on the campaign collected before the skyhook's impact gains (whose currents over the
+potholes differ) 79.9 / 53.1 / 73.7 against 79.3 / 48.4 / 69.7 %, and 0.02 s as well scored
+0.323, 0.1 s alone 0.325."""
 SLOW_TAUS: tuple[float, ...] = TAUS[2:]
 """The bank without its two shortest time constants (the shipped bank before them)."""
 DERIVATIVE_TIME = 0.005

@@ -9,8 +9,9 @@ it. The same controller with every gain at zero is the softest damper and must f
 
 A subset of the grid runs here (15 s roads); benchmarks/ride_study.py runs the whole of it
 (classes B and C at 60, 80 and 100 km/h, the bump, the pothole) and draws the trade-off plot.
-Known gaps (see there): the one-sided pothole's heave velocity, where the hardest passive setting
-stays ahead, and the pitch rate on class B at 80 km/h (about 1 % over the softest).
+Known gaps (see there): the pitch rate on class B at 80 km/h (about 1 % over the softest) and the
+comfort in the rough turn (about 4 % over the softest). The one-sided pothole passes with the
+impact gains (impact_crest_factor): without them the hardest passive setting damps its heave faster.
 """
 
 from __future__ import annotations
@@ -40,7 +41,7 @@ def _show(df: pd.DataFrame, checks: pd.DataFrame) -> None:
         print(f"\n{df.drop(columns='case').to_string(index=False)}\n{checks.to_string(index=False)}")
 
 
-@pytest.mark.parametrize("name", ["B 60", "C 100", "bump"])
+@pytest.mark.parametrize("name", ["B 60", "C 100", "bump", "pothole"])
 def test_skyhook_meets_the_targets_and_zero_gains_do_not(name, fmus, tmp_path):
     case = CASES[name]()
     df = rs.study(case, fmus, tmp_path, [SKYHOOK, ZERO], progress=False)
@@ -59,25 +60,15 @@ def test_skyhook_meets_the_targets_and_zero_gains_do_not(name, fmus, tmp_path):
     assert me["heave_velocity"] < passive.loc[passive["current"].idxmin(), "heave_velocity"]
 
 
-def test_pothole_all_but_heave(fmus, tmp_path):
-    """The one-sided pothole: roll and pitch rate at most the best passive, comfort and tyre load
-    near the softest; the zero-gain controller fails (its heave velocity is the softest's)."""
-    df = rs.study(CASES["pothole"](), fmus, tmp_path, [SKYHOOK, ZERO], progress=False)
-    sky, zero = rs.targets(df, SKYHOOK.name), rs.targets(df, ZERO.name)
-    _show(df, pd.concat([sky.assign(setting=SKYHOOK.name), zero.assign(setting=ZERO.name)]))
-    row = sky.iloc[0]
-    assert row["roll_rate_ratio"] <= 1.0 and row["pitch_rate_ratio"] <= 1.0
-    assert row["a_w_ratio"] <= 1.03 and row["tyre_load_ratio"] <= 1.05
-    assert not zero["passed"].all()
-    assert zero.iloc[0]["heave_velocity_ratio"] > row["heave_velocity_ratio"]
-
-
-@pytest.mark.xfail(strict=True, reason="known gap: after a one-sided pothole the hardest passive "
-                   "setting damps the heave faster than the skyhook (about 1.14 x its RMS)")
-def test_pothole_heave_at_most_the_hardest_passive(fmus, tmp_path):
-    df = rs.study(CASES["pothole"](), fmus, tmp_path, [SKYHOOK], currents=(rs.CURRENT_MAX,),
-                  progress=False)
-    assert df.iloc[1]["heave_velocity"] <= df.iloc[0]["heave_velocity"]
+def test_without_the_impact_gains_the_pothole_heave_is_behind_the_hardest_passive(fmus, tmp_path):
+    """impact_crest_factor 0: the plain skyhook after a one-sided pothole (about 1.14 x the hardest
+    setting's heave RMS), with the other targets met; the impact gains are what closes it."""
+    plain = rs.Setting("plain skyhook", skyhook={"impact_crest_factor": 0.0})
+    df = rs.study(CASES["pothole"](), fmus, tmp_path, [plain, SKYHOOK], progress=False)
+    old, new = rs.targets(df, plain.name).iloc[0], rs.targets(df, SKYHOOK.name).iloc[0]
+    assert old["heave_velocity_ratio"] > 1.05 and new["heave_velocity_ratio"] <= 1.0
+    assert old["roll_rate_ratio"] <= 1.0 and old["pitch_rate_ratio"] <= 1.0
+    assert old["a_w_ratio"] <= 1.03 and old["tyre_load_ratio"] <= 1.05
 
 
 def test_tradeoff_plot_and_units(fmus, tmp_path):

@@ -19,12 +19,12 @@ LF, LR, TF, TR = 1.04, 1.56, 1.5, 1.48
 X = np.array([LF, LF, -LR, -LR])
 Y = np.array([TF / 2, -TF / 2, TR / 2, -TR / 2])
 GAINS = np.array([8000.0, 3000.0, 12000.0])      # c_heave, c_roll, c_pitch
-#: the plain clipped modal skyhook these tests check (the tuned defaults add a lead, an envelope
-#: and a velocity filter, tested below and in closed loop in test_skyhook_comfort.py; mode 2's
+#: the plain clipped modal skyhook these tests check (the tuned defaults add a lead, an envelope,
+#: a velocity filter and the impact gains, tested below and in closed loop in test_skyhook_comfort.py; mode 2's
 #: external velocities as they come: their default high-pass has its own test)
 PLAIN = {"c_heave": GAINS[0], "c_roll": GAINS[1], "c_pitch": GAINS[2], "current_rate_max": 100.0,
          "stroke_velocity_lead": 0.0, "stroke_velocity_envelope_time_constant": 0.0,
-         "velocity_filter_time_constant": 0.0, "external_highpass": False}
+         "velocity_filter_time_constant": 0.0, "external_highpass": False, "impact_crest_factor": 0.0}
 I_MIN, I_MAX = 0.3, 1.6
 TAU = 0.8                                         # integrator_time_constant
 INPUTS = ("heave_velocity_in", "roll_rate_in", "pitch_rate_in", "body_accel_fl", "body_accel_fr",
@@ -342,3 +342,31 @@ def test_envelope_holds_the_recent_stroke_speed(fmu):
     np.testing.assert_allclose(last(res, "stroke_velocity"), -0.05, rtol=1e-3)
     np.testing.assert_allclose(last(res, "force_target"), damper_force(I_MIN, -0.2 * np.exp(-0.1 / te)),
                                rtol=2e-3)
+
+
+@pytest.mark.parametrize("crest", [5.0, 0.0])
+def test_an_impact_raises_the_gains_for_the_hold_time(fmu, crest):
+    """The body rising at 0.2 m/s over strokes at 0.05 m/s (front rebound, rear compression), and at
+    0.5 s a 10 ms stroke of 3 m/s at the rear right (a pothole's edge: 60 times its RMS): for
+    impact_hold_time after it the front corners give impact_gain_heave times the skyhook force
+    (inside the band); no impact before it, none with impact_crest_factor 0, and none at the start,
+    where the strokes' RMS is still 0 but their speed is below impact_velocity_min."""
+    hold, gain = 0.3, 1.1
+    rates = [-0.05, -0.05, 0.05, 0.05]
+    sig = strokes(rates)
+    sig["stroke_rr"] = lambda t: 0.05 * t + 3.0 * np.clip(t - 0.5, 0.0, 0.01)
+    res = run(fmu, stop=1.0, params={"mode": 2, "impact_crest_factor": crest, "impact_hold_time": hold,
+                                     "impact_gain_heave": gain}, heave_velocity_in=0.2, **sig)
+    t, active = res["time"], res["impact_active"].astype(bool)
+    at = lambda s: int(np.argmin(np.abs(t - s)))
+    front = lambda s: np.array([res[f"force_target_{c}"][at(s)] for c in ("fl", "fr")])
+    wanted = allocation() @ (-GAINS * [0.2, 0.0, 0.0])
+    np.testing.assert_allclose(front(0.45), wanted[:2], rtol=1e-9)
+    assert not active[t < 0.5].any()
+    if crest:
+        assert active[(t > 0.52) & (t < 0.5 + hold)].all() and not active[t > 0.52 + hold].any()
+        np.testing.assert_allclose(front(0.7), gain * wanted[:2], rtol=1e-9)
+        np.testing.assert_allclose(front(0.95), wanted[:2], rtol=1e-9)
+    else:
+        assert not active.any()
+        np.testing.assert_allclose(front(0.7), wanted[:2], rtol=1e-9)

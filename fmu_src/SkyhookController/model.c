@@ -19,6 +19,13 @@
  * the wheel and body accelerometers by a complementary filter,
  * v' = (a_wheel - a_body) + (v_derivative - v) / complementary_time_constant.
  *
+ * Impact detection (impact_crest_factor > 0): per corner the mean square of the stroke velocity
+ * through a lag of impact_rms_time_constant; a stroke speed beyond impact_crest_factor times the
+ * RMS before this sample and beyond impact_velocity_min is an impact, and for impact_hold_time
+ * after the last one the skyhook gains c_heave, c_roll, c_pitch are multiplied by impact_gain_heave,
+ * impact_gain_roll, impact_gain_pitch (impact_active).  A
+ * rough road's texture rarely reaches such a crest; an isolated pothole or bump does.
+ *
  * Modal skyhook (modes 1, 2): [F_heave, M_roll, M_pitch] = -[c_heave w,
  * c_roll p, c_pitch q] on the modal velocities (low-passed with
  * velocity_filter_time_constant), plus the acceleration-driven
@@ -137,7 +144,10 @@ static double clip_to_band(const VsDamperMap *map, double f, double v)
  * and ADD terms, summed or mixed (see the header); advances the modal accelerations. */
 static void modal_demand(VsInstance *c, double h, const double vel[3], double modal[3])
 {
-    const double gain_sh[3] = {R(c_heave), R(c_roll), R(c_pitch)};
+    const int impact = M.impact_hold > 0.5 * h;
+    const double gain_sh[3] = {R(c_heave) * (impact ? R(impact_gain_heave) : 1.0),
+                               R(c_roll) * (impact ? R(impact_gain_roll) : 1.0),
+                               R(c_pitch) * (impact ? R(impact_gain_pitch) : 1.0)};
     const double gain_add[3] = {R(add_heave), R(add_roll), R(add_pitch)};
     const double fc = R(sh_add_crossover), ta = R(acceleration_filter_time_constant);
     const double tv = R(velocity_filter_time_constant);
@@ -244,6 +254,23 @@ static void stroke_velocities(VsInstance *c, double h, const double a[3], double
     }
 }
 
+/* Stage 2b: impact detection on the stroke velocities v[] (see the header): counts down the hold,
+ * restarts it at an impact, then advances each corner's mean square. */
+static void detect_impacts(VsInstance *c, double h, const double v[4])
+{
+    const double crest = R(impact_crest_factor), a = h > 0.0 ? exp(-h / R(impact_rms_time_constant)) : 0.0;
+    int k, impact = 0;
+    for (k = 0; k < 4; k++) {
+        const double speed = fabs(v[k]);
+        if (crest > 0.0 && h > 0.0 && speed > R(impact_velocity_min)
+            && speed > crest * sqrt(M.stroke_mean_square[k]))
+            impact = 1;
+        M.stroke_mean_square[k] = h > 0.0 ? a * M.stroke_mean_square[k] + (1.0 - a) * v[k] * v[k] : v[k] * v[k];
+    }
+    M.impact_hold = impact ? R(impact_hold_time) : fmax(M.impact_hold - h, 0.0);
+    B(impact_active) = M.impact_hold > 0.5 * h ? fmi2True : fmi2False;
+}
+
 /* Stage 3: the modal velocities the controller uses: external (mode 2; with external_highpass in the
  * band of the estimate) or the estimate. */
 static void modal_velocities(VsInstance *c, double h, double vel[3])
@@ -330,6 +357,7 @@ static void update(VsInstance *c, double h)
     corners(c, x, y);
     accelerometer_estimate(c, h, a, x, y);
     stroke_velocities(c, h, a, v);
+    detect_impacts(c, h, v);
     modal_velocities(c, h, vel);
     corner_currents(c, h, vel, v, x, y, target);
     write_outputs(c, v, target);
@@ -347,6 +375,8 @@ fmi2Status model_initialize(VsInstance *c)
     M.stroke_vel_front[0] = M.stroke_vel_front[1] = 0.0;
     for (k = 0; k < 4; k++) M.current[k] = M.stroke_vel_prev[k] = M.stroke_envelope[k] = 0.0;
     for (k = 0; k < 3; k++) M.vel_prev[k] = M.modal_acc[k] = M.vel_filtered[k] = 0.0;
+    for (k = 0; k < 4; k++) M.stroke_mean_square[k] = 0.0;
+    M.impact_hold = 0.0;
     update(c, 0.0);
     return fmi2OK;
 }

@@ -31,6 +31,8 @@ typedef struct {
     double vel_filtered[3];                   /* their low-passed values (skyhook term) */
     double stroke_vel_prev[4];                /* stroke velocities at the previous update (lead) */
     double stroke_envelope[4];                /* peak hold of the predicted stroke speeds */
+    double stroke_mean_square[4];             /* lagged squared stroke velocities (impact detection) */
+    double impact_hold;                       /* time left of the impact heave gain [s] */
 } ModelState;
 
 typedef struct {
