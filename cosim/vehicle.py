@@ -121,8 +121,8 @@ the skyhook high-passes external velocities itself (``external_highpass``) and t
 delivers the velocities above 0.02 Hz: with those, 8 of 9 on the grid and 7 of 7 road cases on each of seeds 7
 and 11. With the impact gains (``impact_crest_factor``, on by default) 7 of 9 on the grid: the
 accelerometer skyhook then holds the body over the bump and the pothole better than the virtual
-one, whose estimate errs most at an impact (bump pitch 1.06, pothole heave 1.13 times the
-accelerometer skyhook's); of the grid's road cases only class C at 100 km/h triggers them."""
+one, whose estimate errs most at an impact (bump pitch 1.06, pothole heave 1.14 times the
+accelerometer skyhook's); no road case of the grid triggers them."""
 
 
 @dataclass(frozen=True)

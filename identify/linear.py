@@ -134,7 +134,7 @@ class LinearDVS(FrontendStructure):
 
     def fit(self, dataset: Dataset, kind: SensorKind) -> LinearDVS:
         train, val = fit_split(dataset)
-        front = Frontend.for_kind(kind, feature_set(kind, self.features, train.sample_time), self.nu, self.ny)
+        front = Frontend.for_kind(kind, feature_set(kind, self.features, dataset.sample_time), self.nu, self.ny)
         s = self.stride
         r = ridge.fit(moments(front, train, kind, s), moments(front, val, kind, s) if val else None, self.alphas)
         self.frontend_ = front.with_normalisation(r.mean, r.scale)

@@ -144,7 +144,7 @@ class LpvDVS(FrontendStructure):
 
     def fit(self, dataset: Dataset, kind: SensorKind) -> LpvDVS:
         train, val = fit_split(dataset)
-        feats = feature_set(kind, self.features, train.sample_time)
+        feats = feature_set(kind, self.features, dataset.sample_time)
         for name, _ in self.schedules:
             if name not in SCHEDULES and name not in feats.names:
                 raise ValueError(f"lpv: schedule {name!r} is not one of {', '.join(SCHEDULES)} nor a feature")

@@ -47,11 +47,12 @@ What makes it generalise (``ModalBandDVS.fit``):
   high-pass itself, gives it the same velocities;
 - what is left to the fit as scored is small: fed the plant's true suspension forces (ideal strokes
   and the true damper forces, the same bank of integrals), a least-squares fit on the campaign's
-  modal experiments reaches 89.1 / 65.0 / 83.6 % on the held-out ones (with the bank of 0.2 to 5 s,
-  89.0 / 60.9 / 84.8 %) (``benchmarks/modal_ceiling.py``).
+  modal experiments reaches 88.8 / 65.2 / 82.2 % on the held-out ones (``benchmarks/modal_ceiling.py``;
+  on the campaign before the skyhook's impact gains 89.1 / 65.0 / 83.6, with the bank of 0.2 to 5 s
+  89.0 / 60.9 / 84.8 %).
   Roll and pitch are also moved by the tyre forces through the suspension's geometry (roll-centre
-  and anti-dive / anti-squat jacking: 89.4 / 87.0 / 88.3 % with them), heave by the payload
-  (95.8 % with each experiment's mass known); neither is seen by a stroke or a current, and the
+  and anti-dive / anti-squat jacking: 89.2 / 86.9 / 88.9 % with them), heave by the payload
+  (95.6 % with each experiment's mass known); neither is seen by a stroke or a current, and the
   plant's strokes read from the loaded ride height, so they do not show the payload either;
 - each experiment (and output) is weighted by the inverse of its reference's energy, so the short
   bumps count as much as the long roads (the fit maximises the mean fit, not the pooled one); an
@@ -87,8 +88,8 @@ from .signals import SensorKind
 TAUS: tuple[float, ...] = (0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0)
 """Time constants [s] of the leaky integrals: the bank covers the band from 0.03 Hz up. The two
 shortest follow the transient of a bump or a pothole (the wheel's fast stroke through the
-digressive part of the damper curve): on the default campaign the validation score is 0.319
-against 0.325 without them (``SLOW_TAUS``), the held-out fits 77.2 / 53.0 / 71.2 % (heave / roll /
+digressive part of the damper curve): on the default campaign the validation score is 0.320
+against 0.325 without them (``SLOW_TAUS``), the held-out fits 77.1 / 53.0 / 71.3 % (heave / roll /
 pitch); on the campaign collected before the skyhook's impact gains (whose currents over the
 potholes differ) 79.9 / 53.1 / 73.7 against 79.3 / 48.4 / 69.7 %, and 0.02 s as well scored
 0.323, 0.1 s alone 0.325."""

@@ -248,15 +248,26 @@ def _output_filter(w: Writer, spec: ObserverSpec) -> None:
 
 
 ENGINE_HEADER = ("Observer", "obs_engine.h")
-_LIMIT = re.compile(r"^#define\s+OBS_MAX_(\w+)\s+\(?\s*(\d+)u?\s*(?:<<\s*(\d+))?\s*\)?", re.M)
+_LIMIT = re.compile(r"#define\s+OBS_MAX_(\w+)\s+(?:(\d+)|\(\s*(\d+)[uU]?\s*<<\s*(\d+)\s*\))\s*(?:/\*.*\*/)?\s*")
 
 
 @lru_cache(maxsize=1)
 def engine_limits() -> dict[str, int]:
     """The C engine's size limits (``OBS_MAX_<NAME>``), read from its header in the installed FMU sources:
-    the header is where they are set, so Python and C cannot disagree."""
+    the header is where they are set, so Python and C cannot disagree. Each is a decimal number or
+    ``(N << M)``, with an optional comment; a define of another form is refused (naming the line)
+    rather than read wrongly."""
     text = resources.files("vsensor.fmu_src").joinpath(*ENGINE_HEADER).read_text()
-    return {m[1]: int(m[2]) << int(m[3] or 0) for m in _LIMIT.finditer(text)}
+    out: dict[str, int] = {}
+    for line in text.splitlines():
+        if not line.lstrip().startswith("#define") or "OBS_MAX_" not in line:
+            continue
+        m = _LIMIT.fullmatch(line.strip())
+        if not m:
+            raise SpecError(f"fmu_src/{'/'.join(ENGINE_HEADER)}: cannot read the limit {line.strip()!r} "
+                            "(a decimal number or (N << M) expected)")
+        out[m[1]] = int(m[2]) if m[2] is not None else int(m[3]) << int(m[4])
+    return out
 
 
 def check_limits(spec: ObserverSpec, front: Front) -> None:

@@ -76,7 +76,7 @@ class RecursiveDVS(FrontendStructure):
         if self.nz < 1:
             raise ValueError(f"RecursiveDVS: nz = {self.nz} must be >= 1 (nz = 0 is the linear form)")
         train, val = fit_split(dataset)
-        front = Frontend.for_kind(kind, feature_set(kind, self.features, train.sample_time), self.nu, self.ny)
+        front = Frontend.for_kind(kind, feature_set(kind, self.features, dataset.sample_time), self.nu, self.ny)
         w = [front.raw(e) for e in train]
         z = [target(e, kind) for e in train]
         mean, scale = ridge.column_standardisation(w)

@@ -162,8 +162,8 @@ def test_a_heave_fit_in_the_scored_band_scores_higher_and_leaves_the_other_outpu
 def test_the_joint_fit_keeps_the_skyhooks_band_and_gains_the_scored_one(fitted, campaign, loop_fitted):
     """The default ("joint") against the fit in the skyhook's band alone, on the held-out test
     experiments: in the skyhook's band an RMS error no more than 2 % larger, as scored no worse on any
-    output and better by more than a point on the mean of the three (on the default campaign 77.2 /
-    53.0 / 71.2 against 75.5 / 50.3 / 71.1 %; before the skyhook's impact gains changed the test
+    output and better by more than a point on the mean of the three (on the default campaign 77.1 /
+    53.0 / 71.3 against 75.4 / 50.3 / 71.2 %; before the skyhook's impact gains changed the test
     pothole's currents, better by more than half a point on each)."""
     test = campaign.split("test")
     joint_band = _skyhook_band_score(fitted.predict, test, fitted)

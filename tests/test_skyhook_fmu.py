@@ -370,3 +370,42 @@ def test_an_impact_raises_the_gains_for_the_hold_time(fmu, crest):
     else:
         assert not active.any()
         np.testing.assert_allclose(front(0.7), wanted[:2], rtol=1e-9)
+
+
+def test_an_impact_is_judged_against_the_strokes_own_rms(fmu):
+    """A rough stroke: 1.2 m/s sine strokes at 8 Hz at every corner (above impact_velocity_min, but
+    no crest: peak / RMS = 1.4) never count as an impact, from the first step on; a spike of 12 m/s at
+    0.6 s does (7 times the RMS). Then a huge but finite stroke sample (1e6 m) at 1.0 s: its square is capped, so the mean square stays
+    finite and decays, and an impact 2.5 s later is found again."""
+    w = 2 * np.pi * 8.0
+    rough = lambda t: 1.2 / w * np.sin(w * t)
+    sig = {f"stroke_{c}": rough for c in CORNERS}
+    sig["stroke_fl"] = lambda t: (rough(t) + 0.12 * np.clip(t - 0.6, 0.0, 0.01) / 0.01
+                                  + 1e6 * ((t >= 1.0) & (t < 1.0 + H / 2)) + 0.12 * np.clip(t - 3.5, 0.0, 0.01) / 0.01)
+    params = {"mode": 2, "impact_crest_factor": 5.0, "impact_hold_time": 0.2}
+    res = run(fmu, stop=3.8, params=params, pitch_rate_in=0.02, **sig)
+    t, active = res["time"], res["impact_active"].astype(bool)
+    assert not active[t < 0.6].any()
+    assert active[(t > 0.62) & (t < 0.78)].all() and not active[(t > 0.85) & (t < 1.0)].any()
+    assert active[(t > 3.52) & (t < 3.68)].all()
+
+
+@pytest.mark.parametrize("mode, rate, rates", [
+    ("pitch", 0.065, [0.05, 0.05, -0.05, -0.05]),     # nose down: lift the front, pull the rear down
+    ("roll", 0.158, [-0.05, 0.05, -0.05, 0.05]),      # left up: pull the left down, push the right up
+])
+def test_an_impact_raises_the_roll_and_pitch_gains_too(fmu, mode, rate, rates):
+    """As the heave case: after a stroke spike at the rear right the front corners give
+    impact_gain_<mode> (1.5) times the skyhook allocation of that mode (inside the band)."""
+    sig = strokes(rates)
+    sig["stroke_rr"] = lambda t: rates[3] * t + 3.0 * np.clip(t - 0.5, 0.0, 0.01)
+    res = run(fmu, stop=0.8, params={"mode": 2, "impact_crest_factor": 5.0, f"impact_gain_{mode}": 1.5},
+              **{f"{mode}_rate_in": rate}, **sig)
+    t = res["time"]
+    at = lambda s: int(np.argmin(np.abs(t - s)))
+    front = lambda s: np.array([res[f"force_target_{c}"][at(s)] for c in ("fl", "fr")])
+    demand = np.zeros(3)
+    demand[1 if mode == "roll" else 2] = rate
+    wanted = allocation() @ (-GAINS * demand)
+    np.testing.assert_allclose(front(0.45), wanted[:2], rtol=1e-9)
+    np.testing.assert_allclose(front(0.7), 1.5 * wanted[:2], rtol=1e-9)

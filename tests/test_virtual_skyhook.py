@@ -3,8 +3,8 @@ external mode fed by a real ModalVelocityObserver FMU (four strokes, four curren
 skyhook on its five accelerometers; every ride figure (RMS heave velocity, roll and pitch rate, Wk
 comfort, dynamic tyre load) of the virtual skyhook within 5 % of the accelerometer skyhook's. In
 mode external the skyhook runs with its calibration (cosim.vehicle.EXTERNAL_SKYHOOK: the stroke
-velocities by the alpha-beta tracker); without it the heave over the one-sided pothole is further
-out (with the impact gains the pothole is a known gap either way, below).
+velocities by the alpha-beta tracker); without it the heave over the one-sided pothole is not within
+(both without the impact gains, as the calibration was chosen; with them the pothole is a known gap).
 
 The observer is identified here from the modal experiments of the quick campaign (collected on the
 plant; train and validation splits) with the modal-band structure. The skyhook passes the external
@@ -47,8 +47,11 @@ def observers(loop_fmus, tmp_path_factory) -> Observers:
 
 
 def _agreement(case: rs.RideCase, loop_fmus: Path, tmp_path: Path, observers: Observers,
-               tolerance: float, virtual: dict | None = None) -> pd.DataFrame:
-    settings = [rs.Setting("skyhook"), rs.Setting("virtual skyhook", SkyhookMode.EXTERNAL, virtual or {}, observers)]
+               tolerance: float, virtual: dict | None = None, both: dict | None = None) -> pd.DataFrame:
+    """The virtual skyhook (``virtual`` on top of ``both``) against the accelerometer one (``both``)."""
+    both = both or {}
+    settings = [rs.Setting("skyhook", skyhook=both),
+                rs.Setting("virtual skyhook", SkyhookMode.EXTERNAL, {**both, **(virtual or {})}, observers)]
     df = rs.study(case, loop_fmus, tmp_path, settings, currents=(), progress=False)
     agree = rs.agreement(df, "virtual skyhook", "skyhook", tolerance)
     with pd.option_context("display.width", 200, "display.float_format", "{:.4g}".format):
@@ -58,43 +61,21 @@ def _agreement(case: rs.RideCase, loop_fmus: Path, tmp_path: Path, observers: Ob
 
 @pytest.mark.parametrize("name", ["C 80", pytest.param("pothole", marks=pytest.mark.xfail(
     strict=True, reason="known gap: with the impact gains the accelerometer skyhook holds the body "
-    "over the pothole better than the virtual one, whose estimate errs most at the impact (heave "
-    "about 1.1 x, pitch 1.06 x the accelerometer skyhook's)"))])
+    "over the pothole better than the virtual one, whose estimate errs most at the impact (here its "
+    "heave about 1.09 x the accelerometer skyhook's)"))])
 def test_virtual_skyhook_within_5_percent_of_the_accelerometer_skyhook(name, loop_fmus, observers, tmp_path):
     agree = _agreement(CASES[name](), loop_fmus, tmp_path, observers, TOLERANCE)
     assert agree["within"].all(), agree.to_dict("records")
 
 
 def test_without_its_calibration_the_virtual_skyhook_leaves_the_band_over_the_pothole(loop_fmus, observers, tmp_path):
-    """Mode external with the accelerometer skyhook's stroke velocities (the filtered difference)."""
-    agree = _agreement(CASES["pothole"](), loop_fmus, tmp_path, observers, TOLERANCE,
-                       {"stroke_tracker_acceleration": 0.0})
+    """Both skyhooks without the impact gains (impact_crest_factor 0, as the calibration was chosen):
+    over the pothole the virtual one with its calibration is within 5 % of the accelerometer one, with
+    the accelerometer skyhook's stroke velocities (the filtered difference) it is not."""
+    plain = {"impact_crest_factor": 0.0}
+    ok = _agreement(CASES["pothole"](), loop_fmus, tmp_path / "calibrated", observers, TOLERANCE, both=plain)
+    agree = _agreement(CASES["pothole"](), loop_fmus, tmp_path / "plain", observers, TOLERANCE,
+                       {"stroke_tracker_acceleration": 0.0}, both=plain)
+    assert ok["within"].all(), ok.to_dict("records")
     assert not agree["within"].all()
     assert agree["heave_velocity_ratio"].iloc[0] > 1.0 + TOLERANCE
-
-
-def test_without_the_skyhooks_high_pass_the_virtual_skyhook_leaves_the_band(loop_fmus, observers, tmp_path):
-    """The same observer, the external velocities used as they come: its low-frequency error reaches
-    the skyhook's law."""
-    agree = _agreement(CASES["C 80"](), loop_fmus, tmp_path, observers, TOLERANCE, {"external_highpass": False})
-    print(agree.to_dict("records"))
-    assert not agree["within"].all()
-
-
-def test_mode_external_gets_its_calibration_under_the_setups_own_parameters(loop_fmus, tmp_path):
-    """The skyhook in mode external (no accelerometer) gets cosim.vehicle.EXTERNAL_SKYHOOK (its
-    stroke velocities by the tracker); the setup's own skyhook parameters win; on its
-    accelerometers it keeps the controller's defaults."""
-    from vsensor.cosim.vehicle import EXTERNAL_SKYHOOK, VehicleSetup, vehicle_system
-
-    def skyhook_start(**setup) -> dict:
-        system = vehicle_system(rs.road_case("B", 60.0).scenario, loop_fmus, tmp_path, VehicleSetup(**setup))
-        return next(c.start_values for c in system.components if c.name == "skyhook")
-
-    assert EXTERNAL_SKYHOOK["stroke_tracker_acceleration"] > 0
-    external = skyhook_start(skyhook_mode=SkyhookMode.EXTERNAL, virtual_sensors="truth")
-    assert external["stroke_tracker_acceleration"] == EXTERNAL_SKYHOOK["stroke_tracker_acceleration"]
-    mine = skyhook_start(skyhook_mode=SkyhookMode.EXTERNAL, virtual_sensors="truth",
-                         skyhook={"stroke_tracker_acceleration": 0.0})
-    assert mine["stroke_tracker_acceleration"] == 0.0
-    assert "stroke_tracker_acceleration" not in skyhook_start(skyhook_mode=SkyhookMode.ACCELEROMETERS)

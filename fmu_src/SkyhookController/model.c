@@ -20,7 +20,8 @@
  * v' = (a_wheel - a_body) + (v_derivative - v) / complementary_time_constant.
  *
  * Impact detection (impact_crest_factor > 0): per corner the mean square of the stroke velocity
- * through a lag of impact_rms_time_constant; a stroke speed beyond impact_crest_factor times the
+ * through a lag of impact_rms_time_constant (normalised by the lag's weight of the samples seen, so
+ * that it holds from the first step on); a stroke speed beyond impact_crest_factor times the
  * RMS before this sample and beyond impact_velocity_min is an impact, and for impact_hold_time
  * after the last one the skyhook gains c_heave, c_roll, c_pitch are multiplied by impact_gain_heave,
  * impact_gain_roll, impact_gain_pitch (impact_active).  A
@@ -254,6 +255,8 @@ static void stroke_velocities(VsInstance *c, double h, const double a[3], double
     }
 }
 
+#define IMPACT_SQUARE_MAX 100.0 /* (m/s)^2: a stroke speed of 10 m/s, beyond any damper's stroke */
+
 /* Stage 2b: impact detection on the stroke velocities v[] (see the header): counts down the hold,
  * restarts it at an impact, then advances each corner's mean square. */
 static void detect_impacts(VsInstance *c, double h, const double v[4])
@@ -261,12 +264,16 @@ static void detect_impacts(VsInstance *c, double h, const double v[4])
     const double crest = R(impact_crest_factor), a = h > 0.0 ? exp(-h / R(impact_rms_time_constant)) : 0.0;
     int k, impact = 0;
     for (k = 0; k < 4; k++) {
-        const double speed = fabs(v[k]);
-        if (crest > 0.0 && h > 0.0 && speed > R(impact_velocity_min)
-            && speed > crest * sqrt(M.stroke_mean_square[k]))
+        /* the lag's mean over the samples seen so far (divided by its weight: no warm-up with a
+         * mean square still near its zero start); a square capped at IMPACT_SQUARE_MAX, so that one
+         * absurd stroke sample cannot hold the mean square at infinity */
+        const double speed = fabs(v[k]), square = fmin(v[k] * v[k], IMPACT_SQUARE_MAX);
+        if (crest > 0.0 && M.impact_weight > 0.0 && speed > R(impact_velocity_min)
+            && speed > crest * sqrt(M.stroke_mean_square[k] / M.impact_weight))
             impact = 1;
-        M.stroke_mean_square[k] = h > 0.0 ? a * M.stroke_mean_square[k] + (1.0 - a) * v[k] * v[k] : v[k] * v[k];
+        if (h > 0.0) M.stroke_mean_square[k] = a * M.stroke_mean_square[k] + (1.0 - a) * square;
     }
+    if (h > 0.0) M.impact_weight = a * M.impact_weight + (1.0 - a);
     M.impact_hold = impact ? R(impact_hold_time) : fmax(M.impact_hold - h, 0.0);
     B(impact_active) = M.impact_hold > 0.5 * h ? fmi2True : fmi2False;
 }
@@ -376,7 +383,7 @@ fmi2Status model_initialize(VsInstance *c)
     for (k = 0; k < 4; k++) M.current[k] = M.stroke_vel_prev[k] = M.stroke_envelope[k] = 0.0;
     for (k = 0; k < 3; k++) M.vel_prev[k] = M.modal_acc[k] = M.vel_filtered[k] = 0.0;
     for (k = 0; k < 4; k++) M.stroke_mean_square[k] = 0.0;
-    M.impact_hold = 0.0;
+    M.impact_hold = M.impact_weight = 0.0;
     update(c, 0.0);
     return fmi2OK;
 }

@@ -32,7 +32,8 @@ typedef struct {
     double stroke_vel_prev[4];                /* stroke velocities at the previous update (lead) */
     double stroke_envelope[4];                /* peak hold of the predicted stroke speeds */
     double stroke_mean_square[4];             /* lagged squared stroke velocities (impact detection) */
-    double impact_hold;                       /* time left of the impact heave gain [s] */
+    double impact_weight;                     /* the lag's total weight of the samples seen */
+    double impact_hold;                       /* time left of the impact gains [s] */
 } ModelState;
 
 typedef struct {
