@@ -357,11 +357,9 @@ static int gain_check(VsInstance *c, double h, double r_ay, int usable)
  * and the rear wheels are the braked ones, but the front wheels' speeds still tell the yaw rate.  The
  * settle time lets the lagged front kinematic yaw rate forget a braked front wheel spinning up again.
  * The filters run at every step; a non-finite front kinematic yaw rate is not fed to them. */
-static double front_kinematic(const VsInstance *c);
-
 static int gain_transient_check(VsInstance *c, double h, int braked, int usable)
 {
-    const double kf = front_kinematic(c);
+    const double kf = R(yaw_rate_kinematic_front);    /* this step's, set first in update() */
     const double in[3] = {M.last_sensor, isfinite(kf) ? kf : M.gain_transient_filtered[1], M.last_virtual};
     const double tau = R(gain_transient_filter_time);
     double s, k, w;
@@ -659,7 +657,6 @@ static int braked_axle_kinematic(VsInstance *c, double h)
                                      &M.front_free_time,
                                      R(braked_axle_kinematic_front_free_time));
     int k;
-    R(yaw_rate_kinematic_front) = front_kinematic(c);
     /* hold[0]: the front braked (rear kinematic), hold[1]: the rear braked (front kinematic) */
     const int braked[2] = {front_braked, rear_braked}, usable[2] = {on && rear_free, on && front_free};
     for (k = 0; k < 2; k++) {
@@ -812,6 +809,7 @@ static void update(VsInstance *c, double h)
     double w[4], tq[4], v, r_ref, r, e, mz;
     read_inputs(c, w);
     v = estimate_speed(c, w);
+    R(yaw_rate_kinematic_front) = front_kinematic(c);   /* a function of this step's inputs: once */
     monitor(c, h, v, R(yaw_rate_kinematic), rear_wheels_braked(c));
     r_ref = reference_yaw_rate(c, h, v);
     r = select_yaw_rate(c, h, v);
