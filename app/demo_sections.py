@@ -20,6 +20,7 @@ YAW_DELAY = 1.0          # samples
 NO_AY_FACTOR = 1.5       # the y = [] sensor within this factor of each figure
 TWO_STEP_FACTOR = 0.5    # DVS RMS at most this fraction of the identified two-step filter's
 MODAL_FIT = 90.0         # %, each output, high-passed at 0.2 Hz
+OTHER_ROAD_SEED = 7      # road profiles the skyhook was not tuned on (its grid uses seed 3)
 
 
 def comfort_section(report: Report, fmus: Path, work: Path, quick: bool, modal_observer: Path | None = None
@@ -52,6 +53,17 @@ def comfort_section(report: Report, fmus: Path, work: Path, quick: bool, modal_o
     report.claim(Claim("A semi-active modal skyhook gives the comfort of the softest setting with the body "
                        "control of the hardest", "every case within the targets",
                        f"{n} of {len(tg)} cases", n == len(tg), "Comfort"))
+    if not quick:
+        # the same road grid on other profiles: the tuning's figures are of one realisation of each road
+        other = [rs.road_case(c, v, seed=OTHER_ROAD_SEED) for c in ("B", "C") for v in (60.0, 80.0, 100.0)]
+        df_other = rs.study_grid(other, fmus, work / "other_roads", settings[:1], rs.passive_currents())
+        tg_other = rs.targets(df_other, "skyhook (accelerometers)")
+        report.table("ride_targets_other_roads", tg_other, "The accelerometer skyhook's ratios to the passive "
+                     f"sweep on the same road classes and speeds with other road profiles (seed {OTHER_ROAD_SEED}; "
+                     "the skyhook was tuned on those of seed 3)")
+        m = int(tg_other["passed"].sum())
+        report.claim(Claim("The same on road profiles the skyhook was not tuned on", "every case within the targets",
+                           f"{m} of {len(tg_other)} cases", m == len(tg_other), "Comfort"))
     if modal_observer is not None:
         agree = rs.agreement(df, "skyhook (virtual)", "skyhook (accelerometers)")
         report.table("ride_virtual_agreement", agree, "The virtual-sensor skyhook over the accelerometer skyhook, "
