@@ -55,8 +55,7 @@ def comfort_section(report: Report, fmus: Path, work: Path, quick: bool, modal_o
                        f"{n} of {len(tg)} cases", n == len(tg), "Comfort"))
     if not quick:
         # the same road grid on other profiles: the tuning's figures are of one realisation of each road
-        other = [rs.road_case(c, v, seed=OTHER_ROAD_SEED) for c in ("B", "C") for v in (60.0, 80.0, 100.0)]
-        df_other = rs.study_grid(other, fmus, work / "other_roads", settings[:1], rs.passive_currents())
+        df_other = rs.study_grid(rs.road_grid(seed=OTHER_ROAD_SEED), fmus, work / "other_roads", settings[:1], rs.passive_currents())
         tg_other = rs.targets(df_other, "skyhook (accelerometers)")
         report.table("ride_targets_other_roads", tg_other, "The accelerometer skyhook's ratios to the passive "
                      f"sweep on the same road classes and speeds with other road profiles (seed {OTHER_ROAD_SEED}; "

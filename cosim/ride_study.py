@@ -105,11 +105,14 @@ def rough_turn_case(road_class: str = "C", speed_kmh: float = 80.0, ay: float = 
     return RideCase(f"{road_class.upper()} {speed_kmh:g} km/h turn {ay:g} m/s2", sc, 3.0)
 
 
+def road_grid(duration: float = 15.0, seed: int = 3) -> list[RideCase]:
+    """The grid's roads: classes B and C at 60, 80 and 100 km/h (road profiles of ``seed``)."""
+    return [road_case(c, v, duration, seed) for c in ("B", "C") for v in (60.0, 80.0, 100.0)]
+
+
 def standard_cases(duration: float = 15.0, seed: int = 3) -> list[RideCase]:
-    """The full grid: classes B and C at 60, 80 and 100 km/h (road profiles of ``seed``), the bump
-    and the pothole at 60 km/h."""
-    roads = [road_case(c, v, duration, seed) for c in ("B", "C") for v in (60.0, 80.0, 100.0)]
-    return roads + [bump_case(), pothole_case()]
+    """The full grid: :func:`road_grid`, the bump and the pothole at 60 km/h."""
+    return road_grid(duration, seed) + [bump_case(), pothole_case()]
 
 
 @dataclass(frozen=True)

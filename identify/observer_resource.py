@@ -18,7 +18,6 @@ import re
 import struct
 import zlib
 from functools import lru_cache
-from importlib import resources
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
@@ -247,7 +246,8 @@ def _output_filter(w: Writer, spec: ObserverSpec) -> None:
     w.f64(f.initial_state(spec.sample_time))
 
 
-ENGINE_HEADER = ("Observer", "obs_engine.h")
+ENGINE_HEADER = "Observer/obs_engine.h"
+"""The engine's header, in ``fmu_src/``: where its size limits are set."""
 _LIMIT = re.compile(r"#define\s+OBS_MAX_(\w+)\s+(?:(\d+)|\(\s*(\d+)[uU]?\s*<<\s*(\d+)\s*\))\s*(?:/\*.*\*/)?\s*")
 
 
@@ -257,14 +257,15 @@ def engine_limits() -> dict[str, int]:
     the header is where they are set, so Python and C cannot disagree. Each is a decimal number or
     ``(N << M)``, with an optional comment; a define of another form is refused (naming the line)
     rather than read wrongly."""
-    text = resources.files("vsensor.fmu_src").joinpath(*ENGINE_HEADER).read_text()
+    from vsensor.cosim.build import fmu_source_dir     # the installed FMU sources (at packaging only)
+    text = (fmu_source_dir() / ENGINE_HEADER).read_text()
     out: dict[str, int] = {}
     for line in text.splitlines():
         if not line.lstrip().startswith("#define") or "OBS_MAX_" not in line:
             continue
         m = _LIMIT.fullmatch(line.strip())
         if not m:
-            raise SpecError(f"fmu_src/{'/'.join(ENGINE_HEADER)}: cannot read the limit {line.strip()!r} "
+            raise SpecError(f"fmu_src/{ENGINE_HEADER}: cannot read the limit {line.strip()!r} "
                             "(a decimal number or (N << M) expected)")
         out[m[1]] = int(m[2]) if m[2] is not None else int(m[3]) << int(m[4])
     return out
@@ -282,11 +283,12 @@ def check_limits(spec: ObserverSpec, front: Front) -> None:
               "SOS")]
     for name, (_, args, weights, lag) in zip(front.names, front.features):
         sizes += [(f"arguments of feature {name!r}", len(args), "ARGS"),
-                  (f"weights of feature {name!r}", len(weights), "ARGS"), (f"lag + 1 of feature {name!r}", lag + 1, "RING")]
+                  (f"weights of feature {name!r}", len(weights), "ARGS"),
+                  (f"lag + 1 of feature {name!r}", lag + 1, "RING")]
     for what, n, key in sizes:
         if n > lim[key]:
             raise SpecError(f"observer engine: {n} {what}, at most {lim[key]} (OBS_MAX_{key} in "
-                            f"fmu_src/{'/'.join(ENGINE_HEADER)})")
+                            f"fmu_src/{ENGINE_HEADER})")
 
 
 def resource_bytes(spec: ObserverSpec) -> bytes:
@@ -320,9 +322,10 @@ def resource_bytes(spec: ObserverSpec) -> bytes:
     _output_filter(w, spec)
     write_structure(w, spec.structure, nz, front, ports)
     body = w.body()
-    if HEADER + len(body) + 4 > engine_limits()["FILE"]:
-        raise SpecError(f"observer engine: a resource of {HEADER + len(body) + 4} bytes, at most "
-                        f"{engine_limits()['FILE']} (OBS_MAX_FILE in fmu_src/{'/'.join(ENGINE_HEADER)})")
-    head = MAGIC + struct.pack("<IIQ", VERSION, 0, HEADER + len(body) + 4)
+    size, most = HEADER + len(body) + 4, engine_limits()["FILE"]
+    if size > most:
+        raise SpecError(f"observer engine: a resource of {size} bytes, at most {most} (OBS_MAX_FILE in "
+                        f"fmu_src/{ENGINE_HEADER})")
+    head = MAGIC + struct.pack("<IIQ", VERSION, 0, size)
     data = head + body
     return data + struct.pack("<I", zlib.crc32(data))

@@ -145,7 +145,7 @@ static double clip_to_band(const VsDamperMap *map, double f, double v)
  * and ADD terms, summed or mixed (see the header); advances the modal accelerations. */
 static void modal_demand(VsInstance *c, double h, const double vel[3], double modal[3])
 {
-    const int impact = M.impact_hold > 0.5 * h;
+    const int impact = B(impact_active);      /* set by detect_impacts() earlier in this step */
     const double gain_sh[3] = {R(c_heave) * (impact ? R(impact_gain_heave) : 1.0),
                                R(c_roll) * (impact ? R(impact_gain_roll) : 1.0),
                                R(c_pitch) * (impact ? R(impact_gain_pitch) : 1.0)};
