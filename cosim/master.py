@@ -150,6 +150,25 @@ def _callbacks(book: _LogBook) -> fmi2CallbackFunctions:
     return cb
 
 
+def instantiate_check(directory: str | Path, model_identifier: str, guid: str) -> None:
+    """Instantiate the FMU unpacked in ``directory`` once and free it again: what a tool does first. A
+    failed ``fmi2Instantiate`` (an observer's resource beyond what its engine holds, a missing
+    resource) raises :class:`RuntimeError` quoting the messages the FMU logged."""
+    book = _LogBook(QUOTED_MESSAGES)
+    callbacks = _callbacks(book)
+    slave = FMU2Slave(guid=guid, unzipDirectory=str(directory), modelIdentifier=model_identifier,
+                      instanceName="instantiate_check")
+    try:
+        slave.instantiate(callbacks=callbacks, loggingOn=False)
+    except Exception:
+        lines = [f"  {r}" for r in book.records] or ["  (it logged no message)"]
+        raise RuntimeError("\n".join([f"{model_identifier}: fmi2Instantiate failed:", *lines])) from None
+    finally:
+        if getattr(slave, "component", None) is not None:
+            slave.freeInstance()
+        slave.freeLibrary()
+
+
 def _raw(slave: FMU2Slave, name: str) -> Callable[..., int]:
     """A fresh ctypes pointer to an FMI function, no argtypes, int result."""
     fn = slave.dll[name]

@@ -19,9 +19,10 @@ from xml.etree import ElementTree as ET
 import fmpy
 
 from vsensor.identify.observer_resource import resource_bytes
-from vsensor.identify.spec import ObserverSpec, bound_name
+from vsensor.identify.spec import ObserverSpec, SpecError, bound_name
 
 from .build import BuildError, _model_files, compile_binary, write_archive
+from .master import instantiate_check
 from .model_description import load_source, render_model_description, render_vars_header, render_vars_source
 
 ENGINE = "Observer"
@@ -123,9 +124,13 @@ def package(spec: ObserverSpec | str | Path, out: str | Path, cc: str | None = N
         raise BuildError(f"--out {out}: the FMU file name must end in .fmu")
     with tempfile.TemporaryDirectory(prefix=f"vsensor-{spec.model_name}-") as tmp:
         root = Path(tmp)
-        stage(spec, root)
+        guid = stage(spec, root)
         compile_binary(spec.model_name, root / "sources", root / "binaries" / fmpy.platform / f"{spec.model_name}.so",
                        cc)
+        try:     # the engine checks every size of the resource as it loads it: load it once here
+            instantiate_check(root, spec.model_name, guid)
+        except RuntimeError as e:    # it compiled, so it is the spec the engine refuses
+            raise SpecError(f"{out}: not written, the packaged observer does not load:\n{e}") from None
         write_archive(spec.model_name, root, out)
     return out
 

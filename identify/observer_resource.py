@@ -272,8 +272,10 @@ def engine_limits() -> dict[str, int]:
 
 
 def check_limits(spec: ObserverSpec, front: Front) -> None:
-    """Refuse a spec the engine cannot load, naming the size and its limit (the engine checks again and
-    the structure blocks' own sizes, when the FMU is instantiated)."""
+    """Refuse a spec the engine cannot load, naming the size and its limit, before compiling. The engine
+    checks these again, and the structure blocks' own sizes, as it loads the resource in
+    fmi2Instantiate; :func:`vsensor.cosim.observer_fmu.package` instantiates the FMU it built once, so a
+    block beyond the engine is refused there."""
     lim = engine_limits()
     sizes = [("inputs", len(spec.inputs), "IN"), ("outputs", len(spec.outputs), "OUT"),
              ("on-line corrections", len(spec.corrections), "CORR"), ("features", len(front.features), "FEAT"),

@@ -628,3 +628,25 @@ def test_a_spec_beyond_the_engines_limits_is_refused_when_packaged(tmp_path, cap
     path = wide.save(tmp_path / "wide.json")
     assert main(["package", str(path), "--out", str(tmp_path / "YawRateObserver.fmu")]) == 2
     assert "OBS_MAX_WIDTH" in capsys.readouterr().err
+
+
+def test_a_structure_block_beyond_the_engine_is_refused_when_packaged(tmp_path, capsys):
+    """Sizes inside a structure's own block (here a recursive observer's AR order, beyond what its
+    block holds) are checked by the engine as it loads the resource; ``vsensor package``
+    instantiates the FMU it built once, so such a spec is refused there with the engine's message
+    and no FMU is written, instead of an FMU that no tool can instantiate."""
+    from vsensor.cosim.observer_fmu import example_spec
+    from vsensor.identify.spec import ObserverSpec, SpecError
+    spec = example_spec("yaw-rate", "recursive", order=2)
+    d = spec.to_dict()
+    nar = 65
+    d["structure"]["ar"] = [[0.5 / nar] * nar]
+    deep = ObserverSpec.from_dict(d)
+    out = tmp_path / "YawRateObserver.fmu"
+    with pytest.raises(SpecError, match=r"does not load:(.|\n)*fmi2Instantiate(.|\n)*ar order = 65"):
+        package(deep, out)
+    assert not out.exists()
+    assert main(["package", str(deep.save(tmp_path / "deep.json")), "--out", str(out)]) == 2
+    assert "fmi2Instantiate" in capsys.readouterr().err and not out.exists()
+    package(spec, out)                           # the same spec within the limits: written and loadable
+    assert out.exists()
