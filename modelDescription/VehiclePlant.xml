@@ -618,6 +618,10 @@
       description="Wheel speed below which brake and rolling-resistance torques fade linearly to zero (smooth stop, no reversing); widened to 0.8 T internal_step / wheel inertia for large torques T, to stay inside the RK4 stability region">
       <Real min="0" minExclusive="true" unit="rad/s" start="1.0"/>
     </ScalarVariable>
+    <ScalarVariable name="brake_hold_speed" causality="parameter" variability="fixed"
+      description="A braked wheel slower than this sticks (stick-slip friction of the brake, Karnopp): its spin is held at 0 while the brake torque can hold it against the drive torque and the tyre's force, and slips again when it cannot; 0: the brake only fades (brake_speed_threshold) and a stopped car can roll back on its tyres' and body's spring-back">
+      <Real min="0" unit="rad/s" start="0.1"/>
+    </ScalarVariable>
     <ScalarVariable name="damper_time_constant" causality="parameter" variability="fixed"
       description="First-order lag of the damper valve current">
       <Real min="0" unit="s" start="0.015"/>

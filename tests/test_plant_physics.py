@@ -577,17 +577,52 @@ def test_halving_the_internal_step_changes_the_yaw_rate_by_less_than_1_percent(p
 
 def test_braking_to_a_stop_is_smooth_and_does_not_reverse(plant_fmu):
     """900 N m front and 400 N m rear brake torque per wheel from 20 m/s, held after the stop:
-    the car stops (|vx| < 1 mm/s after 6 s), rolls back by less than 5 mm when the pitch
-    springs back, and the wheels never turn backwards faster than 0.1 rad/s."""
-    p = start(plant_fmu, {"vx_start": 20.0})
+    the car stops (|vx| < 1 mm/s after 6 s) and the brakes hold the wheels (they never turn
+    backwards); the body gives back less than 1 mm as the pitch springs back. Without the brakes'
+    stick (``brake_hold_speed`` 0) the fading brake let the wheels roll back: 2.4 mm."""
     brake = {f"brake_torque_{c}": (900.0 if c[0] == "f" else 400.0) for c in CORNERS}
-    t, r = p.run(8.0, ["vx", "x"] + [f"wheel_angular_velocity_{c}" for c in CORNERS],
+    back = {}
+    for hold in (0.1, 0.0):
+        p = start(plant_fmu, {"vx_start": 20.0, "brake_hold_speed": hold})
+        t, r = p.run(8.0, ["vx", "x"] + [f"wheel_angular_velocity_{c}" for c in CORNERS],
+                     lambda t, q: brake if t >= 0.5 else None)
+        p.close()
+        assert np.all(np.abs(r["vx"][t > 6.0]) < 1e-3)
+        back[hold] = (r["x"].max() - r["x"][-1], min(r[f"wheel_angular_velocity_{c}"].min() for c in CORNERS))
+    assert back[0.1][0] < 1e-3 and back[0.1][1] >= 0.0
+    assert back[0.0][0] > 2e-3 and back[0.0][1] < -0.01          # the test can fail: the old brake rolls back
+
+
+def test_a_locked_wheel_stop_does_not_spring_the_car_back(plant_fmu):
+    """2000 / 1000 N m per wheel from 20 m/s locks the wheels (no ABS here). A locked tyre slides
+    with its slip near -1, a relaxation-length deflection of about sigma_x (0.15 m); before the
+    contact patch gave back what it cannot carry at low speed the car sprang back 97 mm, at 1 m/s,
+    after the stop. Now less than 10 mm, at most 0.3 m/s, and the wheels stay locked."""
+    brake = {f"brake_torque_{c}": (2000.0 if c[0] == "f" else 1000.0) for c in CORNERS}
+    p = start(plant_fmu, {"vx_start": 20.0})
+    t, r = p.run(6.0, ["vx", "x"] + [f"wheel_angular_velocity_{c}" for c in CORNERS],
                  lambda t, q: brake if t >= 0.5 else None)
     p.close()
-    assert np.all(np.abs(r["vx"][t > 6.0]) < 1e-3)
-    assert r["x"].max() - r["x"][-1] < 5e-3
-    for c in CORNERS:
-        assert r[f"wheel_angular_velocity_{c}"].min() > -0.1
+    stop = np.argmax(r["vx"] < 0.01)
+    assert 1.5 < t[stop] < 4.0
+    assert r["x"].max() - r["x"][-1] < 10e-3 and r["vx"][stop:].min() > -0.3
+    assert min(r[f"wheel_angular_velocity_{c}"][stop:].min() for c in CORNERS) >= 0.0
+    assert np.all(np.abs(r["vx"][t > 5.0]) < 1e-3)
+
+
+def test_the_brakes_hold_the_car_against_a_drive_torque_they_can_hold(plant_fmu):
+    """Standing with 300 N m of brake torque on each wheel (the front wheels are driven, half the
+    drive torque each): a drive torque of 500 N m (250 per wheel) is held, the car does not creep;
+    800 N m (400 per wheel) overcomes the front brakes and the car drives off."""
+    brake = {f"brake_torque_{c}": 300.0 for c in CORNERS}
+    moved = {}
+    for drive in (500.0, 800.0):
+        p = start(plant_fmu, {"vx_start": 0.0})
+        t, r = p.run(3.0, ["vx", "x"], lambda t, q: dict(brake, drive_torque=drive if t >= 0.5 else 0.0))
+        p.close()
+        moved[drive] = r["x"][-1] - r["x"][int(0.5 / H)]
+    assert abs(moved[500.0]) < 1e-3, moved
+    assert moved[800.0] > 0.1, moved
 
 
 def damper_map(p, current, v):

@@ -231,6 +231,7 @@ static fmi2Status derive(VsInstance *c, PlantParams *p)
     p->f_roll = R(rolling_resistance);
     p->k_drag = 0.5 * R(air_density) * R(drag_area);
     p->omega_reg = R(brake_speed_threshold);
+    p->hold_speed = R(brake_hold_speed);
     p->tau_damp = R(damper_time_constant);
     p->damp_scale = R(damper_force_scale);
     return check_step(c, p);
@@ -275,6 +276,7 @@ static void read_inputs(VsInstance *c, PlantInputs *u, double t0, double h)
         u->road_rate[i] = h > 0.0 ? (c->st.r[vr_road[i]] - M.road_prev[i]) / h : 0.0;
         u->mu_road[i] = vs_clamp(c->st.r[vr_mu[i]], 0.01, 3.0);
         u->i_cmd[i] = vs_clamp(c->st.r[vr_cur[i]], p->damper.current_min, p->damper.current_max);
+        u->held[i] = M.held[i];
     }
 }
 
@@ -457,14 +459,21 @@ fmi2Status model_do_step(VsInstance *c, fmi2Real h)
     static const int vr_road[4] = CORNER_VRS(road_height);
     PlantInputs u;
     PlantCtx ctx;
-    int j;
+    int j, k, steps;
+    double hs;
     if (!(h / R(internal_step) < (double)VS_MAX_SUBSTEPS))
         return vs_error(c, "communication step %g s is more than %d internal steps of %g s", h,
                         VS_MAX_SUBSTEPS, R(internal_step));
     read_inputs(c, &u, c->st.time, h);
     ctx.p = &c->res.p;
     ctx.u = &u;
-    vs_integrate(plant_deriv, &ctx, c->st.time, h, R(internal_step), M.x, PX_N);
+    steps = vs_substeps(h, R(internal_step));
+    hs = h / steps;
+    for (k = 0; k < steps; k++) {    /* RK4, and the brakes' stick-slip between its steps */
+        vs_rk4_step(plant_deriv, &ctx, c->st.time + k * hs, hs, M.x, PX_N);
+        plant_brake_hold(&c->res.p, &u, c->st.time + (k + 1) * hs, M.x);
+    }
+    for (j = 0; j < 4; j++) M.held[j] = u.held[j];
     for (j = 0; j < PX_N; j++)
         if (!isfinite(M.x[j]))
             return vs_error(c, "the vehicle state diverged (state %d) in the step from t = %g", j, c->st.time);

@@ -29,6 +29,16 @@ static double relax_rate(double slip_velocity, double abs_vx, double slip)
     return d;
 }
 
+/* Time constant [s] with which, at low speed, a tyre deflection beyond what the contact patch
+ * carries is given back by the patch sliding (plant_dyn.h: tyre slip at low speed). */
+#define SLIDE_TIME 0.005
+
+/* The part of slip s beyond +-cap. */
+static double excess(double s, double cap)
+{
+    return s > cap ? s - cap : (s < -cap ? s + cap : 0.0);
+}
+
 /* Weight of the low-speed damping at the wheel's speed over the road |Vx|: 1 at standstill, fading
  * smoothly (half a cosine) to 0 at v_low.  At vanishing speed the relaxation-length model is a
  * spring without damping (the car would rock on its tyres for ever); the damping term in the slip
@@ -92,7 +102,8 @@ static void corner_tyre(const PlantParams *p, const PlantInputs *u, int i, const
     const int front = i < 2;
     double vxc = x[X_VX] - r * p->yc[i];          /* contact-point velocity, vehicle frame */
     double vyc = x[X_VY] + r * p->xc[i];
-    double vxw = vxc, vyw = vyc, avx, kappa, tana, omega, fade, torque, low;
+    const TyreParams *tyre = &p->tyre[front ? 0 : 1];
+    double vxw = vxc, vyw = vyc, avx, kappa, tana, omega, fade, torque, low, rate_x, rate_y;
     if (front) {                                  /* into the steered wheel frame */
         vxw = vxc * u->cos_d + vyc * u->sin_d;
         vyw = -vxc * u->sin_d + vyc * u->cos_d;
@@ -102,11 +113,19 @@ static void corner_tyre(const PlantParams *p, const PlantInputs *u, int i, const
     tana = x[X_UY + i] / p->sigma_y;
     omega = x[X_OMEGA + i];
     /* longitudinal slip velocity omega R_e - Vx, lateral -Vy */
-    dx[X_UX + i] = relax_rate(omega * k->r_eff - vxw, avx, kappa);
-    dx[X_UY + i] = relax_rate(-vyw, avx, tana);
+    rate_x = relax_rate(omega * k->r_eff - vxw, avx, kappa);
+    rate_y = relax_rate(-vyw, avx, tana);
     low = low_speed_weight(p, avx);
-    tyre_forces(&p->tyre[front ? 0 : 1], k->fz, u->mu_road[i], kappa + low * p->tau_low_x * dx[X_UX + i] / p->sigma_x,
-                tana + low * p->tau_low_y * dx[X_UY + i] / p->sigma_y, &k->fxw, &k->fyw);
+    tyre_forces(tyre, k->fz, u->mu_road[i], kappa + low * p->tau_low_x * rate_x / p->sigma_x,
+                tana + low * p->tau_low_y * rate_y / p->sigma_y, &k->fxw, &k->fyw);
+    dx[X_UX + i] = rate_x;
+    dx[X_UY + i] = rate_y;
+    if (low > 0.0) {   /* the patch slides back to the deflection it can carry */
+        double k_peak, a_peak;
+        tyre_peak_slips(tyre, k->fz, u->mu_road[i], &k_peak, &a_peak);
+        dx[X_UX + i] -= low * excess(kappa, k_peak) * p->sigma_x / SLIDE_TIME;
+        dx[X_UY + i] -= low * excess(tana, a_peak) * p->sigma_y / SLIDE_TIME;
+    }
     if (front) {
         k->fxv = k->fxw * u->cos_d - k->fyw * u->sin_d;
         k->fyv = k->fxw * u->sin_d + k->fyw * u->cos_d;
@@ -114,12 +133,16 @@ static void corner_tyre(const PlantParams *p, const PlantInputs *u, int i, const
         k->fxv = k->fxw;
         k->fyv = k->fyw;
     }
-    /* brake and rolling resistance oppose the spin, fading linearly to zero
-     * below omega_reg: a smooth stop that never reverses the wheel */
-    fade = omega / u->omega_reg[i];
-    fade = fade > 1.0 ? 1.0 : (fade < -1.0 ? -1.0 : fade);
-    torque = u->drive[i] - (u->brake[i] + p->f_roll * k->fz * p->rad[i]) * fade;
-    k->domega = (torque - p->rad[i] * k->fxw) / p->iw[i];
+    if (u->held[i]) {
+        k->domega = 0.0;    /* stuck: the brake supplies the torque that holds it (plant_brake_hold) */
+    } else {
+        /* brake and rolling resistance oppose the spin, fading linearly to zero
+         * below omega_reg: a smooth stop that never reverses the wheel */
+        fade = omega / u->omega_reg[i];
+        fade = fade > 1.0 ? 1.0 : (fade < -1.0 ? -1.0 : fade);
+        torque = u->drive[i] - (u->brake[i] + p->f_roll * k->fz * p->rad[i]) * fade;
+        k->domega = (torque - p->rad[i] * k->fxw) / p->iw[i];
+    }
     dx[X_OMEGA + i] = k->domega;
     if (aux) {   /* the transient slips (the states), without the low-speed damping term */
         aux->kappa[i] = kappa;
@@ -240,6 +263,27 @@ void plant_eval(const PlantParams *p, const PlantInputs *u, double t, const doub
         for (i = 0; i < 4; i++) {
             aux->zudd[i] = dx[X_ZUD + i];
             aux->fz[i] = k[i].fz;
+        }
+    }
+}
+
+void plant_brake_hold(const PlantParams *p, PlantInputs *u, double t, double *x)
+{
+    double dx[PX_N];
+    PlantAux a;
+    int i, near = 0;
+    if (!(p->hold_speed > 0.0)) return;
+    for (i = 0; i < 4; i++)
+        if (u->held[i] || (u->brake[i] > 0.0 && fabs(x[X_OMEGA + i]) < p->hold_speed)) near = 1;
+    if (!near) return;
+    plant_eval(p, u, t, x, dx, &a);
+    for (i = 0; i < 4; i++) {
+        const double holding = u->drive[i] - p->rad[i] * a.fxw[i];   /* brake torque for domega = 0 */
+        if (u->held[i]) {
+            if (fabs(holding) > u->brake[i]) u->held[i] = 0;
+        } else if (u->brake[i] > 0.0 && fabs(x[X_OMEGA + i]) < p->hold_speed && fabs(holding) <= u->brake[i]) {
+            u->held[i] = 1;
+            x[X_OMEGA + i] = 0.0;
         }
     }
 }

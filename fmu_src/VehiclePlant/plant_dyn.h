@@ -41,6 +41,20 @@
  * rho_n = rho / rho_0.  R_0 is set per wheel so that R_e at the corner's
  * static load equals the rolling_radius_* parameter; the lever of the tyre's
  * longitudinal force on the wheel stays that radius.
+ *
+ * Tyre slip at low speed.  The slips are the relaxation-length deflections
+ * u / sigma; at speed the term |Vx| u relaxes them within sigma / |Vx|, but as
+ * the car stops a sliding tyre's deflection (kappa near -1 for a locked wheel:
+ * 150 mm at sigma_x 0.15 m) would stay stored and spring the car back.  A real
+ * contact patch carries no more than the deflection of its force peak and
+ * slides beyond it: below tyre_low_speed (with the low-speed damping's weight
+ * w) the part of each slip beyond the slip of its pure-slip force peak
+ * (tyre_peak_slips) is given back with the time constant SLIDE_TIME.
+ *
+ * Brakes at standstill.  Brake and rolling-resistance torques fade to zero
+ * below omega_reg (a smooth stop); a braked wheel slower than hold_speed sticks
+ * (Karnopp): held at zero spin while the brake can supply the torque that holds
+ * it, slipping again when it cannot (plant_brake_hold, between RK4 steps).
  */
 #ifndef PLANT_DYN_H
 #define PLANT_DYN_H
@@ -98,6 +112,7 @@ typedef struct {
     double f_roll;                /* rolling-resistance coefficient */
     double k_drag;                /* 0.5 rho Cd A */
     double omega_reg;             /* brake / rolling-resistance fade speed */
+    double hold_speed;            /* a braked wheel slower than this sticks (0: never) */
     double tau_damp, damp_scale;
     VsDamperMap damper;
 } PlantParams;
@@ -113,6 +128,7 @@ typedef struct {
     double mu_road[4];
     double i_cmd[4];              /* damper current command (clipped) */
     double sin_bank, cos_bank;    /* road bank (cross-slope) angle, left edge higher positive */
+    int held[4];                  /* the brake holds wheel i still (stick), updated between RK4 steps */
 } PlantInputs;
 
 /* By-products of an evaluation, for the outputs. */
@@ -136,6 +152,12 @@ double plant_effective_radius(const PlantParams *p, int i, double defl);
 /* dx = f(t, x); aux (may be NULL) receives the by-products. */
 void plant_eval(const PlantParams *p, const PlantInputs *u, double t, const double *x, double *dx,
                 PlantAux *aux);
+
+/* After an internal step to time t: the brakes' stick-slip (Karnopp).  A braked wheel slower
+ * than hold_speed whose holding torque (drive - R Fx) the brake can supply sticks: its spin is
+ * set to 0 and held there (u->held); a held wheel slips again when the torque that holds it
+ * exceeds the brake torque (drive torque, the road's force, the brake released). */
+void plant_brake_hold(const PlantParams *p, PlantInputs *u, double t, double *x);
 
 /* vs_deriv_fn adapter: ctx is a PlantCtx. */
 void plant_deriv(void *ctx, double t, const double *x, double *dx);

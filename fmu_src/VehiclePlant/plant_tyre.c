@@ -6,10 +6,29 @@
 #pragma GCC visibility push(hidden)
 #endif
 
+/* Normalised slip s of the peak of sin(C atan(X - E (X - atan X))), X = s / C: where
+ * C atan(X - E (X - atan X)) = pi / 2 (X - E (X - atan X) grows with X for E <= 1); none
+ * (1e30) when C <= 1, a curve that never falls. */
+static double peak_slip(double c, double e)
+{
+    double target, lo = 0.0, hi = 1.0;
+    int k;
+    if (!(c > 1.0)) return 1e30;
+    target = tan(1.5707963267948966 / c);
+    while (hi - e * (hi - atan(hi)) < target && hi < 1e6) hi *= 2.0;
+    for (k = 0; k < 60; k++) {
+        double mid = 0.5 * (lo + hi);
+        if (mid - e * (mid - atan(mid)) < target) lo = mid; else hi = mid;
+    }
+    return c * 0.5 * (lo + hi);
+}
+
 void tyre_setup(TyreParams *t)
 {
     /* d/df [f (1 + k (1 - f))] = 1 + k - 2 k f = 0 */
     t->f_peak = t->k_c > 0.0 ? (1.0 + t->k_c) / (2.0 * t->k_c) : 1e30;
+    t->sx_peak = peak_slip(t->cx, t->ex);
+    t->sy_peak = peak_slip(t->cy, t->ey);
 }
 
 double tyre_cornering_stiffness(const TyreParams *t, double fz)
@@ -26,6 +45,22 @@ static double magic(double x, double c, double e)
     return sin(c * atan(x - e * (x - atan(x))));
 }
 
+/* Friction peak mu(Fz) Fz * road friction, before the direction's own mu. */
+static double peak_force(const TyreParams *t, double fz, double road_mu)
+{
+    double mu = 1.0 - t->k_mu * (fz / t->fz0 - 1.0);
+    if (mu < 0.2) mu = 0.2;         /* keep the peak positive at extreme loads */
+    return mu * (road_mu * fz);
+}
+
+void tyre_peak_slips(const TyreParams *t, double fz, double road_mu, double *kappa, double *tan_alpha)
+{
+    double d = peak_force(t, fz, road_mu), ck = t->c_kappa * fz / t->fz0, ca = tyre_cornering_stiffness(t, fz);
+    /* s = slip x stiffness / D: the slip of the normalised peak */
+    *kappa = ck > 0.0 ? t->sx_peak * t->mu_x * d / ck : 1e30;
+    *tan_alpha = ca > 0.0 ? t->sy_peak * t->mu_y * d / ca : 1e30;
+}
+
 void tyre_forces(const TyreParams *t, double fz, double road_mu, double kappa, double tan_alpha,
                  double *fx, double *fy)
 {
@@ -36,9 +71,7 @@ void tyre_forces(const TyreParams *t, double fz, double road_mu, double kappa, d
         return;
     }
     f = fz / t->fz0;
-    mu = 1.0 - t->k_mu * (f - 1.0);
-    if (mu < 0.2) mu = 0.2;         /* keep the peak positive at extreme loads */
-    mu *= road_mu * fz;
+    mu = peak_force(t, fz, road_mu);
     dy = t->mu_y * mu;
     dx = t->mu_x * mu;
     ca = tyre_cornering_stiffness(t, fz);

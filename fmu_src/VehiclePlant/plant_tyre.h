@@ -33,10 +33,16 @@ typedef struct {
     double c_kappa;    /* N, slip stiffness at fz0 */
     double cy, ey;     /* lateral shape and curvature */
     double cx, ex;     /* longitudinal shape and curvature */
+    double sx_peak, sy_peak;   /* normalised slip of each pure-slip curve's peak (tyre_setup) */
 } TyreParams;
 
-/* Derive f_peak from k_c (call once after filling the fields). */
+/* Derive f_peak from k_c, and the normalised slips of the force peaks (call once after
+ * filling the fields). */
 void tyre_setup(TyreParams *t);
+
+/* The slips at the force peaks at normal load fz (N) and road friction road_mu: kappa, and
+ * tan(alpha) (pure slip; beyond them the contact patch slides). */
+void tyre_peak_slips(const TyreParams *t, double fz, double road_mu, double *kappa, double *tan_alpha);
 
 /* Cornering stiffness (N/rad) at normal load fz (N). */
 double tyre_cornering_stiffness(const TyreParams *t, double fz);
