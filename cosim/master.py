@@ -152,21 +152,24 @@ def _callbacks(book: _LogBook) -> fmi2CallbackFunctions:
 
 def instantiate_check(directory: str | Path, model_identifier: str, guid: str) -> None:
     """Instantiate the FMU unpacked in ``directory`` once and free it again: what a tool does first. A
-    failed ``fmi2Instantiate`` (an observer's resource beyond what its engine holds, a missing
-    resource) raises :class:`RuntimeError` quoting the messages the FMU logged."""
+    binary that does not load, or a failed ``fmi2Instantiate`` (an observer's resource beyond what its
+    engine holds, a missing resource), raises :class:`RuntimeError` quoting the messages it logged."""
     book = _LogBook(QUOTED_MESSAGES)
     callbacks = _callbacks(book)
-    slave = FMU2Slave(guid=guid, unzipDirectory=str(directory), modelIdentifier=model_identifier,
-                      instanceName="instantiate_check")
+    try:
+        slave = FMU2Slave(guid=guid, unzipDirectory=str(directory), modelIdentifier=model_identifier,
+                          instanceName=model_identifier)
+    except Exception as exc:     # fmpy raises a bare Exception (or OSError) for a library it cannot load
+        raise RuntimeError(f"{model_identifier}: its binary does not load: {exc}") from None
     try:
         slave.instantiate(callbacks=callbacks, loggingOn=False)
     except Exception:
-        lines = [f"  {r}" for r in book.records] or ["  (it logged no message)"]
+        lines = [f"  {r.message}" for r in book.records] or ["  (it logged no message)"]
         raise RuntimeError("\n".join([f"{model_identifier}: fmi2Instantiate failed:", *lines])) from None
     finally:
         if getattr(slave, "component", None) is not None:
-            slave.freeInstance()
-        slave.freeLibrary()
+            slave.fmi2FreeInstance(slave.component)
+        slave.freeLibrary()       # once (fmpy's freeInstance would close the library too)
 
 
 def _raw(slave: FMU2Slave, name: str) -> Callable[..., int]:

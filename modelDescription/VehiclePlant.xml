@@ -591,7 +591,7 @@
       <Real min="0" minExclusive="true" unit="m" start="0.15"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_low_speed" causality="parameter" variability="fixed"
-      description="Below this speed of the wheel over the road the tyre's transient slip gets the low-speed damping (Pacejka 2006, 7.2: at vanishing speed the relaxation-length model is an undamped spring): the slip the force is computed from is u / sigma + w tau (du/dt) / sigma, w = (1 + cos(pi |Vx| / tyre_low_speed)) / 2; 0: none">
+      description="Below this speed of the wheel over the road the tyre's transient slip gets the low-speed damping (Pacejka 2006, 7.2: at vanishing speed the relaxation-length model is an undamped spring): the slip the force is computed from is u / sigma + w tau (du/dt) / sigma, w = (1 + cos(pi |Vx| / tyre_low_speed)) / 2; and, with the same weight, a contact patch come to rest on the road (slip velocity below 0.1 m/s) gives back within 5 ms the part of its slip beyond the slip of its force peak, so that a locked tyre's slip is not a stored deflection that springs the stopped car back; 0: none">
       <Real min="0" unit="m/s" start="2.0"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_low_speed_damping_lateral" causality="parameter" variability="fixed"
@@ -619,7 +619,7 @@
       <Real min="0" minExclusive="true" unit="rad/s" start="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="brake_hold_speed" causality="parameter" variability="fixed"
-      description="A braked wheel slower than this sticks (stick-slip friction of the brake, Karnopp): its spin is held at 0 while the brake torque can hold it against the drive torque and the tyre's force, and slips again when it cannot; 0: the brake only fades (brake_speed_threshold) and a stopped car can roll back on its tyres' and body's spring-back">
+      description="Stick-slip friction of the brakes (Karnopp): a braked wheel whose spin crosses zero, or is slower than the larger of this and the fade speed (brake_speed_threshold, widened) and slowing, sticks while the brake torque can hold it against the drive torque and the tyre's force at rest (its spin held at 0), and slips again when it cannot or the brake is released; a wheel driven or spinning away from rest is left to slip; 0: off, the brake only fades and a stopped car can roll back on its tyres' and body's spring-back">
       <Real min="0" unit="rad/s" start="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="damper_time_constant" causality="parameter" variability="fixed"

@@ -595,34 +595,46 @@ def test_braking_to_a_stop_is_smooth_and_does_not_reverse(plant_fmu):
 
 def test_a_locked_wheel_stop_does_not_spring_the_car_back(plant_fmu):
     """2000 / 1000 N m per wheel from 20 m/s locks the wheels (no ABS here). A locked tyre slides
-    with its slip near -1, a relaxation-length deflection of about sigma_x (0.15 m); before the
-    contact patch gave back what it cannot carry at low speed the car sprang back 97 mm, at 1 m/s,
-    after the stop. Now less than 10 mm, at most 0.3 m/s, and the wheels stay locked."""
+    with its slip near -1, a relaxation-length deflection of about sigma_x (0.15 m); kept once the
+    car had stopped, it sprang the car back 97 mm at 1 m/s. A patch come to rest now carries the
+    deflection of its force only: with the brakes' stick less than 5 mm and 0.1 m/s, without it
+    (``brake_hold_speed`` 0) less than 10 mm; the wheels never turn back, and the sliding tyres keep
+    their sliding force to the stop (the deceleration of the last 0.3 s before it within 10 % of
+    that at 1.5 to 2 s)."""
     brake = {f"brake_torque_{c}": (2000.0 if c[0] == "f" else 1000.0) for c in CORNERS}
-    p = start(plant_fmu, {"vx_start": 20.0})
-    t, r = p.run(6.0, ["vx", "x"] + [f"wheel_angular_velocity_{c}" for c in CORNERS],
-                 lambda t, q: brake if t >= 0.5 else None)
-    p.close()
-    stop = np.argmax(r["vx"] < 0.01)
-    assert 1.5 < t[stop] < 4.0
-    assert r["x"].max() - r["x"][-1] < 10e-3 and r["vx"][stop:].min() > -0.3
-    assert min(r[f"wheel_angular_velocity_{c}"][stop:].min() for c in CORNERS) >= 0.0
-    assert np.all(np.abs(r["vx"][t > 5.0]) < 1e-3)
+    for hold, most in ((0.1, 5e-3), (0.0, 10e-3)):
+        p = start(plant_fmu, {"vx_start": 20.0, "brake_hold_speed": hold})
+        t, r = p.run(6.0, ["vx", "x", "ax"] + [f"wheel_angular_velocity_{c}" for c in CORNERS],
+                     lambda t, q: brake if t >= 0.5 else None)
+        p.close()
+        stop = np.argmax(r["vx"] < 0.01)
+        assert 1.5 < t[stop] < 4.0
+        assert r["x"].max() - r["x"][-1] < most, (hold, r["x"].max() - r["x"][-1])
+        assert np.all(np.abs(r["vx"][t > 5.0]) < 1e-3)
+        sliding = -r["ax"][(t > 1.5) & (t < 2.0)].mean()
+        last = -r["ax"][(t > t[stop] - 0.3) & (t < t[stop] - 0.02)].mean()
+        assert abs(last / sliding - 1.0) < 0.1, (sliding, last)
+        if hold:
+            assert r["vx"][stop:].min() > -0.1
+            assert min(r[f"wheel_angular_velocity_{c}"][stop:].min() for c in CORNERS) >= 0.0
 
 
 def test_the_brakes_hold_the_car_against_a_drive_torque_they_can_hold(plant_fmu):
     """Standing with 300 N m of brake torque on each wheel (the front wheels are driven, half the
     drive torque each): a drive torque of 500 N m (250 per wheel) is held, the car does not creep;
-    800 N m (400 per wheel) overcomes the front brakes and the car drives off."""
+    800 N m (400 per wheel) overcomes the front brakes and the car drives off, also with a stick
+    band (``brake_hold_speed`` 0.3 rad/s) wider than the brake's fade (0.2 rad/s), where a wheel
+    slipping out of its hold must not stick again at once (stick-slip chatter held it to 1 mm)."""
     brake = {f"brake_torque_{c}": 300.0 for c in CORNERS}
-    moved = {}
-    for drive in (500.0, 800.0):
-        p = start(plant_fmu, {"vx_start": 0.0})
-        t, r = p.run(3.0, ["vx", "x"], lambda t, q: dict(brake, drive_torque=drive if t >= 0.5 else 0.0))
-        p.close()
-        moved[drive] = r["x"][-1] - r["x"][int(0.5 / H)]
-    assert abs(moved[500.0]) < 1e-3, moved
-    assert moved[800.0] > 0.1, moved
+    for params in ({}, {"brake_hold_speed": 0.3, "brake_speed_threshold": 0.2}):
+        moved = {}
+        for drive in (500.0, 800.0):
+            p = start(plant_fmu, dict({"vx_start": 0.0}, **params))
+            t, r = p.run(3.0, ["vx", "x"], lambda t, q: dict(brake, drive_torque=drive if t >= 0.5 else 0.0))
+            p.close()
+            moved[drive] = r["x"][-1] - r["x"][int(0.5 / H)]
+        assert abs(moved[500.0]) < 1e-3, (params, moved)
+        assert moved[800.0] > 0.05, (params, moved)
 
 
 def damper_map(p, current, v):

@@ -276,7 +276,7 @@ static void read_inputs(VsInstance *c, PlantInputs *u, double t0, double h)
         u->road_rate[i] = h > 0.0 ? (c->st.r[vr_road[i]] - M.road_prev[i]) / h : 0.0;
         u->mu_road[i] = vs_clamp(c->st.r[vr_mu[i]], 0.01, 3.0);
         u->i_cmd[i] = vs_clamp(c->st.r[vr_cur[i]], p->damper.current_min, p->damper.current_max);
-        u->held[i] = M.held[i];
+        u->held[i] = u->brake[i] > 0.0 ? M.held[i] : WHEEL_FREE;    /* released with the brake */
     }
 }
 
@@ -470,8 +470,10 @@ fmi2Status model_do_step(VsInstance *c, fmi2Real h)
     steps = vs_substeps(h, R(internal_step));
     hs = h / steps;
     for (k = 0; k < steps; k++) {    /* RK4, and the brakes' stick-slip between its steps */
+        double before[4];
+        for (j = 0; j < 4; j++) before[j] = M.x[X_OMEGA + j];
         vs_rk4_step(plant_deriv, &ctx, c->st.time + k * hs, hs, M.x, PX_N);
-        plant_brake_hold(&c->res.p, &u, c->st.time + (k + 1) * hs, M.x);
+        plant_step_events(&c->res.p, &u, c->st.time + (k + 1) * hs, M.x, before);
     }
     for (j = 0; j < 4; j++) M.held[j] = u.held[j];
     for (j = 0; j < PX_N; j++)

@@ -14,7 +14,7 @@ typedef struct {
     double x[PX_N];           /* continuous states, see plant_dyn.h */
     double road_prev[4];      /* road heights at the last communication point */
     double ws_filt[4];        /* wheel-speed sensor filter states (rad/s) */
-    int held[4];              /* the brake holds the wheel still (plant_brake_hold) */
+    int held[4];              /* the brakes' stick-slip states (WHEEL_*, plant_step_events) */
     VsRng rng;                /* sensor noise */
 } ModelState;
 

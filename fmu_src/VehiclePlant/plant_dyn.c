@@ -29,15 +29,8 @@ static double relax_rate(double slip_velocity, double abs_vx, double slip)
     return d;
 }
 
-/* Time constant [s] with which, at low speed, a tyre deflection beyond what the contact patch
- * carries is given back by the patch sliding (plant_dyn.h: tyre slip at low speed). */
-#define SLIDE_TIME 0.005
-
-/* The part of slip s beyond +-cap. */
-static double excess(double s, double cap)
-{
-    return s > cap ? s - cap : (s < -cap ? s + cap : 0.0);
-}
+/* Slip velocity [m/s] below which a tyre's contact patch counts as at rest on the road. */
+#define REST_SPEED 0.05
 
 /* Weight of the low-speed damping at the wheel's speed over the road |Vx|: 1 at standstill, fading
  * smoothly (half a cosine) to 0 at v_low.  At vanishing speed the relaxation-length model is a
@@ -120,12 +113,6 @@ static void corner_tyre(const PlantParams *p, const PlantInputs *u, int i, const
                 tana + low * p->tau_low_y * rate_y / p->sigma_y, &k->fxw, &k->fyw);
     dx[X_UX + i] = rate_x;
     dx[X_UY + i] = rate_y;
-    if (low > 0.0) {   /* the patch slides back to the deflection it can carry */
-        double k_peak, a_peak;
-        tyre_peak_slips(tyre, k->fz, u->mu_road[i], &k_peak, &a_peak);
-        dx[X_UX + i] -= low * excess(kappa, k_peak) * p->sigma_x / SLIDE_TIME;
-        dx[X_UY + i] -= low * excess(tana, a_peak) * p->sigma_y / SLIDE_TIME;
-    }
     if (front) {
         k->fxv = k->fxw * u->cos_d - k->fyw * u->sin_d;
         k->fyv = k->fxw * u->sin_d + k->fyw * u->cos_d;
@@ -133,8 +120,8 @@ static void corner_tyre(const PlantParams *p, const PlantInputs *u, int i, const
         k->fxv = k->fxw;
         k->fyv = k->fyw;
     }
-    if (u->held[i]) {
-        k->domega = 0.0;    /* stuck: the brake supplies the torque that holds it (plant_brake_hold) */
+    if (u->held[i] == WHEEL_HELD) {
+        k->domega = 0.0;    /* stuck: the brake supplies the torque that holds it (plant_step_events) */
     } else {
         /* brake and rolling resistance oppose the spin, fading linearly to zero
          * below omega_reg: a smooth stop that never reverses the wheel */
@@ -145,6 +132,9 @@ static void corner_tyre(const PlantParams *p, const PlantInputs *u, int i, const
     }
     dx[X_OMEGA + i] = k->domega;
     if (aux) {   /* the transient slips (the states), without the low-speed damping term */
+        aux->low[i] = low;
+        aux->slip_velocity_x[i] = omega * k->r_eff - vxw;
+        aux->slip_velocity_y[i] = -vyw;
         aux->kappa[i] = kappa;
         aux->tan_alpha[i] = tana;
         aux->fxw[i] = k->fxw;
@@ -267,22 +257,48 @@ void plant_eval(const PlantParams *p, const PlantInputs *u, double t, const doub
     }
 }
 
-void plant_brake_hold(const PlantParams *p, PlantInputs *u, double t, double *x)
+void plant_step_events(const PlantParams *p, PlantInputs *u, double t, double *x, const double *omega_before)
 {
-    double dx[PX_N];
+    double dx[PX_N], xs[PX_N], dxs[PX_N];
     PlantAux a;
-    int i, near = 0;
+    int i, j, candidate[4], any = 0;
+    /* contact patches come to rest at low speed (aux: the rest is only evaluated then) */
+    if (p->v_low > 0.0 && fabs(x[X_VX]) < p->v_low + 1.0) {
+        plant_eval(p, u, t, x, dx, &a);
+        for (i = 0; i < 4; i++) {
+            double kappa = x[X_UX + i] / p->sigma_x, tana = x[X_UY + i] / p->sigma_y;
+            const double k0 = kappa, a0 = tana;
+            if (!(a.low[i] > 0.0)) continue;
+            tyre_rest_slips(&p->tyre[i < 2 ? 0 : 1], a.fz[i], u->mu_road[i], &kappa, &tana);
+            if (fabs(a.slip_velocity_x[i]) < REST_SPEED && kappa != k0) x[X_UX + i] = kappa * p->sigma_x;
+            if (fabs(a.slip_velocity_y[i]) < REST_SPEED && tana != a0) x[X_UY + i] = tana * p->sigma_y;
+        }
+    }
     if (!(p->hold_speed > 0.0)) return;
-    for (i = 0; i < 4; i++)
-        if (u->held[i] || (u->brake[i] > 0.0 && fabs(x[X_OMEGA + i]) < p->hold_speed)) near = 1;
-    if (!near) return;
-    plant_eval(p, u, t, x, dx, &a);
     for (i = 0; i < 4; i++) {
-        const double holding = u->drive[i] - p->rad[i] * a.fxw[i];   /* brake torque for domega = 0 */
-        if (u->held[i]) {
-            if (fabs(holding) > u->brake[i]) u->held[i] = 0;
-        } else if (u->brake[i] > 0.0 && fabs(x[X_OMEGA + i]) < p->hold_speed && fabs(holding) <= u->brake[i]) {
-            u->held[i] = 1;
+        const double w = x[X_OMEGA + i];
+        if (!(u->brake[i] > 0.0)) u->held[i] = WHEEL_FREE;       /* no brake, nothing holds it */
+        if (u->held[i] == WHEEL_SLIPPED && !(fabs(w) < p->hold_speed)) u->held[i] = WHEEL_FREE;
+        candidate[i] = u->held[i] == WHEEL_HELD
+                       || (u->brake[i] > 0.0 && (w * omega_before[i] <= 0.0
+                                                 || (u->held[i] == WHEEL_FREE && fabs(w) < p->hold_speed)));
+        any |= candidate[i];
+    }
+    if (!any) return;
+    plant_eval(p, u, t, x, dx, (PlantAux *)0);                /* the free spin accelerations */
+    for (j = 0; j < PX_N; j++) xs[j] = x[j];
+    for (i = 0; i < 4; i++)
+        if (candidate[i]) xs[X_OMEGA + i] = 0.0;                /* the tyre forces on wheels at rest */
+    plant_eval(p, u, t, xs, dxs, &a);
+    for (i = 0; i < 4; i++) {
+        const double w = x[X_OMEGA + i];
+        const double holding = u->drive[i] - p->rad[i] * a.fxw[i];   /* brake torque for domega = 0 at rest */
+        if (!candidate[i]) continue;
+        if (u->held[i] == WHEEL_HELD) {
+            if (fabs(holding) > u->brake[i]) u->held[i] = WHEEL_SLIPPED;   /* the brake cannot hold it */
+        } else if (fabs(holding) <= u->brake[i] && (w * omega_before[i] <= 0.0 || w * dx[X_OMEGA + i] <= 0.0)) {
+            /* the spin reached zero in this step, or is inside hold_speed and slowing towards it */
+            u->held[i] = WHEEL_HELD;
             x[X_OMEGA + i] = 0.0;
         }
     }

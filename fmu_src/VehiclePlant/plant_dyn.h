@@ -44,17 +44,21 @@
  *
  * Tyre slip at low speed.  The slips are the relaxation-length deflections
  * u / sigma; at speed the term |Vx| u relaxes them within sigma / |Vx|, but as
- * the car stops a sliding tyre's deflection (kappa near -1 for a locked wheel:
- * 150 mm at sigma_x 0.15 m) would stay stored and spring the car back.  A real
- * contact patch carries no more than the deflection of its force peak and
- * slides beyond it: below tyre_low_speed (with the low-speed damping's weight
- * w) the part of each slip beyond the slip of its pure-slip force peak
- * (tyre_peak_slips) is given back with the time constant SLIDE_TIME.
+ * the car stops a sliding tyre's slip (kappa near -1 for a locked wheel: a
+ * deflection of 150 mm at sigma_x 0.15 m) would stay stored and spring the car
+ * back.  A contact patch at rest carries the deflection of its force, no more:
+ * below tyre_low_speed, once a patch's slip velocity is below REST_SPEED, each
+ * slip beyond its force peak is replaced by the slip of the rising branch with
+ * the same force (plant_step_events; the force is continuous, a sliding tyre
+ * keeps its slip and its sliding force).
  *
- * Brakes at standstill.  Brake and rolling-resistance torques fade to zero
- * below omega_reg (a smooth stop); a braked wheel slower than hold_speed sticks
- * (Karnopp): held at zero spin while the brake can supply the torque that holds
- * it, slipping again when it cannot (plant_brake_hold, between RK4 steps).
+ * Brakes.  Brake and rolling-resistance torques fade to zero below omega_reg
+ * (a smooth stop); a braked wheel that comes to rest sticks (Karnopp): held at
+ * zero spin while the brake can supply the torque that holds it, slipping again
+ * when it cannot (plant_step_events, between RK4 steps).  A wheel locked at
+ * speed by a brake torque T beyond what the tyre turns it with still turns at
+ * about omega_reg R Fx / T under the fade, and sticks as it slows below
+ * hold_speed near the stop.
  */
 #ifndef PLANT_DYN_H
 #define PLANT_DYN_H
@@ -128,8 +132,16 @@ typedef struct {
     double mu_road[4];
     double i_cmd[4];              /* damper current command (clipped) */
     double sin_bank, cos_bank;    /* road bank (cross-slope) angle, left edge higher positive */
-    int held[4];                  /* the brake holds wheel i still (stick), updated between RK4 steps */
+    int held[4];                  /* WHEEL_*: the brake's stick-slip state, updated between RK4 steps */
 } PlantInputs;
+
+/* The brake's stick-slip state of a wheel (PlantInputs.held). */
+enum {
+    WHEEL_FREE = 0,               /* turning; sticks when it comes to rest */
+    WHEEL_HELD = 1,               /* held at zero spin by its brake */
+    WHEEL_SLIPPED = 2             /* slipped out of a hold: sticks again only when its spin crosses
+                                   * zero, or once it has left hold_speed (no stick-slip chatter) */
+};
 
 /* By-products of an evaluation, for the outputs. */
 typedef struct {
@@ -138,6 +150,8 @@ typedef struct {
     double zudd[4];
     double fz[4], fxw[4], fyw[4], kappa[4], tan_alpha[4];
     double r_eff[4];              /* effective rolling radius */
+    double low[4];                /* weight of the tyre's low-speed damping */
+    double slip_velocity_x[4], slip_velocity_y[4];   /* of the contact patch over the road, wheel frame */
     double stroke[4], stroke_vel[4], f_damp[4];
 } PlantAux;
 
@@ -153,11 +167,15 @@ double plant_effective_radius(const PlantParams *p, int i, double defl);
 void plant_eval(const PlantParams *p, const PlantInputs *u, double t, const double *x, double *dx,
                 PlantAux *aux);
 
-/* After an internal step to time t: the brakes' stick-slip (Karnopp).  A braked wheel slower
- * than hold_speed whose holding torque (drive - R Fx) the brake can supply sticks: its spin is
- * set to 0 and held there (u->held); a held wheel slips again when the torque that holds it
- * exceeds the brake torque (drive torque, the road's force, the brake released). */
-void plant_brake_hold(const PlantParams *p, PlantInputs *u, double t, double *x);
+/* The discrete events after an internal step to time t (omega_before: the wheel spins at its
+ * start).  (1) Contact patches come to rest: below tyre_low_speed (v_low), a patch whose slip
+ * velocity is below REST_SPEED has each slip beyond its force peak replaced by the slip of the
+ * rising branch with the same force (tyre_rest_slips). (2) The brakes' stick-slip (Karnopp): a
+ * braked wheel whose spin crossed zero in the step, or is below hold_speed and slowing towards
+ * zero, sticks when the brake can supply its holding torque (drive - R Fx, the tyre's force with
+ * the wheel at rest): its spin is set to 0 and held (WHEEL_HELD).  A held wheel slips again when
+ * that torque exceeds the brake torque (WHEEL_SLIPPED) or the brake is released (WHEEL_FREE). */
+void plant_step_events(const PlantParams *p, PlantInputs *u, double t, double *x, const double *omega_before);
 
 /* vs_deriv_fn adapter: ctx is a PlantCtx. */
 void plant_deriv(void *ctx, double t, const double *x, double *dx);

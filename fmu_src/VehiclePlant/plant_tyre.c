@@ -53,12 +53,31 @@ static double peak_force(const TyreParams *t, double fz, double road_mu)
     return mu * (road_mu * fz);
 }
 
-void tyre_peak_slips(const TyreParams *t, double fz, double road_mu, double *kappa, double *tan_alpha)
+/* The slip of the rising branch [0, peak] with the force of normalised slip s beyond the peak
+ * (|s| > peak): magic(s1 / c) = magic(|s| / c), by bisection (the rising branch is monotone). */
+static double rising_slip(double s, double c, double e, double peak)
 {
-    double d = peak_force(t, fz, road_mu), ck = t->c_kappa * fz / t->fz0, ca = tyre_cornering_stiffness(t, fz);
-    /* s = slip x stiffness / D: the slip of the normalised peak */
-    *kappa = ck > 0.0 ? t->sx_peak * t->mu_x * d / ck : 1e30;
-    *tan_alpha = ca > 0.0 ? t->sy_peak * t->mu_y * d / ca : 1e30;
+    const double f = magic(fabs(s) / c, c, e);
+    double lo = 0.0, hi = peak;
+    int k;
+    if (!(f > 0.0)) return 0.0;
+    for (k = 0; k < 50; k++) {
+        const double mid = 0.5 * (lo + hi);
+        if (magic(mid / c, c, e) < f) lo = mid; else hi = mid;
+    }
+    return s < 0.0 ? -0.5 * (lo + hi) : 0.5 * (lo + hi);
+}
+
+void tyre_rest_slips(const TyreParams *t, double fz, double road_mu, double *kappa, double *tan_alpha)
+{
+    const double d = peak_force(t, fz, road_mu), ck = t->c_kappa * fz / t->fz0;
+    const double ca = tyre_cornering_stiffness(t, fz), dx = t->mu_x * d, dy = t->mu_y * d;
+    double s;
+    if (!(fz > 0.0) || !(dx > 0.0) || !(dy > 0.0) || !(ck > 0.0) || !(ca > 0.0)) return;
+    s = *kappa * ck / dx;                 /* the normalised slips, per direction */
+    if (fabs(s) > t->sx_peak) *kappa = rising_slip(s, t->cx, t->ex, t->sx_peak) * dx / ck;
+    s = *tan_alpha * ca / dy;
+    if (fabs(s) > t->sy_peak) *tan_alpha = rising_slip(s, t->cy, t->ey, t->sy_peak) * dy / ca;
 }
 
 void tyre_forces(const TyreParams *t, double fz, double road_mu, double kappa, double tan_alpha,

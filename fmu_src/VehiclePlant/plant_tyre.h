@@ -40,9 +40,10 @@ typedef struct {
  * filling the fields). */
 void tyre_setup(TyreParams *t);
 
-/* The slips at the force peaks at normal load fz (N) and road friction road_mu: kappa, and
- * tan(alpha) (pure slip; beyond them the contact patch slides). */
-void tyre_peak_slips(const TyreParams *t, double fz, double road_mu, double *kappa, double *tan_alpha);
+/* A contact patch come to rest: each slip (kappa, tan alpha; pure slip, per direction) beyond its
+ * force peak at normal load fz (N) and road friction road_mu is replaced by the slip of the
+ * rising branch with the same force: the deflection the patch carries at rest. */
+void tyre_rest_slips(const TyreParams *t, double fz, double road_mu, double *kappa, double *tan_alpha);
 
 /* Cornering stiffness (N/rad) at normal load fz (N). */
 double tyre_cornering_stiffness(const TyreParams *t, double fz);
