@@ -591,7 +591,7 @@
       <Real min="0" minExclusive="true" unit="m" start="0.15"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_low_speed" causality="parameter" variability="fixed"
-      description="Below this speed of the wheel over the road the tyre's transient slip gets the low-speed damping (Pacejka 2006, 7.2: at vanishing speed the relaxation-length model is an undamped spring): the slip the force is computed from is u / sigma + w tau (du/dt) / sigma, w = (1 + cos(pi |Vx| / tyre_low_speed)) / 2; and, with the same weight, a contact patch come to rest on the road (slip velocity below 0.1 m/s) gives back within 5 ms the part of its slip beyond the slip of its force peak, so that a locked tyre's slip is not a stored deflection that springs the stopped car back; 0: none">
+      description="Below this speed of the wheel over the road the tyre's transient slip gets the low-speed damping (Pacejka 2006, 7.2: at vanishing speed the relaxation-length model is an undamped spring): the slip the force is computed from is u / sigma + w tau (du/dt) / sigma, w = (1 + cos(pi |Vx| / tyre_low_speed)) / 2; and a contact patch come to rest on the road (slip velocity below 0.05 m/s) has a slip beyond its force peak scaled back to the slip of the rising branch with the same force, so that a locked tyre's slip is not a stored deflection that springs the stopped car back; 0: none">
       <Real min="0" unit="m/s" start="2.0"/>
     </ScalarVariable>
     <ScalarVariable name="tyre_low_speed_damping_lateral" causality="parameter" variability="fixed"
@@ -615,11 +615,11 @@
       <Real min="0" unit="kg/m3" start="1.2"/>
     </ScalarVariable>
     <ScalarVariable name="brake_speed_threshold" causality="parameter" variability="fixed"
-      description="Wheel speed below which brake and rolling-resistance torques fade linearly to zero (smooth stop, no reversing); widened to 0.8 T internal_step / wheel inertia for large torques T, to stay inside the RK4 stability region">
+      description="Wheel speed below which the rolling-resistance torque, and with brake_hold_speed 0 the brake torque too, fade linearly to zero (smooth stop, no reversing); widened to 0.8 T internal_step / wheel inertia for large torques T, to stay inside the RK4 stability region">
       <Real min="0" minExclusive="true" unit="rad/s" start="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="brake_hold_speed" causality="parameter" variability="fixed"
-      description="Stick-slip friction of the brakes (Karnopp): a braked wheel whose spin crosses zero, or is slower than the larger of this and the fade speed (brake_speed_threshold, widened) and slowing, sticks while the brake torque can hold it against the drive torque and the tyre's force at rest (its spin held at 0), and slips again when it cannot or the brake is released; a wheel driven or spinning away from rest is left to slip; 0: off, the brake only fades and a stopped car can roll back on its tyres' and body's spring-back">
+      description="Stick-slip friction of the brakes (Karnopp; the brake torque is Coulomb friction, its full value against the spin): a braked wheel whose spin changes sign, or is slower than this, sticks while the brake torque can hold it against the drive torque and the tyre's force at rest (its spin held at 0), and slips again when it cannot or the brake is released; a wheel that slipped sticks again only once its brake holds it with a 10 % margin; 0: off, the brake torque fades below brake_speed_threshold (a viscous brake)">
       <Real min="0" unit="rad/s" start="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="damper_time_constant" causality="parameter" variability="fixed"

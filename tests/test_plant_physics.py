@@ -575,66 +575,93 @@ def test_halving_the_internal_step_changes_the_yaw_rate_by_less_than_1_percent(p
 
 # ---- brakes, dampers, sensors, parameter checks ----------------------------------------------
 
+def elastic_deflection(p, force, fz):
+    """The longitudinal tyre deflection [m] that carries ``force`` at load ``fz`` (linear range)."""
+    return force * p.par("relaxation_length_longitudinal") / (p.par("tyre_slip_stiffness") * fz / p.par("tyre_nominal_load"))
+
+
+def stop_run(fmu, params, brake, duration=8.0):
+    """From 20 m/s, ``brake`` (front, rear) N m per wheel from 0.5 s on: (t, outputs, stop index, the
+    front tyres' deflection at their brake force, at their sliding force)."""
+    torques = {f"brake_torque_{c}": (brake[0] if c[0] == "f" else brake[1]) for c in CORNERS}
+    p = start(fmu, dict({"vx_start": 20.0}, **params))
+    st = single_track(p)
+    braked = elastic_deflection(p, brake[0] / p.par("rolling_radius_fl"), st["fz_front"])
+    sliding = elastic_deflection(p, p.par("tyre_friction_front") * st["fz_front"], st["fz_front"])
+    t, r = p.run(duration, ["vx", "x", "ax"] + [f"wheel_angular_velocity_{c}" for c in CORNERS],
+                 lambda t, q: torques if t >= 0.5 else None)
+    p.close()
+    return t, r, int(np.argmax(r["vx"] < 0.01)), braked, sliding
+
+
+def deceleration_kept(t, r, stop):
+    """The deceleration over the last 0.3 s before the stop over that at 1.5 to 2 s."""
+    sliding = -r["ax"][(t > 1.5) & (t < 2.0)].mean()
+    return -r["ax"][(t > t[stop] - 0.3) & (t < t[stop] - 0.02)].mean() / sliding
+
+
 def test_braking_to_a_stop_is_smooth_and_does_not_reverse(plant_fmu):
-    """900 N m front and 400 N m rear brake torque per wheel from 20 m/s, held after the stop:
-    the car stops (|vx| < 1 mm/s after 6 s) and the brakes hold the wheels (they never turn
-    backwards); the body gives back less than 1 mm as the pitch springs back. Without the brakes'
-    stick (``brake_hold_speed`` 0) the fading brake let the wheels roll back: 2.4 mm."""
-    brake = {f"brake_torque_{c}": (900.0 if c[0] == "f" else 400.0) for c in CORNERS}
-    back = {}
-    for hold in (0.1, 0.0):
-        p = start(plant_fmu, {"vx_start": 20.0, "brake_hold_speed": hold})
-        t, r = p.run(8.0, ["vx", "x"] + [f"wheel_angular_velocity_{c}" for c in CORNERS],
-                     lambda t, q: brake if t >= 0.5 else None)
-        p.close()
-        assert np.all(np.abs(r["vx"][t > 6.0]) < 1e-3)
-        back[hold] = (r["x"].max() - r["x"][-1], min(r[f"wheel_angular_velocity_{c}"].min() for c in CORNERS))
-    assert back[0.1][0] < 1e-3 and back[0.1][1] >= 0.0
-    assert back[0.0][0] > 2e-3 and back[0.0][1] < -0.01          # the test can fail: the old brake rolls back
+    """900 N m front and 400 N m rear brake torque per wheel from 20 m/s, held after the stop. The
+    brakes are Coulomb friction and stick at rest (Karnopp): the deceleration holds to the stop
+    (within 5 %), the wheels never turn backwards, the car stops (|vx| < 1 mm/s after 6 s) and springs
+    back by no more than its tyres' elastic deflection at the brake force (the front tyres' 5.3 mm,
+    within 0.5 to 1.3 times). With the stick off (``brake_hold_speed`` 0) the brake fades below
+    ``brake_speed_threshold``, a viscous brake: the deceleration sags by a third near the stop and
+    the wheels roll back."""
+    t, r, stop, braked, _ = stop_run(plant_fmu, {}, (900.0, 400.0))
+    back = r["x"].max() - r["x"][-1]
+    assert np.all(np.abs(r["vx"][t > 6.0]) < 1e-3)
+    assert abs(deceleration_kept(t, r, stop) - 1.0) < 0.05, deceleration_kept(t, r, stop)
+    assert min(r[f"wheel_angular_velocity_{c}"].min() for c in CORNERS) >= 0.0
+    assert 0.5 * braked < back < 1.3 * braked, (back, braked)
+    t, r, stop, _, _ = stop_run(plant_fmu, {"brake_hold_speed": 0.0}, (900.0, 400.0))
+    assert deceleration_kept(t, r, stop) < 0.8                # the test can fail: the fading brake
+    assert min(r[f"wheel_angular_velocity_{c}"].min() for c in CORNERS) < -0.01
 
 
 def test_a_locked_wheel_stop_does_not_spring_the_car_back(plant_fmu):
-    """2000 / 1000 N m per wheel from 20 m/s locks the wheels (no ABS here). A locked tyre slides
-    with its slip near -1, a relaxation-length deflection of about sigma_x (0.15 m); kept once the
-    car had stopped, it sprang the car back 97 mm at 1 m/s. A patch come to rest now carries the
-    deflection of its force only: with the brakes' stick less than 5 mm and 0.1 m/s, without it
-    (``brake_hold_speed`` 0) less than 10 mm; the wheels never turn back, and the sliding tyres keep
-    their sliding force to the stop (the deceleration of the last 0.3 s before it within 10 % of
-    that at 1.5 to 2 s)."""
-    brake = {f"brake_torque_{c}": (2000.0 if c[0] == "f" else 1000.0) for c in CORNERS}
-    for hold, most in ((0.1, 5e-3), (0.0, 10e-3)):
-        p = start(plant_fmu, {"vx_start": 20.0, "brake_hold_speed": hold})
-        t, r = p.run(6.0, ["vx", "x", "ax"] + [f"wheel_angular_velocity_{c}" for c in CORNERS],
-                     lambda t, q: brake if t >= 0.5 else None)
-        p.close()
-        stop = np.argmax(r["vx"] < 0.01)
-        assert 1.5 < t[stop] < 4.0
-        assert r["x"].max() - r["x"][-1] < most, (hold, r["x"].max() - r["x"][-1])
-        assert np.all(np.abs(r["vx"][t > 5.0]) < 1e-3)
-        sliding = -r["ax"][(t > 1.5) & (t < 2.0)].mean()
-        last = -r["ax"][(t > t[stop] - 0.3) & (t < t[stop] - 0.02)].mean()
-        assert abs(last / sliding - 1.0) < 0.1, (sliding, last)
-        if hold:
-            assert r["vx"][stop:].min() > -0.1
-            assert min(r[f"wheel_angular_velocity_{c}"][stop:].min() for c in CORNERS) >= 0.0
+    """2000 / 1000 N m per wheel from 20 m/s lock the wheels (no ABS here): held at zero spin, the
+    tyres slide with their slip near -1, a relaxation-length deflection of about sigma_x (0.15 m),
+    which sprang the car back 97 mm at 1 m/s once it had stopped. A contact patch come to rest now
+    carries the deflection of its force only: the car springs back by no more than 1.3 times the
+    front tyres' deflection at their sliding force (7.0 mm), at less than 0.3 m/s; the wheels stay
+    locked at zero through the slide and never turn back; the sliding tyres keep their force to the
+    stop (the deceleration of its last 0.3 s within 5 % of that at 1.5 to 2 s). Without the stick
+    (``brake_hold_speed`` 0) the fading brake lets the 'locked' wheels turn."""
+    t, r, stop, _, sliding = stop_run(plant_fmu, {}, (2000.0, 1000.0), duration=6.0)
+    wheels = np.column_stack([r[f"wheel_angular_velocity_{c}"] for c in CORNERS])
+    assert 1.5 < t[stop] < 4.0
+    assert r["x"].max() - r["x"][-1] < 1.3 * sliding, (r["x"].max() - r["x"][-1], sliding)
+    assert r["vx"][stop:].min() > -0.3
+    assert np.all(np.abs(r["vx"][t > 5.0]) < 1e-3)
+    assert abs(deceleration_kept(t, r, stop) - 1.0) < 0.05, deceleration_kept(t, r, stop)
+    assert np.all(wheels[(t > 1.0) & (t < t[stop])] == 0.0) and wheels[stop:].min() >= 0.0
+    t, r, stop, _, _ = stop_run(plant_fmu, {"brake_hold_speed": 0.0}, (2000.0, 1000.0), duration=6.0)
+    assert np.abs(r["wheel_angular_velocity_fl"][(t > 1.0) & (t < t[stop])]).max() > 0.1
 
 
 def test_the_brakes_hold_the_car_against_a_drive_torque_they_can_hold(plant_fmu):
-    """Standing with 300 N m of brake torque on each wheel (the front wheels are driven, half the
-    drive torque each): a drive torque of 500 N m (250 per wheel) is held, the car does not creep;
-    800 N m (400 per wheel) overcomes the front brakes and the car drives off, also with a stick
-    band (``brake_hold_speed`` 0.3 rad/s) wider than the brake's fade (0.2 rad/s), where a wheel
-    slipping out of its hold must not stick again at once (stick-slip chatter held it to 1 mm)."""
+    """300 N m of brake torque on each wheel (the front wheels are driven, half the drive torque
+    each). Standing: a drive torque of 500 or 800 N m is held (the rear brakes hold what the front
+    ones cannot: the car moves no more than its tyres' elastic deflection, < 3 mm); 2000 N m
+    overcomes them and the car drives off. Rolling in at 1 m/s with 500 N m of drive, the brakes stop
+    the car and hold it (the fading brake of ``brake_hold_speed`` 0 balanced the drive with the
+    wheels turning: the car crept on at 0.12 m/s)."""
     brake = {f"brake_torque_{c}": 300.0 for c in CORNERS}
-    for params in ({}, {"brake_hold_speed": 0.3, "brake_speed_threshold": 0.2}):
-        moved = {}
-        for drive in (500.0, 800.0):
-            p = start(plant_fmu, dict({"vx_start": 0.0}, **params))
-            t, r = p.run(3.0, ["vx", "x"], lambda t, q: dict(brake, drive_torque=drive if t >= 0.5 else 0.0))
-            p.close()
-            moved[drive] = r["x"][-1] - r["x"][int(0.5 / H)]
-        assert abs(moved[500.0]) < 1e-3, (params, moved)
-        assert moved[800.0] > 0.05, (params, moved)
+    moved = {}
+    for drive in (500.0, 800.0, 2000.0):
+        p = start(plant_fmu, {"vx_start": 0.0})
+        t, r = p.run(3.0, ["vx", "x"], lambda t, q: dict(brake, drive_torque=drive if t >= 0.5 else 0.0))
+        p.close()
+        moved[drive] = r["x"][-1] - r["x"][int(0.5 / H)]
+    assert abs(moved[500.0]) < 3e-3 and abs(moved[800.0]) < 3e-3 and moved[2000.0] > 0.1, moved
+    creep = {}
+    for hold in (0.1, 0.0):
+        p = start(plant_fmu, {"vx_start": 1.0, "brake_hold_speed": hold})
+        t, r = p.run(6.0, ["vx"], lambda t, q: dict(brake, drive_torque=500.0))
+        p.close()
+        creep[hold] = np.abs(r["vx"][t > 4.0]).max()
+    assert creep[0.1] < 1e-3 and creep[0.0] > 0.05, creep
 
 
 def damper_map(p, current, v):

@@ -32,6 +32,11 @@ static double relax_rate(double slip_velocity, double abs_vx, double slip)
 /* Slip velocity [m/s] below which a tyre's contact patch counts as at rest on the road. */
 #define REST_SPEED 0.05
 
+/* A wheel that slipped out of a hold sticks again, inside the band, only once its brake can hold
+ * it with this margin (static friction above sliding friction: no stick-slip chatter at the limit). */
+#define RESTICK 0.9
+
+
 /* Weight of the low-speed damping at the wheel's speed over the road |Vx|: 1 at standstill, fading
  * smoothly (half a cosine) to 0 at v_low.  At vanishing speed the relaxation-length model is a
  * spring without damping (the car would rock on its tyres for ever); the damping term in the slip
@@ -123,12 +128,20 @@ static void corner_tyre(const PlantParams *p, const PlantInputs *u, int i, const
     if (u->held[i] == WHEEL_HELD) {
         k->domega = 0.0;    /* stuck: the brake supplies the torque that holds it (plant_step_events) */
     } else {
-        /* brake and rolling resistance oppose the spin, fading linearly to zero
-         * below omega_reg: a smooth stop that never reverses the wheel */
+        /* rolling resistance opposes the spin, fading linearly to zero below omega_reg; the
+         * brake is Coulomb friction (its full torque against the spin; at zero spin, against the
+         * other torques up to its own: plant_step_events then holds the wheel), or, with the
+         * stick off (hold_speed 0), fades as the rolling resistance does */
         fade = omega / u->omega_reg[i];
         fade = fade > 1.0 ? 1.0 : (fade < -1.0 ? -1.0 : fade);
-        torque = u->drive[i] - (u->brake[i] + p->f_roll * k->fz * p->rad[i]) * fade;
-        k->domega = (torque - p->rad[i] * k->fxw) / p->iw[i];
+        torque = u->drive[i] - p->f_roll * k->fz * p->rad[i] * fade - p->rad[i] * k->fxw;
+        if (!(p->hold_speed > 0.0))
+            torque -= u->brake[i] * fade;
+        else if (omega != 0.0)
+            torque -= omega > 0.0 ? u->brake[i] : -u->brake[i];
+        else
+            torque -= torque > u->brake[i] ? u->brake[i] : (torque < -u->brake[i] ? -u->brake[i] : torque);
+        k->domega = torque / p->iw[i];
     }
     dx[X_OMEGA + i] = k->domega;
     if (aux) {   /* the transient slips (the states), without the low-speed damping term */
@@ -267,37 +280,34 @@ void plant_step_events(const PlantParams *p, PlantInputs *u, double t, double *x
         plant_eval(p, u, t, x, dx, &a);
         for (i = 0; i < 4; i++) {
             double kappa = x[X_UX + i] / p->sigma_x, tana = x[X_UY + i] / p->sigma_y;
-            const double k0 = kappa, a0 = tana;
-            if (!(a.low[i] > 0.0)) continue;
-            tyre_rest_slips(&p->tyre[i < 2 ? 0 : 1], a.fz[i], u->mu_road[i], &kappa, &tana);
-            if (fabs(a.slip_velocity_x[i]) < REST_SPEED && kappa != k0) x[X_UX + i] = kappa * p->sigma_x;
-            if (fabs(a.slip_velocity_y[i]) < REST_SPEED && tana != a0) x[X_UY + i] = tana * p->sigma_y;
+            if (!(a.low[i] > 0.0) || !(hypot(a.slip_velocity_x[i], a.slip_velocity_y[i]) < REST_SPEED)) continue;
+            if (tyre_rest_slips(&p->tyre[i < 2 ? 0 : 1], a.fz[i], u->mu_road[i], &kappa, &tana)) {
+                x[X_UX + i] = kappa * p->sigma_x;
+                x[X_UY + i] = tana * p->sigma_y;
+            }
         }
     }
     if (!(p->hold_speed > 0.0)) return;
     for (i = 0; i < 4; i++) {
-        const double w = x[X_OMEGA + i];
+        const double w = x[X_OMEGA + i], band = p->hold_speed;
         if (!(u->brake[i] > 0.0)) u->held[i] = WHEEL_FREE;       /* no brake, nothing holds it */
-        if (u->held[i] == WHEEL_SLIPPED && !(fabs(w) < p->hold_speed)) u->held[i] = WHEEL_FREE;
+        if (u->held[i] == WHEEL_SLIPPED && !(fabs(w) < band)) u->held[i] = WHEEL_FREE;
+        /* held; or braked and at rest, inside the band or its spin changed sign in the step */
         candidate[i] = u->held[i] == WHEEL_HELD
-                       || (u->brake[i] > 0.0 && (w * omega_before[i] <= 0.0
-                                                 || (u->held[i] == WHEEL_FREE && fabs(w) < p->hold_speed)));
+                       || (u->brake[i] > 0.0 && (fabs(w) < band || w * omega_before[i] < 0.0));
         any |= candidate[i];
     }
     if (!any) return;
-    plant_eval(p, u, t, x, dx, (PlantAux *)0);                /* the free spin accelerations */
     for (j = 0; j < PX_N; j++) xs[j] = x[j];
     for (i = 0; i < 4; i++)
         if (candidate[i]) xs[X_OMEGA + i] = 0.0;                /* the tyre forces on wheels at rest */
     plant_eval(p, u, t, xs, dxs, &a);
     for (i = 0; i < 4; i++) {
-        const double w = x[X_OMEGA + i];
         const double holding = u->drive[i] - p->rad[i] * a.fxw[i];   /* brake torque for domega = 0 at rest */
         if (!candidate[i]) continue;
         if (u->held[i] == WHEEL_HELD) {
             if (fabs(holding) > u->brake[i]) u->held[i] = WHEEL_SLIPPED;   /* the brake cannot hold it */
-        } else if (fabs(holding) <= u->brake[i] && (w * omega_before[i] <= 0.0 || w * dx[X_OMEGA + i] <= 0.0)) {
-            /* the spin reached zero in this step, or is inside hold_speed and slowing towards it */
+        } else if (fabs(holding) <= (u->held[i] == WHEEL_SLIPPED ? RESTICK : 1.0) * u->brake[i]) {
             u->held[i] = WHEEL_HELD;
             x[X_OMEGA + i] = 0.0;
         }

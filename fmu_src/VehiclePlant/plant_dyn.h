@@ -47,18 +47,22 @@
  * the car stops a sliding tyre's slip (kappa near -1 for a locked wheel: a
  * deflection of 150 mm at sigma_x 0.15 m) would stay stored and spring the car
  * back.  A contact patch at rest carries the deflection of its force, no more:
- * below tyre_low_speed, once a patch's slip velocity is below REST_SPEED, each
- * slip beyond its force peak is replaced by the slip of the rising branch with
- * the same force (plant_step_events; the force is continuous, a sliding tyre
- * keeps its slip and its sliding force).
+ * below tyre_low_speed, once the patch's slip velocity (its magnitude) is below
+ * REST_SPEED, a combined slip beyond its force peak is scaled back, direction
+ * kept, to the slip of the rising branch with the same force (plant_step_events,
+ * tyre_rest_slips; a sliding tyre keeps its slip and its sliding force).
  *
- * Brakes.  Brake and rolling-resistance torques fade to zero below omega_reg
- * (a smooth stop); a braked wheel that comes to rest sticks (Karnopp): held at
- * zero spin while the brake can supply the torque that holds it, slipping again
- * when it cannot (plant_step_events, between RK4 steps).  A wheel locked at
- * speed by a brake torque T beyond what the tyre turns it with still turns at
- * about omega_reg R Fx / T under the fade, and sticks as it slows below
- * hold_speed near the stop.
+ * Brakes.  The brake is Coulomb friction: its full torque against the spin, and
+ * at zero spin against the other torques up to its own; the brakes stick
+ * (Karnopp): a braked wheel inside hold_speed, or whose spin changed sign in a
+ * step, is held at zero spin while the brake can supply the torque that holds it
+ * (drive - R Fx, the tyre's force with the wheel at rest), and slips again when
+ * it cannot (plant_step_events, between RK4 steps).  A wheel that slipped sticks
+ * again inside the band only once its brake holds it with the margin RESTICK,
+ * and is free again outside it.  A wheel locked at speed by a brake torque beyond
+ * its tyre's is so held at zero.  The rolling resistance fades to zero below
+ * omega_reg (a smooth stop inside the RK4 stability region); with the stick off
+ * (hold_speed 0) the brake fades with it, a viscous brake.
  */
 #ifndef PLANT_DYN_H
 #define PLANT_DYN_H
@@ -139,8 +143,8 @@ typedef struct {
 enum {
     WHEEL_FREE = 0,               /* turning; sticks when it comes to rest */
     WHEEL_HELD = 1,               /* held at zero spin by its brake */
-    WHEEL_SLIPPED = 2             /* slipped out of a hold: sticks again only when its spin crosses
-                                   * zero, or once it has left hold_speed (no stick-slip chatter) */
+    WHEEL_SLIPPED = 2             /* slipped out of a hold: sticks again, inside the band, only with
+                                   * the margin RESTICK (no stick-slip chatter) */
 };
 
 /* By-products of an evaluation, for the outputs. */
@@ -169,12 +173,13 @@ void plant_eval(const PlantParams *p, const PlantInputs *u, double t, const doub
 
 /* The discrete events after an internal step to time t (omega_before: the wheel spins at its
  * start).  (1) Contact patches come to rest: below tyre_low_speed (v_low), a patch whose slip
- * velocity is below REST_SPEED has each slip beyond its force peak replaced by the slip of the
- * rising branch with the same force (tyre_rest_slips). (2) The brakes' stick-slip (Karnopp): a
- * braked wheel whose spin crossed zero in the step, or is below hold_speed and slowing towards
- * zero, sticks when the brake can supply its holding torque (drive - R Fx, the tyre's force with
- * the wheel at rest): its spin is set to 0 and held (WHEEL_HELD).  A held wheel slips again when
- * that torque exceeds the brake torque (WHEEL_SLIPPED) or the brake is released (WHEEL_FREE). */
+ * velocity is below REST_SPEED has a combined slip beyond its force peak scaled back to the rising
+ * branch with the same force (tyre_rest_slips). (2) The brakes' stick-slip (Karnopp): a braked
+ * wheel inside the stick band (hold_speed or the fade speed, the larger) or whose spin changed sign
+ * in the step sticks when its brake can supply its holding torque (drive - R Fx, the tyre's force
+ * with the wheel at rest): its spin is set to 0 and held (WHEEL_HELD).  A held wheel slips when
+ * that torque exceeds the brake torque (WHEEL_SLIPPED: it sticks again inside the band only with
+ * the margin RESTICK, and is WHEEL_FREE outside it) or when the brake is released (WHEEL_FREE). */
 void plant_step_events(const PlantParams *p, PlantInputs *u, double t, double *x, const double *omega_before);
 
 /* vs_deriv_fn adapter: ctx is a PlantCtx. */

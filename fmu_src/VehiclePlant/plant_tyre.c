@@ -68,16 +68,25 @@ static double rising_slip(double s, double c, double e, double peak)
     return s < 0.0 ? -0.5 * (lo + hi) : 0.5 * (lo + hi);
 }
 
-void tyre_rest_slips(const TyreParams *t, double fz, double road_mu, double *kappa, double *tan_alpha)
+int tyre_rest_slips(const TyreParams *t, double fz, double road_mu, double *kappa, double *tan_alpha)
 {
     const double d = peak_force(t, fz, road_mu), ck = t->c_kappa * fz / t->fz0;
     const double ca = tyre_cornering_stiffness(t, fz), dx = t->mu_x * d, dy = t->mu_y * d;
-    double s;
-    if (!(fz > 0.0) || !(dx > 0.0) || !(dy > 0.0) || !(ck > 0.0) || !(ca > 0.0)) return;
-    s = *kappa * ck / dx;                 /* the normalised slips, per direction */
-    if (fabs(s) > t->sx_peak) *kappa = rising_slip(s, t->cx, t->ex, t->sx_peak) * dx / ck;
-    s = *tan_alpha * ca / dy;
-    if (fabs(s) > t->sy_peak) *tan_alpha = rising_slip(s, t->cy, t->ey, t->sy_peak) * dy / ca;
+    double sx, sy, s, wx, s_rest;
+    if (!(fz > 0.0) || !(dx > 0.0) || !(dy > 0.0) || !(ck > 0.0) || !(ca > 0.0)) return 0;
+    sx = *kappa * ck / dx;                /* the normalised slips, combined as in tyre_forces */
+    sy = *tan_alpha * ca / dy;
+    s = sqrt(sx * sx + sy * sy);
+    if (!(s > t->sx_peak) && !(s > t->sy_peak)) return 0;
+    /* each direction's curve gives its rising-branch slip (s itself up to its own peak); the combined
+     * slip takes them weighted by the direction (exact in pure slip), the direction kept */
+    wx = sx * sx / (s * s);
+    s_rest = wx * (s > t->sx_peak ? rising_slip(s, t->cx, t->ex, t->sx_peak) : s)
+             + (1.0 - wx) * (s > t->sy_peak ? rising_slip(s, t->cy, t->ey, t->sy_peak) : s);
+    if (!(s_rest < s)) return 0;
+    *kappa *= s_rest / s;
+    *tan_alpha *= s_rest / s;
+    return 1;
 }
 
 void tyre_forces(const TyreParams *t, double fz, double road_mu, double kappa, double tan_alpha,

@@ -40,10 +40,12 @@ typedef struct {
  * filling the fields). */
 void tyre_setup(TyreParams *t);
 
-/* A contact patch come to rest: each slip (kappa, tan alpha; pure slip, per direction) beyond its
- * force peak at normal load fz (N) and road friction road_mu is replaced by the slip of the
- * rising branch with the same force: the deflection the patch carries at rest. */
-void tyre_rest_slips(const TyreParams *t, double fz, double road_mu, double *kappa, double *tan_alpha);
+/* A contact patch come to rest: a combined slip (kappa, tan alpha, normalised and combined as in
+ * tyre_forces) beyond its force peak at normal load fz (N) and road friction road_mu is scaled back,
+ * its direction kept, to the slip of the rising branch with the same force (exact in pure slip; in
+ * combined slip each direction's curve weighted by the direction): the deflection the patch carries
+ * at rest.  Returns 1 when it changed the slips, 0 when they were within the peak. */
+int tyre_rest_slips(const TyreParams *t, double fz, double road_mu, double *kappa, double *tan_alpha);
 
 /* Cornering stiffness (N/rad) at normal load fz (N). */
 double tyre_cornering_stiffness(const TyreParams *t, double fz);
