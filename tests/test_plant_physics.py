@@ -640,6 +640,27 @@ def test_a_locked_wheel_stop_does_not_spring_the_car_back(plant_fmu):
     assert np.abs(r["wheel_angular_velocity_fl"][(t > 1.0) & (t < t[stop])]).max() > 0.1
 
 
+@pytest.mark.parametrize("torque", [1800.0, 2100.0, 2200.0, 2300.0, 2600.0])
+def test_a_wheel_braked_beyond_its_tyre_locks_at_zero(plant_fmu, torque):
+    """25 m/s, the front brakes alone at ``torque`` N m per wheel (beyond what the tyre turns the
+    wheel with): once the front wheels have come to rest they stay locked at exactly zero spin while
+    the car slides on, and no wheel spin jumps by more than 1 rad/s between samples after that. The
+    Coulomb brake's direction is frozen within an RK4 step: taken from each stage's own spin, a stage
+    past zero got the full opposite torque and threw the wheel back up, and at 2100 to 2300 N m the
+    wheel chattered between 0.2 and 1.4 rad/s instead of locking."""
+    brake = {"brake_torque_fl": torque, "brake_torque_fr": torque}
+    p = start(plant_fmu, {"vx_start": 25.0})
+    t, r = p.run(1.5, ["vx", "wheel_angular_velocity_fl", "wheel_angular_velocity_fr"],
+                 lambda t, q: brake if t >= 0.2 else None)
+    p.close()
+    front = np.column_stack([r["wheel_angular_velocity_fl"], r["wheel_angular_velocity_fr"]])
+    rest = int(np.argmax(np.all(front == 0.0, axis=1)))
+    assert rest > 0 and t[rest] < 0.6, "the front wheels never came to rest"
+    sliding = slice(rest, int(np.argmax(r["vx"] < 2.0)) if r["vx"].min() < 2.0 else len(t))
+    assert np.all(front[sliding] == 0.0), np.abs(front[sliding]).max()
+    assert np.abs(np.diff(front[rest:], axis=0)).max() < 1.0
+
+
 def test_the_brakes_hold_the_car_against_a_drive_torque_they_can_hold(plant_fmu):
     """300 N m of brake torque on each wheel (the front wheels are driven, half the drive torque
     each). Standing: a drive torque of 500 or 800 N m is held (the rear brakes hold what the front

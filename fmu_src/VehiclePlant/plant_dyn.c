@@ -129,16 +129,16 @@ static void corner_tyre(const PlantParams *p, const PlantInputs *u, int i, const
         k->domega = 0.0;    /* stuck: the brake supplies the torque that holds it (plant_step_events) */
     } else {
         /* rolling resistance opposes the spin, fading linearly to zero below omega_reg; the
-         * brake is Coulomb friction (its full torque against the spin; at zero spin, against the
-         * other torques up to its own: plant_step_events then holds the wheel), or, with the
-         * stick off (hold_speed 0), fades as the rolling resistance does */
+         * brake is Coulomb friction (its full torque against the spin at the RK4 step's start;
+         * at zero spin, against the other torques up to its own: plant_step_events then holds
+         * the wheel), or, with the stick off (hold_speed 0), fades as the rolling resistance does */
         fade = omega / u->omega_reg[i];
         fade = fade > 1.0 ? 1.0 : (fade < -1.0 ? -1.0 : fade);
         torque = u->drive[i] - p->f_roll * k->fz * p->rad[i] * fade - p->rad[i] * k->fxw;
         if (!(p->hold_speed > 0.0))
             torque -= u->brake[i] * fade;
-        else if (omega != 0.0)
-            torque -= omega > 0.0 ? u->brake[i] : -u->brake[i];
+        else if (u->brake_dir[i] != 0.0)       /* its direction frozen in the RK4 step */
+            torque -= u->brake_dir[i] * u->brake[i];
         else
             torque -= torque > u->brake[i] ? u->brake[i] : (torque < -u->brake[i] ? -u->brake[i] : torque);
         k->domega = torque / p->iw[i];
@@ -307,7 +307,8 @@ void plant_step_events(const PlantParams *p, PlantInputs *u, double t, double *x
         if (!candidate[i]) continue;
         if (u->held[i] == WHEEL_HELD) {
             if (fabs(holding) > u->brake[i]) u->held[i] = WHEEL_SLIPPED;   /* the brake cannot hold it */
-        } else if (fabs(holding) <= (u->held[i] == WHEEL_SLIPPED ? RESTICK : 1.0) * u->brake[i]) {
+        } else if (fabs(holding) <= (u->held[i] == WHEEL_SLIPPED && !(x[X_OMEGA + i] * omega_before[i] < 0.0)
+                                     ? RESTICK : 1.0) * u->brake[i]) {   /* the margin, unless it reached rest */
             u->held[i] = WHEEL_HELD;
             x[X_OMEGA + i] = 0.0;
         }

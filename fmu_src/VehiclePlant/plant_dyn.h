@@ -136,6 +136,9 @@ typedef struct {
     double mu_road[4];
     double i_cmd[4];              /* damper current command (clipped) */
     double sin_bank, cos_bank;    /* road bank (cross-slope) angle, left edge higher positive */
+    double brake_dir[4];          /* the Coulomb brake's direction in an RK4 step: the sign of the spin
+                                   * at its start (0: at rest), so that no stage inside the step sees
+                                   * the brake flip (plant_step_events then catches the crossing) */
     int held[4];                  /* WHEEL_*: the brake's stick-slip state, updated between RK4 steps */
 } PlantInputs;
 
@@ -175,8 +178,7 @@ void plant_eval(const PlantParams *p, const PlantInputs *u, double t, const doub
  * start).  (1) Contact patches come to rest: below tyre_low_speed (v_low), a patch whose slip
  * velocity is below REST_SPEED has a combined slip beyond its force peak scaled back to the rising
  * branch with the same force (tyre_rest_slips). (2) The brakes' stick-slip (Karnopp): a braked
- * wheel inside the stick band (hold_speed or the fade speed, the larger) or whose spin changed sign
- * in the step sticks when its brake can supply its holding torque (drive - R Fx, the tyre's force
+ * wheel inside the stick band (hold_speed) or whose spin changed sign in the step sticks when its brake can supply its holding torque (drive - R Fx, the tyre's force
  * with the wheel at rest): its spin is set to 0 and held (WHEEL_HELD).  A held wheel slips when
  * that torque exceeds the brake torque (WHEEL_SLIPPED: it sticks again inside the band only with
  * the margin RESTICK, and is WHEEL_FREE outside it) or when the brake is released (WHEEL_FREE). */
