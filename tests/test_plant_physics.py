@@ -661,6 +661,21 @@ def test_a_wheel_braked_beyond_its_tyre_locks_at_zero(plant_fmu, torque):
     assert np.abs(np.diff(front[rest:], axis=0)).max() < 1.0
 
 
+def test_a_drive_torque_ramped_against_the_brakes_does_not_make_them_chatter(plant_fmu):
+    """Standing with 300 N m of brake on each wheel, the drive torque ramped at 200 N m/s to 800 N m
+    (held, see below): where the front wheels' drive passes their brake torque they turn no faster
+    than 0.05 rad/s and ax steps by less than 0.05 m/s2 between samples. With the brake's direction
+    taken from each RK4 stage the wheel was kicked up to 0.15 rad/s and ax jumped 0.21 m/s2."""
+    brake = {f"brake_torque_{c}": 300.0 for c in CORNERS}
+    p = start(plant_fmu, {"vx_start": 0.0})
+    t, r = p.run(5.0, ["x", "ax", "wheel_angular_velocity_fl", "wheel_angular_velocity_fr"],
+                 lambda t, q: dict(brake, drive_torque=min(200.0 * t, 800.0)))
+    p.close()
+    spin = max(np.abs(r[f"wheel_angular_velocity_{c}"]).max() for c in ("fl", "fr"))
+    assert spin < 0.05 and np.abs(np.diff(r["ax"])).max() < 0.05, (spin, np.abs(np.diff(r["ax"])).max())
+    assert abs(r["x"][-1]) < 3e-3
+
+
 def test_the_brakes_hold_the_car_against_a_drive_torque_they_can_hold(plant_fmu):
     """300 N m of brake torque on each wheel (the front wheels are driven, half the drive torque
     each). Standing: a drive torque of 500 or 800 N m is held (the rear brakes hold what the front
