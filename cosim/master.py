@@ -153,7 +153,8 @@ def _callbacks(book: _LogBook) -> fmi2CallbackFunctions:
 def instantiate_check(directory: str | Path, model_identifier: str, guid: str) -> None:
     """Instantiate the FMU unpacked in ``directory`` once and free it again: what a tool does first. A
     binary that does not load, or a failed ``fmi2Instantiate`` (an observer's resource beyond what its
-    engine holds, a missing resource), raises :class:`RuntimeError` quoting the messages it logged."""
+    engine holds, a missing resource), raises :class:`RuntimeError` quoting fmpy's error or the
+    messages the FMU logged."""
     book = _LogBook(QUOTED_MESSAGES)
     callbacks = _callbacks(book)
     try:

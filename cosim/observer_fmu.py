@@ -116,7 +116,9 @@ def stage(spec: ObserverSpec, root: Path) -> str:
 
 
 def package(spec: ObserverSpec | str | Path, out: str | Path, cc: str | None = None) -> Path:
-    """Build the observer FMU of ``spec`` (a spec or its JSON file) at ``out`` (``<model_name>.fmu``)."""
+    """Build the observer FMU of ``spec`` (a spec or its JSON file) at ``out`` (``<model_name>.fmu``), and
+    instantiate it once first: an FMU that does not load (a resource beyond what the engine holds) raises
+    :class:`SpecError` with the engine's messages and nothing is written."""
     if not isinstance(spec, ObserverSpec):
         spec = ObserverSpec.load(spec)
     out = Path(out)
@@ -129,7 +131,7 @@ def package(spec: ObserverSpec | str | Path, out: str | Path, cc: str | None = N
                        cc)
         try:     # the engine checks every size of the resource as it loads it: load it once here
             instantiate_check(root, spec.model_name, guid)
-        except RuntimeError as e:    # it compiled, so it is the spec the engine refuses
+        except RuntimeError as e:    # it compiled: the engine refuses the spec (or the binary did not load)
             raise SpecError(f"{out}: not written, the packaged observer does not load:\n{e}") from None
         write_archive(spec.model_name, root, out)
     return out

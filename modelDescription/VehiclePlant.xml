@@ -615,11 +615,11 @@
       <Real min="0" unit="kg/m3" start="1.2"/>
     </ScalarVariable>
     <ScalarVariable name="brake_speed_threshold" causality="parameter" variability="fixed"
-      description="Wheel speed below which the rolling-resistance torque, and with brake_hold_speed 0 the brake torque too, fade linearly to zero (smooth stop, no reversing); widened to 0.8 T internal_step / wheel inertia for large torques T, to stay inside the RK4 stability region">
+      description="Wheel speed below which the rolling-resistance torque, and with brake_hold_speed 0 the brake torque too, fade linearly to zero (a smooth stop); widened to 0.8 T internal_step / wheel inertia, T the brake plus rolling-resistance torque, to stay inside the RK4 stability region">
       <Real min="0" minExclusive="true" unit="rad/s" start="1.0"/>
     </ScalarVariable>
     <ScalarVariable name="brake_hold_speed" causality="parameter" variability="fixed"
-      description="Stick-slip friction of the brakes (Karnopp; the brake torque is Coulomb friction, its full value against the spin): a braked wheel whose spin changes sign, or is slower than this, sticks while the brake torque can hold it against the drive torque and the tyre's force at rest (its spin held at 0), and slips again when it cannot or the brake is released; a wheel that slipped sticks again only once its brake holds it with a 10 % margin; 0: off, the brake torque fades below brake_speed_threshold (a viscous brake)">
+      description="Stick-slip friction of the brakes (Karnopp; the brake torque is Coulomb friction, its full value against the spin): a braked wheel whose spin changes sign, or is slower than this, sticks while the brake torque can hold it against the drive torque and the tyre's force at rest (its spin held at 0), and slips again when it cannot or the brake is released; a wheel that slipped sticks again, while still slower than this, only once its brake holds it with a 10 % margin (without it if its spin changes sign); 0: off, the brake torque fades below brake_speed_threshold (a viscous brake)">
       <Real min="0" unit="rad/s" start="0.1"/>
     </ScalarVariable>
     <ScalarVariable name="damper_time_constant" causality="parameter" variability="fixed"

@@ -582,7 +582,8 @@ def elastic_deflection(p, force, fz):
 
 def stop_run(fmu, params, brake, duration=8.0):
     """From 20 m/s, ``brake`` (front, rear) N m per wheel from 0.5 s on: (t, outputs, stop index, the
-    front tyres' deflection at their brake force, at their sliding force)."""
+    front tyres' linear deflection at their brake force, and at tyre_friction_front x their static
+    load)."""
     torques = {f"brake_torque_{c}": (brake[0] if c[0] == "f" else brake[1]) for c in CORNERS}
     p = start(fmu, dict({"vx_start": 20.0}, **params))
     st = single_track(p)
@@ -595,7 +596,7 @@ def stop_run(fmu, params, brake, duration=8.0):
 
 
 def deceleration_kept(t, r, stop):
-    """The deceleration over the last 0.3 s before the stop over that at 1.5 to 2 s."""
+    """The deceleration over the last 0.3 s before the stop (to 20 ms before it) over that at 1.5 to 2 s."""
     sliding = -r["ax"][(t > 1.5) & (t < 2.0)].mean()
     return -r["ax"][(t > t[stop] - 0.3) & (t < t[stop] - 0.02)].mean() / sliding
 
@@ -604,10 +605,10 @@ def test_braking_to_a_stop_is_smooth_and_does_not_reverse(plant_fmu):
     """900 N m front and 400 N m rear brake torque per wheel from 20 m/s, held after the stop. The
     brakes are Coulomb friction and stick at rest (Karnopp): the deceleration holds to the stop
     (within 5 %), the wheels never turn backwards, the car stops (|vx| < 1 mm/s after 6 s) and springs
-    back by no more than its tyres' elastic deflection at the brake force (the front tyres' 5.3 mm,
-    within 0.5 to 1.3 times). With the stick off (``brake_hold_speed`` 0) the brake fades below
+    back by about its tyres' elastic deflection at the brake force (the front tyres' 5.3 mm; within
+    0.5 to 1.3 times). With the stick off (``brake_hold_speed`` 0) the brake fades below
     ``brake_speed_threshold``, a viscous brake: the deceleration sags by a third near the stop and
-    the wheels roll back."""
+    the wheels turn back."""
     t, r, stop, braked, _ = stop_run(plant_fmu, {}, (900.0, 400.0))
     back = r["x"].max() - r["x"][-1]
     assert np.all(np.abs(r["vx"][t > 6.0]) < 1e-3)
@@ -624,7 +625,8 @@ def test_a_locked_wheel_stop_does_not_spring_the_car_back(plant_fmu):
     tyres slide with their slip near -1, a relaxation-length deflection of about sigma_x (0.15 m),
     which sprang the car back 97 mm at 1 m/s once it had stopped. A contact patch come to rest now
     carries the deflection of its force only: the car springs back by no more than 1.3 times the
-    front tyres' deflection at their sliding force (7.0 mm), at less than 0.3 m/s; the wheels stay
+    front tyres' linear deflection at tyre_friction_front x their static load (7.0 mm; about their
+    sliding force's), at less than 0.3 m/s; the wheels stay
     locked at zero through the slide and never turn back; the sliding tyres keep their force to the
     stop (the deceleration of its last 0.3 s within 5 % of that at 1.5 to 2 s). Without the stick
     (``brake_hold_speed`` 0) the fading brake lets the 'locked' wheels turn."""
@@ -644,7 +646,8 @@ def test_a_locked_wheel_stop_does_not_spring_the_car_back(plant_fmu):
 def test_a_wheel_braked_beyond_its_tyre_locks_at_zero(plant_fmu, torque):
     """25 m/s, the front brakes alone at ``torque`` N m per wheel (beyond what the tyre turns the
     wheel with): once the front wheels have come to rest they stay locked at exactly zero spin while
-    the car slides on, and no wheel spin jumps by more than 1 rad/s between samples after that. The
+    the car slides on (down to 2 m/s), and no front-wheel spin jumps by more than 1 rad/s between
+    samples after that. The
     Coulomb brake's direction is frozen within an RK4 step: taken from each stage's own spin, a stage
     past zero got the full opposite torque and threw the wheel back up, and at 2100 to 2300 N m the
     wheel chattered between 0.2 and 1.4 rad/s instead of locking."""
@@ -663,7 +666,7 @@ def test_a_wheel_braked_beyond_its_tyre_locks_at_zero(plant_fmu, torque):
 
 def test_a_drive_torque_ramped_against_the_brakes_does_not_make_them_chatter(plant_fmu):
     """Standing with 300 N m of brake on each wheel, the drive torque ramped at 200 N m/s to 800 N m
-    (held, see below): where the front wheels' drive passes their brake torque they turn no faster
+    (the car held: see the test below): where the front wheels' drive passes their brake torque they turn no faster
     than 0.05 rad/s and ax steps by less than 0.05 m/s2 between samples. With the brake's direction
     taken from each RK4 stage the wheel was kicked up to 0.15 rad/s and ax jumped 0.21 m/s2."""
     brake = {f"brake_torque_{c}": 300.0 for c in CORNERS}
@@ -678,8 +681,8 @@ def test_a_drive_torque_ramped_against_the_brakes_does_not_make_them_chatter(pla
 
 def test_the_brakes_hold_the_car_against_a_drive_torque_they_can_hold(plant_fmu):
     """300 N m of brake torque on each wheel (the front wheels are driven, half the drive torque
-    each). Standing: a drive torque of 500 or 800 N m is held (the rear brakes hold what the front
-    ones cannot: the car moves no more than its tyres' elastic deflection, < 3 mm); 2000 N m
+    each). Standing: a drive torque of 500 or 800 N m is held (at 800 N m the rear brakes hold what
+    the front ones cannot; the car moves no more than its tyres' elastic deflection, < 3 mm); 2000 N m
     overcomes them and the car drives off. Rolling in at 1 m/s with 500 N m of drive, the brakes stop
     the car and hold it (the fading brake of ``brake_hold_speed`` 0 balanced the drive with the
     wheels turning: the car crept on at 0.12 m/s)."""

@@ -33,7 +33,8 @@ static double relax_rate(double slip_velocity, double abs_vx, double slip)
 #define REST_SPEED 0.05
 
 /* A wheel that slipped out of a hold sticks again, inside the band, only once its brake can hold
- * it with this margin (static friction above sliding friction: no stick-slip chatter at the limit). */
+ * it with this margin, unless its spin changed sign in the step (static friction above sliding
+ * friction: no stick-slip chatter at the limit). */
 #define RESTICK 0.9
 
 
@@ -308,7 +309,7 @@ void plant_step_events(const PlantParams *p, PlantInputs *u, double t, double *x
         if (u->held[i] == WHEEL_HELD) {
             if (fabs(holding) > u->brake[i]) u->held[i] = WHEEL_SLIPPED;   /* the brake cannot hold it */
         } else if (fabs(holding) <= (u->held[i] == WHEEL_SLIPPED && !(x[X_OMEGA + i] * omega_before[i] < 0.0)
-                                     ? RESTICK : 1.0) * u->brake[i]) {   /* the margin, unless it reached rest */
+                                     ? RESTICK : 1.0) * u->brake[i]) {   /* the margin, unless it crossed zero */
             u->held[i] = WHEEL_HELD;
             x[X_OMEGA + i] = 0.0;
         }

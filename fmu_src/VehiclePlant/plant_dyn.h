@@ -58,8 +58,9 @@
  * step, is held at zero spin while the brake can supply the torque that holds it
  * (drive - R Fx, the tyre's force with the wheel at rest), and slips again when
  * it cannot (plant_step_events, between RK4 steps).  A wheel that slipped sticks
- * again inside the band only once its brake holds it with the margin RESTICK,
- * and is free again outside it.  A wheel locked at speed by a brake torque beyond
+ * again inside the band only once its brake holds it with the margin RESTICK
+ * (0.9; none if its spin changed sign in the step), and is free again outside
+ * it.  The brake's direction in an RK4 step is the sign of the spin at its start.  A wheel locked at speed by a brake torque beyond
  * its tyre's is so held at zero.  The rolling resistance fades to zero below
  * omega_reg (a smooth stop inside the RK4 stability region); with the stick off
  * (hold_speed 0) the brake fades with it, a viscous brake.
@@ -144,10 +145,11 @@ typedef struct {
 
 /* The brake's stick-slip state of a wheel (PlantInputs.held). */
 enum {
-    WHEEL_FREE = 0,               /* turning; sticks when it comes to rest */
+    WHEEL_FREE = 0,               /* turning; sticks when braked and at rest, if its brake holds it */
     WHEEL_HELD = 1,               /* held at zero spin by its brake */
     WHEEL_SLIPPED = 2             /* slipped out of a hold: sticks again, inside the band, only with
-                                   * the margin RESTICK (no stick-slip chatter) */
+                                   * the margin RESTICK unless its spin changed sign in the step (no
+                                   * stick-slip chatter) */
 };
 
 /* By-products of an evaluation, for the outputs. */
@@ -178,10 +180,12 @@ void plant_eval(const PlantParams *p, const PlantInputs *u, double t, const doub
  * start).  (1) Contact patches come to rest: below tyre_low_speed (v_low), a patch whose slip
  * velocity is below REST_SPEED has a combined slip beyond its force peak scaled back to the rising
  * branch with the same force (tyre_rest_slips). (2) The brakes' stick-slip (Karnopp): a braked
- * wheel inside the stick band (hold_speed) or whose spin changed sign in the step sticks when its brake can supply its holding torque (drive - R Fx, the tyre's force
- * with the wheel at rest): its spin is set to 0 and held (WHEEL_HELD).  A held wheel slips when
- * that torque exceeds the brake torque (WHEEL_SLIPPED: it sticks again inside the band only with
- * the margin RESTICK, and is WHEEL_FREE outside it) or when the brake is released (WHEEL_FREE). */
+ * wheel inside the stick band (hold_speed) or whose spin changed sign in the step sticks when
+ * its brake can supply its holding torque (drive - R Fx, the tyre's force with the wheel at rest):
+ * its spin is set to 0 and held (WHEEL_HELD).  A held wheel slips when that torque exceeds the
+ * brake torque (WHEEL_SLIPPED: it sticks again inside the band only with the margin RESTICK, 0.9,
+ * unless its spin changed sign in the step, and is WHEEL_FREE outside the band) or when the brake
+ * is released (WHEEL_FREE). */
 void plant_step_events(const PlantParams *p, PlantInputs *u, double t, double *x, const double *omega_before);
 
 /* vs_deriv_fn adapter: ctx is a PlantCtx. */
