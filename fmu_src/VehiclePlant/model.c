@@ -277,8 +277,8 @@ static void read_inputs(VsInstance *c, PlantInputs *u, double t0, double h)
         u->mu_road[i] = vs_clamp(c->st.r[vr_mu[i]], 0.01, 3.0);
         u->i_cmd[i] = vs_clamp(c->st.r[vr_cur[i]], p->damper.current_min, p->damper.current_max);
         u->held[i] = u->brake[i] > 0.0 ? M.held[i] : WHEEL_FREE;    /* released with the brake */
-        u->brake_dir[i] = M.x[X_OMEGA + i] > 0.0 ? 1.0 : (M.x[X_OMEGA + i] < 0.0 ? -1.0 : 0.0);
     }
+    plant_brake_directions(u, M.x);     /* for the outputs before the first step too */
 }
 
 /* ---- outputs and sensors ---------------------------------------------------- */
@@ -472,10 +472,8 @@ fmi2Status model_do_step(VsInstance *c, fmi2Real h)
     hs = h / steps;
     for (k = 0; k < steps; k++) {    /* RK4, and the brakes' stick-slip between its steps */
         double before[4];
-        for (j = 0; j < 4; j++) {
-            before[j] = M.x[X_OMEGA + j];
-            u.brake_dir[j] = before[j] > 0.0 ? 1.0 : (before[j] < 0.0 ? -1.0 : 0.0);
-        }
+        for (j = 0; j < 4; j++) before[j] = M.x[X_OMEGA + j];
+        plant_brake_directions(&u, M.x);
         vs_rk4_step(plant_deriv, &ctx, c->st.time + k * hs, hs, M.x, PX_N);
         plant_step_events(&c->res.p, &u, c->st.time + (k + 1) * hs, M.x, before);
     }

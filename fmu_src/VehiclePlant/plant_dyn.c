@@ -37,7 +37,6 @@ static double relax_rate(double slip_velocity, double abs_vx, double slip)
  * friction: no stick-slip chatter at the limit). */
 #define RESTICK 0.9
 
-
 /* Weight of the low-speed damping at the wheel's speed over the road |Vx|: 1 at standstill, fading
  * smoothly (half a cosine) to 0 at v_low.  At vanishing speed the relaxation-length model is a
  * spring without damping (the car would rock on its tyres for ever); the damping term in the slip
@@ -275,7 +274,7 @@ void plant_step_events(const PlantParams *p, PlantInputs *u, double t, double *x
 {
     double dx[PX_N], xs[PX_N], dxs[PX_N];
     PlantAux a;
-    int i, j, candidate[4], any = 0;
+    int i, j, candidate[4], crossed[4], any = 0;
     /* contact patches come to rest at low speed (aux: the rest is only evaluated then) */
     if (p->v_low > 0.0 && fabs(x[X_VX]) < p->v_low + 1.0) {
         plant_eval(p, u, t, x, dx, &a);
@@ -289,13 +288,13 @@ void plant_step_events(const PlantParams *p, PlantInputs *u, double t, double *x
         }
     }
     if (!(p->hold_speed > 0.0)) return;
-    for (i = 0; i < 4; i++) {
-        const double w = x[X_OMEGA + i], band = p->hold_speed;
-        if (!(u->brake[i] > 0.0)) u->held[i] = WHEEL_FREE;       /* no brake, nothing holds it */
-        if (u->held[i] == WHEEL_SLIPPED && !(fabs(w) < band)) u->held[i] = WHEEL_FREE;
-        /* held; or braked and at rest, inside the band or its spin changed sign in the step */
+    for (i = 0; i < 4; i++) {   /* (a wheel without brake torque is WHEEL_FREE: read_inputs) */
+        const double w = x[X_OMEGA + i];
+        crossed[i] = w * omega_before[i] < 0.0;                 /* its spin changed sign in the step */
+        if (u->held[i] == WHEEL_SLIPPED && !(fabs(w) < p->hold_speed)) u->held[i] = WHEEL_FREE;
+        /* held; or braked, inside the band or its spin changed sign */
         candidate[i] = u->held[i] == WHEEL_HELD
-                       || (u->brake[i] > 0.0 && (fabs(w) < band || w * omega_before[i] < 0.0));
+                       || (u->brake[i] > 0.0 && (fabs(w) < p->hold_speed || crossed[i]));
         any |= candidate[i];
     }
     if (!any) return;
@@ -308,11 +307,19 @@ void plant_step_events(const PlantParams *p, PlantInputs *u, double t, double *x
         if (!candidate[i]) continue;
         if (u->held[i] == WHEEL_HELD) {
             if (fabs(holding) > u->brake[i]) u->held[i] = WHEEL_SLIPPED;   /* the brake cannot hold it */
-        } else if (fabs(holding) <= (u->held[i] == WHEEL_SLIPPED && !(x[X_OMEGA + i] * omega_before[i] < 0.0)
-                                     ? RESTICK : 1.0) * u->brake[i]) {   /* the margin, unless it crossed zero */
+        } else if (fabs(holding) <= (u->held[i] == WHEEL_SLIPPED && !crossed[i] ? RESTICK : 1.0) * u->brake[i]) {
             u->held[i] = WHEEL_HELD;
             x[X_OMEGA + i] = 0.0;
         }
+    }
+}
+
+void plant_brake_directions(PlantInputs *u, const double *x)
+{
+    int i;
+    for (i = 0; i < 4; i++) {
+        const double w = x[X_OMEGA + i];
+        u->brake_dir[i] = w > 0.0 ? 1.0 : (w < 0.0 ? -1.0 : 0.0);
     }
 }
 

@@ -60,8 +60,9 @@
  * it cannot (plant_step_events, between RK4 steps).  A wheel that slipped sticks
  * again inside the band only once its brake holds it with the margin RESTICK
  * (0.9; none if its spin changed sign in the step), and is free again outside
- * it.  The brake's direction in an RK4 step is the sign of the spin at its start.  A wheel locked at speed by a brake torque beyond
- * its tyre's is so held at zero.  The rolling resistance fades to zero below
+ * it.  The brake's direction in an RK4 step is the sign of the spin at its start
+ * (plant_brake_directions).  A wheel locked at speed by a brake torque beyond its
+ * tyre's is so held at zero.  The rolling resistance fades to zero below
  * omega_reg (a smooth stop inside the RK4 stability region); with the stick off
  * (hold_speed 0) the brake fades with it, a viscous brake.
  */
@@ -187,6 +188,10 @@ void plant_eval(const PlantParams *p, const PlantInputs *u, double t, const doub
  * unless its spin changed sign in the step, and is WHEEL_FREE outside the band) or when the brake
  * is released (WHEEL_FREE). */
 void plant_step_events(const PlantParams *p, PlantInputs *u, double t, double *x, const double *omega_before);
+
+/* The Coulomb brakes' directions for the next RK4 step (u->brake_dir): the signs of the wheel
+ * spins in x, 0 at rest. */
+void plant_brake_directions(PlantInputs *u, const double *x);
 
 /* vs_deriv_fn adapter: ctx is a PlantCtx. */
 void plant_deriv(void *ctx, double t, const double *x, double *dx);

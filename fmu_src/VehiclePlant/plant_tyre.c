@@ -53,11 +53,11 @@ static double peak_force(const TyreParams *t, double fz, double road_mu)
     return mu * (road_mu * fz);
 }
 
-/* The slip of the rising branch [0, peak] with the force of normalised slip s beyond the peak
- * (|s| > peak): magic(s1 / c) = magic(|s| / c), by bisection (the rising branch is monotone). */
+/* The slip of the rising branch [0, peak] with the force of normalised slip s > peak beyond the
+ * peak: magic(s1 / c) = magic(s / c), by bisection (the rising branch is monotone). */
 static double rising_slip(double s, double c, double e, double peak)
 {
-    const double f = magic(fabs(s) / c, c, e);
+    const double f = magic(s / c, c, e);
     double lo = 0.0, hi = peak;
     int k;
     if (!(f > 0.0)) return 0.0;
@@ -65,7 +65,7 @@ static double rising_slip(double s, double c, double e, double peak)
         const double mid = 0.5 * (lo + hi);
         if (magic(mid / c, c, e) < f) lo = mid; else hi = mid;
     }
-    return s < 0.0 ? -0.5 * (lo + hi) : 0.5 * (lo + hi);
+    return 0.5 * (lo + hi);
 }
 
 int tyre_rest_slips(const TyreParams *t, double fz, double road_mu, double *kappa, double *tan_alpha)

@@ -31,14 +31,6 @@ void vs_rk4_step(vs_deriv_fn f, void *ctx, double t, double h, double *x, int n)
     for (j = 0; j < n; j++) x[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
 }
 
-int vs_integrate(vs_deriv_fn f, void *ctx, double t, double H, double h_int, double *x, int n)
-{
-    int k, steps = vs_substeps(H, h_int);
-    double h = H / steps;
-    for (k = 0; k < steps; k++) vs_rk4_step(f, ctx, t + k * h, h, x, n);
-    return steps;
-}
-
 /* xorshift128+ seeded through splitmix64 */
 static uint64_t splitmix64(uint64_t *x)
 {

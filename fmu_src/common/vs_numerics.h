@@ -31,9 +31,6 @@ int vs_substeps(double H, double h_int);
 /* One classical Runge-Kutta 4 step of size h on x[0..n-1] (n <= VS_MAX_STATES). */
 void vs_rk4_step(vs_deriv_fn f, void *ctx, double t, double h, double *x, int n);
 
-/* Integrate over [t, t + H] with vs_substeps(H, h_int) equal RK4 steps.
- * Returns the number of internal steps taken. */
-int vs_integrate(vs_deriv_fn f, void *ctx, double t, double H, double h_int, double *x, int n);
 
 /* ---- seeded random numbers (state is plain data: store it in ModelState) */
 
